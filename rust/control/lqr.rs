@@ -1,0 +1,1 @@
+//! Riccati solvers and LQR gains (being written).

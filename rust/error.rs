@@ -1,0 +1,68 @@
+//! The crate's one error type. `python.rs` maps it to Python exceptions in one place:
+//! [`Error::InvalidInput`] becomes `ValueError`, everything else `zagi.ZagiError`.
+
+/// Every failure the flight core reports.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A caller-supplied value is out of its domain; `field` names the argument or field.
+    #[error("invalid {field}: {reason}")]
+    InvalidInput {
+        /// The argument or field that is wrong (e.g. `dt`, `airframe.mass`).
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// No trim exists within the airframe's limits; `limit` names the one that binds.
+    #[error("no trim within the limits: {limit} would need {required:.4} (limit {bound:.4})")]
+    TrimInfeasible {
+        /// The limit that the trim would violate (e.g. `delta_t`, `alpha_stall`).
+        limit: String,
+        /// The value the trim would need.
+        required: f64,
+        /// The limit's value.
+        bound: f64,
+    },
+    /// A numerical method did not converge or produced a non-finite value.
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {reason}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's or parser's message.
+        reason: String,
+    },
+}
+
+/// Result alias used throughout the crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// Shorthand for [`Error::InvalidInput`].
+    pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::InvalidInput {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Checks that `value` is finite, naming `field` otherwise.
+pub fn require_finite(field: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::invalid(field, format!("must be finite, got {value}")))
+    }
+}
+
+/// Checks that `value` is finite and strictly positive, naming `field` otherwise.
+pub fn require_positive(field: &str, value: f64) -> Result<f64> {
+    require_finite(field, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::invalid(field, format!("must be positive, got {value}")))
+    }
+}

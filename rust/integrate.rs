@@ -1,0 +1,93 @@
+//! Fixed-step fourth-order Runge–Kutta, shared by every model.
+//!
+//! States are named structs; [`StateVector`] gives them the vector-space operations RK4
+//! needs and the one `to_vec`/`from_slice` pair that flat-vector code (linearization,
+//! bindings) uses. The [`named_vector!`](crate::named_vector) macro implements it.
+
+/// A struct of `f64` fields that can be combined linearly and flattened by name.
+pub trait StateVector: Copy {
+    /// Field names in flattening order.
+    const NAMES: &'static [&'static str];
+    /// `self + h · d`, field by field.
+    fn add_scaled(&self, h: f64, d: &Self) -> Self;
+    /// The fields in `NAMES` order.
+    fn to_vec(&self) -> Vec<f64>;
+    /// Builds the struct from values in `NAMES` order; `values.len()` must equal `NAMES.len()`.
+    fn from_slice(values: &[f64]) -> Self;
+    /// True when every field is finite.
+    fn is_finite(&self) -> bool {
+        self.to_vec().iter().all(|v| v.is_finite())
+    }
+}
+
+/// Implements [`StateVector`] for a struct whose fields are all `f64`.
+#[macro_export]
+macro_rules! named_vector {
+    ($name:ident { $($field:ident),+ $(,)? }) => {
+        impl $crate::integrate::StateVector for $name {
+            const NAMES: &'static [&'static str] = &[$(stringify!($field)),+];
+            #[inline]
+            fn add_scaled(&self, h: f64, d: &Self) -> Self {
+                $name { $($field: self.$field + h * d.$field),+ }
+            }
+            fn to_vec(&self) -> Vec<f64> {
+                vec![$(self.$field),+]
+            }
+            fn from_slice(values: &[f64]) -> Self {
+                let mut it = values.iter().copied();
+                $name { $($field: it.next().expect("from_slice: too few values")),+ }
+            }
+            #[inline]
+            fn is_finite(&self) -> bool {
+                true $(&& self.$field.is_finite())+
+            }
+        }
+    };
+}
+
+/// One classical RK4 step of `ẋ = f(x)` over `dt`.
+#[inline]
+pub fn rk4_step<S: StateVector>(x: &S, dt: f64, f: impl Fn(&S) -> S) -> S {
+    let k1 = f(x);
+    let k2 = f(&x.add_scaled(0.5 * dt, &k1));
+    let k3 = f(&x.add_scaled(0.5 * dt, &k2));
+    let k4 = f(&x.add_scaled(dt, &k3));
+    x.add_scaled(dt / 6.0, &k1)
+        .add_scaled(dt / 3.0, &k2)
+        .add_scaled(dt / 3.0, &k3)
+        .add_scaled(dt / 6.0, &k4)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Clone, Copy, Debug)]
+    struct Oscillator {
+        x: f64,
+        v: f64,
+    }
+    named_vector!(Oscillator { x, v });
+
+    #[test]
+    fn rk4_on_harmonic_oscillator_is_fourth_order() {
+        let error = |dt: f64| {
+            let mut s = Oscillator { x: 1.0, v: 0.0 };
+            let n = (10.0 / dt).round() as usize;
+            for _ in 0..n {
+                s = rk4_step(&s, dt, |s| Oscillator { x: s.v, v: -s.x });
+            }
+            (s.x - 10f64.cos()).abs()
+        };
+        let ratio = error(0.02) / error(0.01);
+        assert!((14.0..18.0).contains(&ratio), "error ratio {ratio}");
+    }
+
+    #[test]
+    fn names_and_flattening_round_trip() {
+        let s = Oscillator { x: 1.5, v: -2.0 };
+        assert_eq!(Oscillator::NAMES, &["x", "v"]);
+        let back = Oscillator::from_slice(&s.to_vec());
+        assert_eq!((back.x, back.v), (1.5, -2.0));
+    }
+}
