@@ -9,6 +9,8 @@ use crate::params::{Airframe, DeflectionDrag};
 #[inline]
 pub fn stall_blend(af: &Airframe, alpha: f64) -> f64 {
     let m = af.stall_blend_rate;
+    // The two exponentials are e^{−M(α−α0)} and e^{M(α+α0)}; both overflow only past
+    // |α| ≈ 14 rad, far outside atan2's range.
     let e_minus = (-m * (alpha - af.alpha0)).exp();
     let e_plus = (m * (alpha + af.alpha0)).exp();
     (1.0 + e_minus + e_plus) / ((1.0 + e_minus) * (1.0 + e_plus))
@@ -18,9 +20,16 @@ pub fn stall_blend(af: &Airframe, alpha: f64) -> f64 {
 /// (thesis eq. 2.66).
 #[inline]
 pub fn lift_coefficient(af: &Airframe, alpha: f64) -> f64 {
-    let sigma = stall_blend(af, alpha);
     let (s, c) = alpha.sin_cos();
-    (1.0 - sigma) * (af.c_l_0 + af.c_l_alpha * alpha) + sigma * 2.0 * alpha.signum() * s * s * c
+    lift_coefficient_trig(af, alpha, s, c)
+}
+
+/// [`lift_coefficient`] with sin α and cos α supplied by the caller.
+#[inline]
+pub fn lift_coefficient_trig(af: &Airframe, alpha: f64, sin_alpha: f64, cos_alpha: f64) -> f64 {
+    let sigma = stall_blend(af, alpha);
+    let flat_plate = 2.0 * alpha.signum() * sin_alpha * sin_alpha * cos_alpha;
+    (1.0 - sigma) * (af.c_l_0 + af.c_l_alpha * alpha) + sigma * flat_plate
 }
 
 /// Static drag coefficient of the thesis' polar, C_D0 + k_D/L (C_L0 + C_Lα α)²

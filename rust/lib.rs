@@ -20,9 +20,12 @@ pub mod aero;
 pub mod control;
 pub mod error;
 pub mod integrate;
+pub mod linearize;
+pub mod math;
 pub mod models;
 pub mod params;
 pub mod simulator;
+pub mod trim;
 pub mod wind;
 
 #[cfg(feature = "python")]

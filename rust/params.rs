@@ -333,6 +333,21 @@ impl Airframe {
         toml::to_string(self).expect("an Airframe of plain numbers always serializes")
     }
 
+    /// The airframe with some fields replaced (`name → value`), validated; unknown names
+    /// and values of the wrong type are errors naming the field.
+    pub fn with_overrides(&self, overrides: Vec<(String, toml::Value)>) -> Result<Self> {
+        let mut table = toml::Table::try_from(self).expect("an Airframe always converts to a table");
+        for (name, value) in overrides {
+            if !table.contains_key(&name) {
+                return Err(Error::invalid(format!("airframe.{name}"), "unknown airframe field"));
+            }
+            table.insert(name, value);
+        }
+        let airframe: Airframe = table.try_into().map_err(|e: toml::de::Error| Error::invalid("airframe", e.message().to_string()))?;
+        airframe.validate()?;
+        Ok(airframe)
+    }
+
     /// Reads and validates a TOML file.
     pub fn from_toml_file(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
@@ -375,6 +390,16 @@ mod tests {
         assert_eq!(af.mass, 2.0);
         assert_eq!(af.deflection_drag, DeflectionDrag::Absolute);
         assert_eq!(af.jx, Airframe::zagi().jx);
+    }
+
+    #[test]
+    fn overrides_replace_fields_and_are_validated() {
+        let af = Airframe::zagi().with_overrides(vec![("mass".into(), toml::Value::Float(2.5))]).unwrap();
+        assert_eq!(af.mass, 2.5);
+        let err = Airframe::zagi().with_overrides(vec![("mass".into(), toml::Value::Float(-1.0))]).unwrap_err();
+        assert_eq!(field_of(err), "airframe.mass");
+        let err = Airframe::zagi().with_overrides(vec![("wingspan".into(), toml::Value::Float(1.0))]).unwrap_err();
+        assert_eq!(field_of(err), "airframe.wingspan");
     }
 
     #[test]

@@ -100,9 +100,23 @@ const KT: f64 = 0.514444;
 /// which is undefined at V = 0 (the frozen-turbulence hypothesis maps space to time through
 /// V); on the ground or in a hover-like state the gusts simply evolve at 1 m/s.
 const MIN_AIRSPEED: f64 = 1.0;
-/// Below this `2Δs` the Q11 entry is summed as a series: its closed form loses all digits
-/// to cancellation because Q11 ≈ (4/3) Δs³.
-const Q11_SERIES_LIMIT: f64 = 0.5;
+/// Below this `2Δs` the Q11 entry is summed as a series: its closed form loses digits to
+/// cancellation because Q11 ≈ (4/3) Δs³. At the switch the closed form is still good to
+/// ~1e-12 relative, and the series needs only ten terms for 1e-17.
+const Q11_SERIES_LIMIT: f64 = 0.1;
+/// `1/k!` for k = 3..=12, the Q11 series coefficients.
+const INV_FACTORIALS_3: [f64; 10] = [
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40320.0,
+    1.0 / 362880.0,
+    1.0 / 3628800.0,
+    1.0 / 39916800.0,
+    1.0 / 479001600.0,
+];
 /// Largest series [`gust_series`] builds (24 bytes a sample, ~1.2 GB), so a typo in
 /// `duration` or `dt` fails cleanly instead of aborting on allocation.
 const MAX_SERIES_SAMPLES: f64 = 5.0e7;
@@ -234,10 +248,24 @@ pub struct GustParams {
 /// lengths do not depend on the intensity; [`Turbulence::None`] gives σ = 0 with the light
 /// scale lengths. A NaN altitude gives NaN parameters.
 pub fn gust_params(turbulence: Turbulence, model: GustModel, altitude: f64) -> GustParams {
+    params_at_clipped(turbulence, model, clipped_altitude(model, altitude))
+}
+
+/// The altitude (m) after the model's clipping; the parameters depend on nothing else, which
+/// lets [`DrydenGusts`] skip recomputing them while it is unchanged (e.g. below 10 ft).
+#[inline]
+fn clipped_altitude(model: GustModel, altitude: f64) -> f64 {
+    match model {
+        GustModel::MilF8785c => altitude.clamp(10.0 * FT, 1000.0 * FT),
+        GustModel::Beard => altitude.clamp(50.0, 600.0),
+    }
+}
+
+fn params_at_clipped(turbulence: Turbulence, model: GustModel, altitude: f64) -> GustParams {
     let k = turbulence.scale();
     match model {
         GustModel::MilF8785c => {
-            let h = (altitude / FT).clamp(10.0, 1000.0);
+            let h = altitude / FT;
             // Light W20 = 15 kt; the intensity scales W20 by 1/2/3.
             let sigma_w = 0.1 * 15.0 * KT * k;
             let r = 0.177 + 0.000823 * h;
@@ -254,7 +282,7 @@ pub fn gust_params(turbulence: Turbulence, model: GustModel, altitude: f64) -> G
             }
         }
         GustModel::Beard => {
-            let f = ((altitude - 50.0) / 550.0).clamp(0.0, 1.0);
+            let f = (altitude - 50.0) / 550.0;
             let lerp = |low: f64, medium: f64| low + f * (medium - low);
             let sigma_uv = k * lerp(1.06, 1.5);
             let l_uv = lerp(200.0, 533.0);
@@ -334,6 +362,10 @@ pub struct DrydenGusts {
     z_v: [f64; 2],
     /// w-channel state (z, dz/ds), identity stationary covariance.
     z_w: [f64; 2],
+    /// Clipped altitude of `cached_params` (NaN: none yet). `powf` is the costliest part of a
+    /// step, and near the ground the clipped altitude does not change.
+    cached_altitude: f64,
+    cached_params: GustParams,
 }
 
 impl DrydenGusts {
@@ -349,6 +381,8 @@ impl DrydenGusts {
             x_u: 0.0,
             z_v: [0.0; 2],
             z_w: [0.0; 2],
+            cached_altitude: f64::NAN,
+            cached_params: params_at_clipped(turbulence, model, f64::NAN),
         };
         gusts.draw_stationary();
         gusts
@@ -389,12 +423,19 @@ impl DrydenGusts {
     /// which are undefined at V = 0; altitudes are clipped as in [`gust_params`]. With
     /// [`Turbulence::None`] this returns zero and draws no random numbers. A `dt` that is not
     /// positive and finite leaves the state unchanged and returns the current output.
-    /// No allocation: three `exp_m1`, one `powf`, a few square roots and five normal draws.
+    /// No allocation: one `exp_m1` per distinct scale length (two for MIL-F-8785C, whose
+    /// L_u = L_v), one `powf` (skipped while the clipped altitude is unchanged), at most five
+    /// square roots and five normal draws.
     pub fn step(&mut self, va: f64, altitude: f64, dt: f64) -> Vector3<f64> {
         if self.turbulence == Turbulence::None {
             return Vector3::zeros();
         }
-        let p = gust_params(self.turbulence, self.model, altitude);
+        let clipped = clipped_altitude(self.model, altitude);
+        if clipped != self.cached_altitude {
+            self.cached_params = params_at_clipped(self.turbulence, self.model, clipped);
+            self.cached_altitude = clipped;
+        }
+        let p = self.cached_params;
         if !(dt > 0.0 && dt.is_finite()) {
             return self.output(&p);
         }
@@ -409,14 +450,25 @@ impl DrydenGusts {
             self.normal(),
         );
 
-        // u: exact Ornstein–Uhlenbeck step. expm1 keeps 1 − e^{−2Δs} accurate at small Δs.
-        let em = (-rate / p.l_u).exp_m1();
-        let phi = 1.0 + em;
-        let q = -em * (1.0 + phi);
-        self.x_u = phi * self.x_u + q.max(0.0).sqrt() * n_u;
-
-        advance_second_order(&mut self.z_v, rate / p.l_v, n_v1, n_v2);
-        advance_second_order(&mut self.z_w, rate / p.l_w, n_w1, n_w2);
+        // Both tables have L_u = L_v (and Beard above 600 m L_w too): channels with the same
+        // Δs share the exponential and the Cholesky factor.
+        let step_v = SecondOrderStep::new(rate / p.l_v);
+        let step_w = if p.l_w == p.l_v {
+            step_v
+        } else {
+            SecondOrderStep::new(rate / p.l_w)
+        };
+        // u: exact Ornstein–Uhlenbeck step, x⁺ = e^{−Δs} x + √(1 − e^{−2Δs}) n.
+        let (phi_u, q_u) = if p.l_u == p.l_v {
+            (step_v.e, step_v.one_minus_e2)
+        } else {
+            // expm1 keeps 1 − e^{−2Δs} accurate at small Δs.
+            let em = (-rate / p.l_u).exp_m1();
+            (1.0 + em, -em * (2.0 + em))
+        };
+        self.x_u = phi_u * self.x_u + q_u.sqrt() * n_u;
+        step_v.apply(&mut self.z_v, n_v1, n_v2);
+        step_w.apply(&mut self.z_w, n_w1, n_w2);
 
         self.output(&p)
     }
@@ -429,7 +481,12 @@ impl DrydenGusts {
         if self.turbulence == Turbulence::None {
             return Vector3::zeros();
         }
-        self.output(&gust_params(self.turbulence, self.model, altitude))
+        let clipped = clipped_altitude(self.model, altitude);
+        if clipped == self.cached_altitude {
+            self.output(&self.cached_params)
+        } else {
+            self.output(&params_at_clipped(self.turbulence, self.model, clipped))
+        }
     }
 
     #[inline]
@@ -444,47 +501,91 @@ impl DrydenGusts {
 }
 
 /// Innovation covariance `Q_d = I − Φ Φᵀ` of the normalized second-order filter over a
-/// dimensionless step `d = Δt / T`, returned as (Q11, Q12, Q22) together with `e^{−d}`.
+/// dimensionless step `d = Δt / T`, with the exponentials it is built from.
+#[derive(Debug, Clone, Copy)]
+struct InnovationCov {
+    q11: f64,
+    q12: f64,
+    q22: f64,
+    /// `e^{−d}`.
+    e: f64,
+    /// `1 − e^{−2d}`, accurate at small d.
+    one_minus_e2: f64,
+}
+
 #[inline]
-fn second_order_qd(d: f64) -> (f64, f64, f64, f64) {
+fn second_order_qd(d: f64) -> InnovationCov {
     let em = (-d).exp_m1();
     let e = 1.0 + em;
     let e2 = e * e;
     // 1 − e^{−2d} without cancellation.
-    let one_minus_e2 = -em * (1.0 + e);
+    let one_minus_e2 = -em * (2.0 + em);
     let a = 2.0 * d;
     let q11 = if a < Q11_SERIES_LIMIT {
-        // Q11 = 1 − e^{−a}(1 + a + a²/2) = e^{−a} Σ_{k≥3} a^k/k!; at a < 0.5 the terms up to
-        // k = 16 reach 1e-17 relative.
-        let mut term = a * a * a / 6.0;
-        let mut sum = term;
-        for k in 4..=16 {
-            term *= a / f64::from(k);
-            sum += term;
-        }
-        e2 * sum
+        // Q11 = 1 − e^{−a}(1 + a + a²/2) = e^{−a} Σ_{k≥3} a^k/k!, by Estrin's scheme (short
+        // dependency chains; plain multiply-add since `mul_add` is a libm call on x86-64
+        // builds without FMA).
+        let c = &INV_FACTORIALS_3;
+        let a2 = a * a;
+        let a4 = a2 * a2;
+        let poly = (c[0] + c[1] * a)
+            + a2 * (c[2] + c[3] * a)
+            + a4 * ((c[4] + c[5] * a) + a2 * (c[6] + c[7] * a))
+            + a4 * a4 * (c[8] + c[9] * a);
+        e2 * a2 * a * poly
     } else {
         one_minus_e2 - e2 * (a + 0.5 * a * a)
     };
-    let q12 = 0.5 * a * a * e2;
     // Q22 = 1 − e^{−a}(1 − a + a²/2) = (1 − e^{−a}) + e^{−a}(a − a²/2): the O(a) terms do not
     // cancel, so the closed form is accurate at every d.
     let q22 = one_minus_e2 + e2 * (a - 0.5 * a * a);
-    (q11.max(0.0), q12, q22.max(0.0), e)
+    InnovationCov {
+        q11: q11.max(0.0),
+        q12: 0.5 * a * a * e2,
+        q22: q22.max(0.0),
+        e,
+        one_minus_e2: one_minus_e2.max(0.0),
+    }
 }
 
-/// Exact step of `z'' + 2z' + z = 2ξ` over dimensionless time `d`, with innovation
-/// `chol(Q_d) · (n1, n2)`.
-#[inline]
-fn advance_second_order(z: &mut [f64; 2], d: f64, n1: f64, n2: f64) {
-    let (q11, q12, q22, e) = second_order_qd(d);
-    let (z0, z1) = (z[0], z[1]);
-    let l11 = q11.sqrt();
-    // Q11 underflows to zero only for d below ~1e-100, where Q12 is zero too.
-    let l21 = if l11 > 0.0 { q12 / l11 } else { 0.0 };
-    let l22 = (q22 - l21 * l21).max(0.0).sqrt();
-    z[0] = e * ((1.0 + d) * z0 + d * z1) + l11 * n1;
-    z[1] = e * (-d * z0 + (1.0 - d) * z1) + l21 * n1 + l22 * n2;
+/// One exact step of `z'' + 2z' + z = 2ξ` over dimensionless time `d`: the transition
+/// `Φ(d)` and the Cholesky factor of `Q_d`.
+#[derive(Debug, Clone, Copy)]
+struct SecondOrderStep {
+    d: f64,
+    e: f64,
+    one_minus_e2: f64,
+    l11: f64,
+    l21: f64,
+    l22: f64,
+}
+
+impl SecondOrderStep {
+    #[inline]
+    fn new(d: f64) -> Self {
+        let q = second_order_qd(d);
+        let l11 = q.q11.sqrt();
+        // Q11 underflows to zero only for d below ~1e-100, where Q12 is zero too.
+        let l21 = if l11 > 0.0 { q.q12 / l11 } else { 0.0 };
+        let l22 = (q.q22 - l21 * l21).max(0.0).sqrt();
+        SecondOrderStep {
+            d,
+            e: q.e,
+            one_minus_e2: q.one_minus_e2,
+            l11,
+            l21,
+            l22,
+        }
+    }
+
+    /// `z⁺ = Φ z + chol(Q_d) (n1, n2)`.
+    #[inline]
+    fn apply(&self, z: &mut [f64; 2], n1: f64, n2: f64) {
+        let (d, e) = (self.d, self.e);
+        let (z0, z1) = (z[0], z[1]);
+        z[0] = e * ((1.0 + d) * z0 + d * z1) + self.l11 * n1;
+        z[1] = e * (-d * z0 + (1.0 - d) * z1) + self.l21 * n1 + self.l22 * n2;
+    }
 }
 
 /// A gust time series at constant airspeed `va` and altitude: `round(duration / dt)`
@@ -665,13 +766,8 @@ mod tests {
 
     #[test]
     fn seeds_are_reproducible() {
-        let run = |seed| {
-            gust_series(Turbulence::Light, GustModel::MilF8785c, 15.0, 20.0, 10.0, 0.01, seed)
-                .unwrap()
-        };
-        let bits = |s: &[[f64; 3]]| -> Vec<u64> {
-            s.iter().flat_map(|g| g.iter().map(|v| v.to_bits())).collect()
-        };
+        let run = |seed| gust_series(Turbulence::Light, GustModel::MilF8785c, 15.0, 20.0, 10.0, 0.01, seed).unwrap();
+        let bits = |s: &[[f64; 3]]| -> Vec<u64> { s.iter().flat_map(|g| g.iter().map(|v| v.to_bits())).collect() };
         let (a, b, c) = (run(42), run(42), run(43));
         assert_eq!(a.len(), 1000);
         assert_eq!(bits(&a), bits(&b));
@@ -807,9 +903,7 @@ mod tests {
         );
         assert_eq!(field_of("dryden".parse::<GustModel>().unwrap_err()), "model");
 
-        let series = |va, alt, dur, dt| {
-            gust_series(Turbulence::Light, GustModel::MilF8785c, va, alt, dur, dt, 0)
-        };
+        let series = |va, alt, dur, dt| gust_series(Turbulence::Light, GustModel::MilF8785c, va, alt, dur, dt, 0);
         assert_eq!(field_of(series(20.0, 10.0, 1.0, 0.0).unwrap_err()), "dt");
         assert_eq!(field_of(series(20.0, 10.0, 1.0, -0.01).unwrap_err()), "dt");
         assert_eq!(field_of(series(20.0, 10.0, 1.0, f64::NAN).unwrap_err()), "dt");
@@ -836,8 +930,10 @@ mod tests {
     /// to the series at every scale of Δs.
     #[test]
     fn innovation_covariance_is_accurate() {
-        for d in [1e-12, 1e-8, 1e-5, 1e-3, 0.1, 0.2499999, 0.25, 0.2500001, 0.7, 3.0, 50.0] {
-            let (q11, q12, q22, e) = second_order_qd(d);
+        for d in [
+            1e-12, 1e-8, 1e-5, 1e-3, 0.0499999, 0.05, 0.0500001, 0.25, 0.7, 3.0, 50.0,
+        ] {
+            let InnovationCov { q11, q12, q22, e, .. } = second_order_qd(d);
             let (p11, p12, p21, p22) = (e * (1.0 + d), e * d, -e * d, e * (1.0 - d));
             let i11 = p11 * p11 + p12 * p12 + q11;
             let i12 = p11 * p21 + p12 * p22 + q12;
@@ -850,10 +946,10 @@ mod tests {
                 assert!((q11 / lead - 1.0).abs() < 1e-5, "d = {d}: {q11} vs {lead}");
             }
         }
-        // The series branch (2d < 0.5) agrees with the closed form where the closed form
-        // still has digits to spare, so the switch at d = 0.25 is seamless.
-        for d in [0.05, 0.1, 0.2, 0.249_999_999] {
-            let (series, ..) = second_order_qd(d);
+        // The series branch (2d < 0.1) agrees with the closed form where the closed form
+        // still has digits to spare, so the switch at d = 0.05 is seamless.
+        for d in [0.01, 0.03, 0.049_999_999] {
+            let series = second_order_qd(d).q11;
             let direct = 1.0 - (-2.0 * d).exp() * (1.0 + 2.0 * d + 2.0 * d * d);
             assert!((series - direct).abs() < 1e-15, "d = {d}: {series} vs {direct}");
         }

@@ -125,11 +125,21 @@ pub struct AirData {
 /// (thesis eqs. 2.77–2.78): v_a = v_body − Rᵀ w_steady − w_gust.
 #[inline]
 pub fn air_data(rotation: &Matrix3<f64>, velocity_body: &Vector3<f64>, air: &AirMass) -> AirData {
+    air_data_with_trig(rotation, velocity_body, air).0
+}
+
+/// Air data plus (sin α, cos α), taken from the velocity components rather than by
+/// trigonometry: the derivative is the simulator's hot path.
+#[inline]
+fn air_data_with_trig(rotation: &Matrix3<f64>, velocity_body: &Vector3<f64>, air: &AirMass) -> (AirData, f64, f64) {
     let rel = velocity_body - rotation.tr_mul(&air.steady_ned) - air.gust_body;
     let va = rel.norm();
-    let alpha = rel.z.atan2(rel.x);
+    let alpha = crate::math::atan2(rel.z, rel.x);
     let beta = if va > 0.0 { (rel.y / va).clamp(-1.0, 1.0).asin() } else { 0.0 };
-    AirData { va, alpha, beta }
+    // Plain sqrt, not hypot: components are O(10) m/s, far from overflow, and hypot is slow.
+    let xz = (rel.x * rel.x + rel.z * rel.z).sqrt();
+    let (sin_alpha, cos_alpha) = if xz > 0.0 { (rel.z / xz, rel.x / xz) } else { (0.0, 1.0) };
+    (AirData { va, alpha, beta }, sin_alpha, cos_alpha)
 }
 
 /// Body-to-NED rotation of a unit quaternion (Beard & McLain, Appendix B; the thesis' R_bI).
@@ -309,7 +319,7 @@ impl SixDof {
         air: &AirMass,
     ) -> Wrench {
         let af = &self.airframe;
-        let ad = air_data(rotation, velocity_body, air);
+        let (ad, sa, ca) = air_data_with_trig(rotation, velocity_body, air);
         let (p, q, r) = (rates.x, rates.y, rates.z);
         let va2 = ad.va * ad.va;
         let half_rho_s = 0.5 * af.rho * af.wing_area;
@@ -317,14 +327,14 @@ impl SixDof {
         let half_b = 0.5 * af.span;
 
         let lift = half_rho_s
-            * (va2 * (aero::lift_coefficient(af, ad.alpha) + af.c_l_delta_e * u.delta_e) + ad.va * half_c * af.c_l_q * q);
+            * (va2 * (aero::lift_coefficient_trig(af, ad.alpha, sa, ca) + af.c_l_delta_e * u.delta_e)
+                + ad.va * half_c * af.c_l_q * q);
         let drag = half_rho_s
             * (va2 * (aero::drag_coefficient(af, ad.alpha) + aero::deflection_drag(af, u.delta_e))
                 + ad.va * half_c * af.c_d_q * q);
         let side = half_rho_s
             * (va2 * (af.c_y_0 + af.c_y_beta * ad.beta + af.c_y_delta_a * u.delta_a)
                 + ad.va * half_b * (af.c_y_p * p + af.c_y_r * r));
-        let (sa, ca) = ad.alpha.sin_cos();
         let thrust = aero::thrust(af, ad.va, u.delta_t);
         let gravity_body = rotation.tr_mul(&Vector3::new(0.0, 0.0, af.mass * af.gravity));
         let force = gravity_body + Vector3::new(-drag * ca + lift * sa + thrust, side, -drag * sa - lift * ca);
@@ -455,7 +465,7 @@ impl Model for SixDof {
     }
 
     fn airspeed(&self, x: &State, air: &AirMass) -> f64 {
-        self.air_data(x, air).va
+        (x.velocity_body() - x.rotation().tr_mul(&air.steady_ned) - air.gust_body).norm()
     }
 }
 

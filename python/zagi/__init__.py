@@ -1,0 +1,24 @@
+"""Simulation, trim, autopilots and RL for the automatic landing of the Zagi flying wing.
+
+Frames and units: NED inertial frame, forward-right-down body frame, SI units, radians.
+The physics lives in the Rust core ``zagi._core``; this package re-exports it.
+"""
+
+from zagi._core import (
+    Airframe,
+    Simulator,
+    Wind,
+    ZagiError,
+    dryden_gusts,
+    dryden_parameters,
+)
+
+__all__ = [
+    "Airframe",
+    "Simulator",
+    "Wind",
+    "ZagiError",
+    "dryden_gusts",
+    "dryden_parameters",
+]
+__version__ = "0.1.0"
