@@ -19,11 +19,14 @@
 pub mod aero;
 pub mod control;
 pub mod error;
+pub mod guidance;
 pub mod integrate;
 pub mod linearize;
 pub mod math;
+pub mod model_trim;
 pub mod models;
 pub mod params;
+pub mod scenario;
 pub mod simulator;
 pub mod trim;
 pub mod wind;

@@ -13,8 +13,12 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::error::Error;
+use crate::linearize::{Linearization, StateSpace};
+use crate::model_trim::{trim_model, ModelTrim};
+use crate::models::six_dof::SixDof;
 use crate::params::Airframe;
 use crate::simulator::{AnySimulator, ModelKind};
+use crate::trim::TrimTarget;
 use crate::wind::{self, GustModel, Turbulence, Wind};
 
 create_exception!(_core, ZagiError, PyException, "A numerical failure in the zagi core.");
@@ -237,6 +241,174 @@ fn dryden_parameters<'py>(py: Python<'py>, turbulence: &str, altitude: f64, mode
     )
 }
 
+fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+/// A trim of one model (see `zagi.trim`).
+#[pyclass(name = "Trim", module = "zagi._core", frozen)]
+pub struct PyTrim {
+    inner: ModelTrim,
+    airframe: Airframe,
+    target: TrimTarget,
+    model: &'static str,
+}
+
+#[pymethods]
+impl PyTrim {
+    #[getter]
+    fn model(&self) -> &'static str {
+        self.model
+    }
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        to_dict(py, &self.inner.state())
+    }
+    #[getter]
+    fn controls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        to_dict(py, &self.inner.controls())
+    }
+    #[getter]
+    fn alpha(&self) -> Option<f64> {
+        self.inner.angles()[0]
+    }
+    #[getter]
+    fn beta(&self) -> Option<f64> {
+        self.inner.angles()[1]
+    }
+    #[getter]
+    fn phi(&self) -> Option<f64> {
+        self.inner.angles()[2]
+    }
+    #[getter]
+    fn theta(&self) -> Option<f64> {
+        self.inner.angles()[3]
+    }
+    #[getter]
+    fn residual(&self) -> f64 {
+        self.inner.residual(&self.airframe, &self.target)
+    }
+    #[getter]
+    fn target(&self) -> (f64, f64, f64) {
+        (self.target.va, self.target.gamma, self.target.radius)
+    }
+    fn __repr__(&self) -> String {
+        format!("Trim(model={:?}, va={}, gamma={}, radius={})", self.model, self.target.va, self.target.gamma, self.target.radius)
+    }
+}
+
+/// Trims a model for airspeed `va` (m/s), flight-path angle `gamma` (rad) and turn radius.
+#[pyfunction(name = "trim")]
+#[pyo3(signature = (va, gamma=0.0, radius=f64::INFINITY, model="six_dof", airframe=None))]
+fn trim_py(py: Python<'_>, va: f64, gamma: f64, radius: f64, model: &str, airframe: Option<PyAirframe>) -> PyResult<PyTrim> {
+    let kind: ModelKind = model.parse()?;
+    let airframe = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+    let target = TrimTarget { va, gamma, radius };
+    let inner = py.detach(|| trim_model(kind, &airframe, &target))?;
+    let model = match kind {
+        ModelKind::SixDof => "six_dof",
+        ModelKind::PointMass3d => "point_mass_3d",
+        ModelKind::Coordinated2d => "coordinated_2d",
+        ModelKind::PointMass2d => "point_mass_2d",
+    };
+    Ok(PyTrim { inner, airframe, target, model })
+}
+
+/// A linear state-space subsystem ẋ = A x + B u.
+#[pyclass(name = "StateSpace", module = "zagi._core", frozen)]
+pub struct PyStateSpace {
+    inner: StateSpace,
+}
+
+#[pymethods]
+impl PyStateSpace {
+    #[getter]
+    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.a)
+    }
+    #[getter]
+    fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.b)
+    }
+    #[getter]
+    fn state_names(&self) -> Vec<&'static str> {
+        self.inner.state_names.clone()
+    }
+    #[getter]
+    fn input_names(&self) -> Vec<&'static str> {
+        self.inner.input_names.clone()
+    }
+}
+
+/// The 6-DoF model linearized about a trim (Euler-angle states).
+#[pyclass(name = "Linearization", module = "zagi._core", frozen)]
+pub struct PyLinearization {
+    inner: Linearization,
+}
+
+#[pymethods]
+impl PyLinearization {
+    #[getter]
+    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.a)
+    }
+    #[getter]
+    fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(py, &self.inner.b)
+    }
+    #[getter]
+    fn state_names(&self) -> Vec<&'static str> {
+        self.inner.state_names.clone()
+    }
+    #[getter]
+    fn input_names(&self) -> Vec<&'static str> {
+        self.inner.input_names.clone()
+    }
+    fn longitudinal(&self) -> PyStateSpace {
+        PyStateSpace { inner: self.inner.longitudinal() }
+    }
+    fn lateral(&self) -> PyStateSpace {
+        PyStateSpace { inner: self.inner.lateral() }
+    }
+    fn transfer_functions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = self.inner.transfer_functions();
+        let pairs = [
+            ("a_phi1", t.a_phi1),
+            ("a_phi2", t.a_phi2),
+            ("a_theta1", t.a_theta1),
+            ("a_theta2", t.a_theta2),
+            ("a_theta3", t.a_theta3),
+            ("a_v1", t.a_v1),
+            ("a_v2", t.a_v2),
+            ("a_v3", t.a_v3),
+        ];
+        to_dict(py, &pairs)
+    }
+    fn modes<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let mut out = Vec::new();
+        for m in self.inner.modes()? {
+            let d = to_dict(py, &[("real", m.real), ("imag", m.imag), ("wn", m.wn), ("zeta", m.zeta)])?;
+            d.set_item("name", m.name)?;
+            d.set_item("subsystem", m.subsystem)?;
+            d.set_item("time_constant", m.time_constant)?;
+            out.push(d);
+        }
+        Ok(out)
+    }
+}
+
+/// Linearizes the 6-DoF model about a 6-DoF trim.
+#[pyfunction(name = "linearize")]
+fn linearize_trim(trim: &PyTrim) -> PyResult<PyLinearization> {
+    match &trim.inner {
+        ModelTrim::SixDof(t) => {
+            let model = SixDof::new(trim.airframe.clone());
+            Ok(PyLinearization { inner: crate::linearize::linearize(&model, t) })
+        }
+        _ => Err(Error::invalid("trim", format!("linearize needs a six_dof trim, got {}", trim.model)).into()),
+    }
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ZagiError", m.py().get_type::<ZagiError>())?;
@@ -245,5 +417,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySimulator>()?;
     m.add_function(wrap_pyfunction!(dryden_gusts, m)?)?;
     m.add_function(wrap_pyfunction!(dryden_parameters, m)?)?;
+    m.add_class::<PyTrim>()?;
+    m.add_class::<PyStateSpace>()?;
+    m.add_class::<PyLinearization>()?;
+    m.add_function(wrap_pyfunction!(trim_py, m)?)?;
+    m.add_function(wrap_pyfunction!(linearize_trim, m)?)?;
     Ok(())
 }

@@ -6,19 +6,29 @@ The physics lives in the Rust core ``zagi._core``; this package re-exports it.
 
 from zagi._core import (
     Airframe,
+    Linearization,
     Simulator,
+    StateSpace,
+    Trim,
     Wind,
     ZagiError,
     dryden_gusts,
     dryden_parameters,
+    linearize,
+    trim,
 )
 
 __all__ = [
     "Airframe",
+    "Linearization",
     "Simulator",
+    "StateSpace",
+    "Trim",
     "Wind",
     "ZagiError",
     "dryden_gusts",
     "dryden_parameters",
+    "linearize",
+    "trim",
 ]
 __version__ = "0.1.0"

@@ -1,0 +1,109 @@
+"""The ``zagi`` command line: the project's main jobs.
+
+    zagi demo      a 6-DoF flight from trim in light turbulence: summary and plot
+    zagi trim      trim (and optionally the flight modes) of any model
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import zagi
+
+
+def _trim_report(args: argparse.Namespace) -> dict:
+    radius = math.inf if args.radius is None else args.radius
+    trim = zagi.trim(args.va, gamma=math.radians(args.gamma), radius=radius, model=args.model)
+    report = {
+        "model": args.model,
+        "va": args.va,
+        "gamma_deg": args.gamma,
+        "radius": None if math.isinf(radius) else radius,
+        "state": trim.state,
+        "controls": trim.controls,
+        "alpha": trim.alpha,
+        "beta": trim.beta,
+        "phi": trim.phi,
+        "theta": trim.theta,
+        "residual": trim.residual,
+    }
+    if args.modes:
+        if args.model != "six_dof":
+            raise ValueError("modes: only the six_dof model has flight modes")
+        report["modes"] = zagi.linearize(trim).modes()
+    return report
+
+
+def _print_trim(report: dict) -> None:
+    radius = "straight" if report["radius"] is None else f"R = {report['radius']:g} m"
+    print(f"trim of {report['model']}: Va = {report['va']:g} m/s, gamma = {report['gamma_deg']:g} deg, {radius}")
+    for key in ("alpha", "beta", "phi", "theta"):
+        if report[key] is not None:
+            print(f"  {key:<8} {report[key]:+.6f} rad  ({math.degrees(report[key]):+8.3f} deg)")
+    print("  state:")
+    for name, value in report["state"].items():
+        print(f"    {name:<8} {value:+.6f}")
+    print("  controls:")
+    for name, value in report["controls"].items():
+        unit = "" if name in ("delta_t", "thrust", "c_l", "u1", "a_lon", "a_lat") else f"  ({math.degrees(value):+8.3f} deg)"
+        print(f"    {name:<12} {value:+.6f}{unit}")
+    print(f"  residual {report['residual']:.3e}")
+    if "modes" in report:
+        print(f"\n  {'subsystem':<13}{'mode':<14}{'eigenvalue':>26}{'wn':>10}{'zeta':>9}{'tau [s]':>10}")
+        for m in report["modes"]:
+            eig = f"{m['real']:+.4f} {'+' if m['imag'] >= 0 else '-'} {abs(m['imag']):.4f}j"
+            tau = "" if m["time_constant"] is None else f"{m['time_constant']:.3f}"
+            print(f"  {m['subsystem']:<13}{m['name']:<14}{eig:>26}{m['wn']:>10.4f}{m['zeta']:>9.4f}{tau:>10}")
+
+
+def cmd_trim(args: argparse.Namespace) -> int:
+    report = _trim_report(args)
+    if args.json:
+        print(json.dumps(report, indent=2, allow_nan=False))
+    else:
+        _print_trim(report)
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    from zagi.demo import run_demo
+
+    run_demo(Path(args.out), seed=args.seed)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="zagi", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    demo = sub.add_parser("demo", help="the main job: a 6-DoF flight in light turbulence")
+    demo.add_argument("--out", default="out/demo", help="folder for the plot and CSV")
+    demo.add_argument("--seed", type=int, default=1)
+    demo.set_defaults(func=cmd_demo)
+
+    trim = sub.add_parser("trim", help="trim a model and optionally list its flight modes")
+    trim.add_argument("--va", type=float, required=True, help="airspeed, m/s")
+    trim.add_argument("--gamma", type=float, default=0.0, help="flight-path angle, degrees (+ climb)")
+    trim.add_argument("--radius", type=float, default=None, help="turn radius, m (+ right, - left; omit for straight)")
+    trim.add_argument("--model", default="six_dof", choices=["six_dof", "point_mass_3d", "coordinated_2d", "point_mass_2d"])
+    trim.add_argument("--modes", action="store_true", help="also print the flight modes (six_dof)")
+    trim.add_argument("--json", action="store_true", help="print JSON for scripts")
+    trim.set_defaults(func=cmd_trim)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, zagi.ZagiError) as err:
+        print(f"zagi {args.command}: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,89 @@
+"""The demo flight: the Zagi released from its level trim into light Dryden turbulence.
+
+Open loop (trim controls held), 60 s at 100 Hz, so the summary shows how much the gusts
+alone disturb the airframe: airspeed, attitude and altitude excursions.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+import zagi
+
+VA, DURATION, DT = 13.0, 60.0, 0.01
+
+
+def fly(seed: int) -> tuple[dict, np.ndarray, list[str]]:
+    trim = zagi.trim(VA)
+    wind = zagi.Wind(steady_ned=(0.0, 0.0, 0.0), turbulence="light")
+    sim = zagi.Simulator(model="six_dof", wind=wind, dt=DT, seed=seed)
+    sim.reset(trim.state)
+    controls = {k: trim.controls[k] for k in ("delta_e", "delta_a", "delta_t")}
+    names = ["t", "pn", "pe", "h", "va", "alpha", "beta", "phi", "theta", "psi", "gust_u", "gust_v", "gust_w"]
+    rows = []
+    for _ in range(int(round(DURATION / DT))):
+        sim.step(controls)
+        s, o = sim.state, sim.outputs
+        rows.append([sim.time, s["pn"], s["pe"], o["h"], o["va"], o["alpha"], o["beta"], o["phi"], o["theta"],
+                     o["psi"], o["gust_u"], o["gust_v"], o["gust_w"]])
+    return {"trim": trim}, np.array(rows), names
+
+
+def summarize(data: np.ndarray, names: list[str]) -> dict[str, float]:
+    col = {n: data[:, i] for i, n in enumerate(names)}
+    return {
+        "altitude change [m]": col["h"][-1] - col["h"][0],
+        "airspeed mean [m/s]": col["va"].mean(),
+        "airspeed std [m/s]": col["va"].std(),
+        "alpha range [deg]": math.degrees(np.ptp(col["alpha"])),
+        "roll max |phi| [deg]": math.degrees(np.abs(col["phi"]).max()),
+        "pitch range [deg]": math.degrees(np.ptp(col["theta"])),
+        "gust sigma u, v, w [m/s]": (col["gust_u"].std(), col["gust_v"].std(), col["gust_w"].std()),
+    }
+
+
+def plot(data: np.ndarray, names: list[str], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    col = {n: data[:, i] for i, n in enumerate(names)}
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7))
+    ax[0, 0].plot(col["pe"], col["pn"])
+    ax[0, 0].set(xlabel="east [m]", ylabel="north [m]", title="ground track")
+    ax[0, 0].axis("equal")
+    ax[0, 1].plot(col["t"], col["h"])
+    ax[0, 1].set(xlabel="t [s]", ylabel="h [m]", title="altitude")
+    ax[1, 0].plot(col["t"], col["va"])
+    ax[1, 0].set(xlabel="t [s]", ylabel="Va [m/s]", title="airspeed")
+    for key in ("alpha", "phi", "theta"):
+        ax[1, 1].plot(col["t"], np.degrees(col[key]), label=key)
+    ax[1, 1].set(xlabel="t [s]", ylabel="[deg]", title="attitude")
+    ax[1, 1].legend()
+    fig.suptitle(f"Zagi from level trim at {VA:g} m/s, open loop, light MIL-F-8785C turbulence")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run_demo(out: Path, seed: int = 1) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    meta, data, names = fly(seed)
+    trim = meta["trim"]
+    print(f"Level trim at {VA:g} m/s: alpha = {math.degrees(trim.alpha):.2f} deg, "
+          f"delta_e = {math.degrees(trim.controls['delta_e']):.2f} deg, delta_t = {trim.controls['delta_t']:.3f}")
+    print(f"{DURATION:g} s open loop in light turbulence (seed {seed}):")
+    for key, value in summarize(data, names).items():
+        text = ", ".join(f"{v:.3f}" for v in value) if isinstance(value, tuple) else f"{value:.3f}"
+        print(f"  {key:<28} {text}")
+    with open(out / "flight.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(names)
+        writer.writerows(data.tolist())
+    plot(data, names, out / "flight.png")
+    print(f"wrote {out / 'flight.csv'} and {out / 'flight.png'}")

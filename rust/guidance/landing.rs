@@ -1,0 +1,282 @@
+//! Landing guidance: centreline, glide slope, exponential flare (`landing.md`, "Guidance
+//! laws"; book ch. 10 for the lateral field).
+//!
+//! **Lateral.** The centreline is a straight line of course 0 through the aim point, flown
+//! with the vector field of [`crate::guidance::path::StraightLine`]: e_y = y,
+//! χ_c = −χ_∞ (2/π) atan(k_path y). Tracking a *course* in a crosswind makes the aircraft
+//! crab into the wind by itself (ψ − χ = asin(V_w,cross/V_a)).
+//!
+//! **Decrab.** A good autoland aligns the heading with the runway just before touchdown.
+//! The Zagi has no rudder: the only yawing moments are adverse aileron yaw
+//! (C_nδa = −0.0033, fifty times weaker than the roll power C_ℓδa = 0.168) and the
+//! weathercock term, which is almost zero (C_nβ = −0.0004). Turning the nose without
+//! turning the flight path would need a sustained sideslip, i.e. a sustained yawing
+//! moment, that the airframe cannot make; banking to hold the track in a slip would need
+//! φ ≈ atan(V_w/V_a …) far beyond the ±5° allowed near the ground. So this guidance does
+//! *not* decrab: it keeps tracking the centreline course (crabbed) through the flare with
+//! the roll limited to ±5° (landing.md, "roll near ground"), and the touchdown record
+//! reports the crab angle ψ − ψ_rwy (≈ asin(4/13) ≈ 18° in a 4 m/s crosswind at 13 m/s).
+//! A belly-landing flying wing slides on touchdown, so the crab costs no gear.
+//!
+//! **Vertical.** A glide path of angle γ_gs through the point (0, h_aim) of the runway
+//! frame:
+//!
+//! ```text
+//! h_ref = h_aim − x tan γ_gs,   ḣ_ref = −V_x tan γ_gs   (V_x: along-track ground speed),
+//! ```
+//!
+//! with ḣ_ref fed forward. From the height h_f (measured), the flare follows the
+//! exponential of landing.md, ḣ = −(h + h0)/τ, with τ = h_f / (V sin γ − ḣ_TD) and
+//! h0 = τ ḣ_TD, so that the sink is continuous at flare entry and equals ḣ_TD at h = 0. The
+//! flare is written as a path over the ground (x), not over time, so that it stays
+//! consistent with the glide path when the ground speed drifts: with x_e, h_e, V_e the
+//! along-track position, height and along-track speed at entry,
+//!
+//! ```text
+//! h_ref(x) = (h_e + h0) exp(−(x − x_e)/(τ V_e)) − h0,   ḣ_ref = −V_x (h_ref + h0)/(τ V_e).
+//! ```
+//!
+//! The throttle is cut in the flare (both ArduPlane and PX4 do so): the airframe bleeds
+//! speed while the elevator holds the path. The flare covers
+//! L = τ V_e ln((h_f + h0)/h0) of ground; h_aim is chosen so that the nominal touchdown
+//! (at the approach speed, calm air) lands [`LandingConfig::touchdown_target`] metres past
+//! the aim point: h_aim = h_f + (x_td − L) tan γ_gs, the glide path then meets the ground
+//! L − x_td before the aim point (it "aims" at the flare, as a pilot does).
+
+use crate::control::autopilot::{Commands, FlightMode};
+use crate::control::Flight;
+use crate::error::{require_positive, Error, Result};
+use crate::guidance::path::StraightLine;
+
+/// Parameters of the landing guidance.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LandingConfig {
+    /// Approach airspeed, m/s.
+    pub approach_speed: f64,
+    /// Glide-slope angle γ_gs (positive, descending), rad.
+    pub glide_slope: f64,
+    /// Flare height h_f, m.
+    pub flare_height: f64,
+    /// Touchdown sink rate ḣ_TD (positive), m/s.
+    pub touchdown_sink: f64,
+    /// Nominal touchdown point past the aim point, m.
+    pub touchdown_target: f64,
+    /// Roll limit on the approach, rad.
+    pub approach_roll_limit: f64,
+    /// Roll limit in the flare, rad (landing.md: ±5° near the ground).
+    pub flare_roll_limit: f64,
+    /// Pitch-command limits on the approach (min, max), rad.
+    pub approach_pitch: (f64, f64),
+    /// Pitch-command limits in the flare (min, max), rad.
+    pub flare_pitch: (f64, f64),
+    /// χ_∞ of the centreline field, rad.
+    pub chi_inf: f64,
+    /// k_path of the centreline field, 1/m.
+    pub k_path: f64,
+}
+
+impl Default for LandingConfig {
+    /// 13 m/s on a 4° glide slope, flare from 2 m to 0.25 m/s, nominal touchdown 5 m past
+    /// the aim point. 13 m/s and 4° are the slowest and steepest pair in the brief's range
+    /// that the Zagi trims with throttle to spare (δt* = 0.17): the airframe's deflection
+    /// drag is negative at the nose-up trim elevator, so it is slippery, and at 12 m/s no
+    /// steady descent steeper than 3° exists (δt* would be negative); at 13 m/s, 5° fails
+    /// the same way.
+    fn default() -> Self {
+        LandingConfig {
+            approach_speed: 13.0,
+            glide_slope: 4f64.to_radians(),
+            flare_height: 2.0,
+            touchdown_sink: 0.25,
+            touchdown_target: 5.0,
+            approach_roll_limit: 25f64.to_radians(),
+            flare_roll_limit: 5f64.to_radians(),
+            approach_pitch: (-15f64.to_radians(), 20f64.to_radians()),
+            flare_pitch: (0.0, 15f64.to_radians()),
+            chi_inf: StraightLine::CHI_INF,
+            k_path: StraightLine::K_PATH,
+        }
+    }
+}
+
+impl LandingConfig {
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("landing.approach_speed", self.approach_speed)?;
+        require_positive("landing.glide_slope", self.glide_slope)?;
+        require_positive("landing.flare_height", self.flare_height)?;
+        require_positive("landing.touchdown_sink", self.touchdown_sink)?;
+        require_positive("landing.flare_roll_limit", self.flare_roll_limit)?;
+        require_positive("landing.approach_roll_limit", self.approach_roll_limit)?;
+        crate::error::require_finite("landing.touchdown_target", self.touchdown_target)?;
+        if self.glide_slope >= 0.5 {
+            return Err(Error::invalid("landing.glide_slope", "must be below 0.5 rad"));
+        }
+        let v = self.approach_speed * self.glide_slope.sin();
+        if v <= self.touchdown_sink {
+            return Err(Error::invalid(
+                "landing.touchdown_sink",
+                format!("must be below the glide-slope sink rate {v:.3} m/s"),
+            ));
+        }
+        StraightLine { x: 0.0, y: 0.0, course: 0.0, chi_inf: self.chi_inf, k_path: self.k_path }.validated()?;
+        Ok(())
+    }
+
+    /// Flare time constant τ = h_f / (V tan γ − ḣ_TD) for along-track ground speed `v`, s.
+    pub fn flare_tau(&self, v: f64) -> f64 {
+        self.flare_height / (v * self.glide_slope.tan() - self.touchdown_sink).max(0.05)
+    }
+
+    /// Ground length of the flare at along-track speed `v`, m.
+    pub fn flare_length(&self, v: f64) -> f64 {
+        let tau = self.flare_tau(v);
+        let h0 = tau * self.touchdown_sink;
+        tau * v * ((self.flare_height + h0) / h0).ln()
+    }
+
+    /// Height of the glide path over the aim point, h_aim, m (see the module docs).
+    pub fn glide_path_height(&self) -> f64 {
+        let v = self.approach_speed * self.glide_slope.cos();
+        self.flare_height + (self.touchdown_target - self.flare_length(v)) * self.glide_slope.tan()
+    }
+}
+
+/// The flare's path, fixed at entry.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Flare {
+    /// Along-track position at entry, m.
+    pub x_entry: f64,
+    /// Height at entry, m.
+    pub h_entry: f64,
+    /// Along-track ground speed at entry, m/s.
+    pub v_entry: f64,
+    /// Time constant τ, s.
+    pub tau: f64,
+    /// Offset h0 = τ ḣ_TD, m.
+    pub h0: f64,
+}
+
+/// Landing guidance with its phase memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LandingGuidance {
+    /// Parameters.
+    pub config: LandingConfig,
+    line: StraightLine,
+    h_aim: f64,
+    flare: Option<Flare>,
+}
+
+impl LandingGuidance {
+    /// Guidance for a validated configuration.
+    pub fn new(config: LandingConfig) -> Result<LandingGuidance> {
+        config.validate()?;
+        let line = StraightLine { x: 0.0, y: 0.0, course: 0.0, chi_inf: config.chi_inf, k_path: config.k_path };
+        Ok(LandingGuidance { config, line, h_aim: config.glide_path_height(), flare: None })
+    }
+
+    /// Back to the approach phase.
+    pub fn reset(&mut self) {
+        self.flare = None;
+    }
+
+    /// Height of the glide path over the aim point, m.
+    pub fn glide_path_height(&self) -> f64 {
+        self.h_aim
+    }
+
+    /// Glide-path height at along-track position `x`, m.
+    pub fn glide_path(&self, x: f64) -> f64 {
+        self.h_aim - x * self.config.glide_slope.tan()
+    }
+
+    /// The flare, once entered.
+    pub fn flare(&self) -> Option<&Flare> {
+        self.flare.as_ref()
+    }
+
+    /// Commands for the measured flight (enters the flare when h ≤ h_f).
+    pub fn update(&mut self, f: &Flight) -> Commands {
+        let c = &self.config;
+        let lateral = self.line.command(f.x, f.y);
+        if self.flare.is_none() && f.h <= c.flare_height {
+            let v = f.vx.max(1.0);
+            let tau = c.flare_tau(v) * (f.h.max(0.05) / c.flare_height);
+            self.flare = Some(Flare { x_entry: f.x, h_entry: f.h, v_entry: v, tau, h0: tau * c.touchdown_sink });
+        }
+        let tan_gs = c.glide_slope.tan();
+        match self.flare {
+            None => Commands {
+                course: lateral.course,
+                course_rate: 0.0,
+                altitude: self.glide_path(f.x),
+                climb_rate: -f.vx * tan_gs,
+                airspeed: c.approach_speed,
+                throttle_cut: false,
+                roll_limit: c.approach_roll_limit,
+                pitch_min: c.approach_pitch.0,
+                pitch_max: c.approach_pitch.1,
+                mode: FlightMode::Approach,
+            },
+            Some(fl) => {
+                let s = (f.x - fl.x_entry).max(0.0) / (fl.tau * fl.v_entry);
+                let h_ref = (fl.h_entry + fl.h0) * (-s).exp() - fl.h0;
+                Commands {
+                    course: lateral.course,
+                    course_rate: 0.0,
+                    altitude: h_ref,
+                    climb_rate: -f.vx * (h_ref + fl.h0) / (fl.tau * fl.v_entry),
+                    airspeed: c.approach_speed,
+                    throttle_cut: true,
+                    roll_limit: c.flare_roll_limit,
+                    pitch_min: c.flare_pitch.0,
+                    pitch_max: c.flare_pitch.1,
+                    mode: FlightMode::Flare,
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn flare_matches_landing_md_example() {
+        // landing.md: 12 m/s, 5°, h_f = 2 m, 0.25 m/s: τ ≈ 2.5 s, ≈ 3.6 s and ≈ 43 m.
+        let c = LandingConfig { approach_speed: 12.0, glide_slope: 5f64.to_radians(), ..LandingConfig::default() };
+        let v = 12.0 * c.glide_slope.cos();
+        let tau = c.flare_tau(v);
+        assert!((tau - 2.5).abs() < 0.1, "tau {tau}");
+        let len = c.flare_length(v);
+        assert!((len - 43.0).abs() < 2.0, "length {len}");
+    }
+
+    #[test]
+    fn glide_path_then_continuous_flare() {
+        let mut g = LandingGuidance::new(LandingConfig::default()).unwrap();
+        let c = g.config;
+        let v = c.approach_speed * c.glide_slope.cos();
+        let x_f = (g.glide_path_height() - c.flare_height) / c.glide_slope.tan();
+        let before = Flight { x: x_f - 0.01, h: c.flare_height + 0.001, vx: v, ..Flight::default() };
+        let a = g.update(&before);
+        assert_eq!(a.mode, FlightMode::Approach);
+        assert_relative_eq!(a.climb_rate, -v * c.glide_slope.tan());
+        let at = Flight { x: x_f, h: c.flare_height, vx: v, ..Flight::default() };
+        let b = g.update(&at);
+        assert_eq!(b.mode, FlightMode::Flare);
+        assert!(b.throttle_cut);
+        assert_relative_eq!(b.altitude, c.flare_height, epsilon = 1e-12);
+        assert_relative_eq!(b.climb_rate, a.climb_rate, epsilon = 1e-9);
+        // Following the reference path down, it reaches h = 0 at the target point with ḣ_TD.
+        let fl = *g.flare().unwrap();
+        let s_end = ((fl.h_entry + fl.h0) / fl.h0).ln();
+        let x_end = fl.x_entry + s_end * fl.tau * fl.v_entry;
+        assert_relative_eq!(x_end, c.touchdown_target, epsilon = 1e-6);
+        let end = g.update(&Flight { x: x_end, h: 0.01, vx: v, ..Flight::default() });
+        assert_relative_eq!(end.altitude, 0.0, epsilon = 1e-9);
+        assert_relative_eq!(end.climb_rate, -c.touchdown_sink, epsilon = 1e-9);
+    }
+}

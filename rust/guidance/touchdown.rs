@@ -1,0 +1,380 @@
+//! Ground contact and the touchdown verdict (`landing.md`, "Touchdown criteria for the
+//! Zagi").
+//!
+//! **Contact.** The ground plane is h = 0 (h of the centre of mass: the Zagi is a belly
+//! lander without gear). Between two samples with h_k > 0 ≥ h_{k+1}, contact happens at
+//! the fraction s = h_k / (h_k − h_{k+1}) of the step, and every touchdown figure is the
+//! linear interpolation of the two samples at s ([`detect`]), so the verdict does not
+//! depend on the step length.
+//!
+//! **Verdict** ([`judge`], a pure function):
+//!
+//! | quantity | good | success (acceptable) | otherwise: fail, with reason |
+//! |---|---|---|---|
+//! | sink rate | ≤ 0.5 m/s | ≤ 1.0 m/s | `hard` (> 1.0; > 1.5 is hard in landing.md), `crash` (> 2.1) |
+//! | lateral offset | ≤ 1 m | ≤ 2 m | `off_strip` |
+//! | along-track from aim point | −5 … +15 m | −10 … +30 m | `short` / `long` |
+//! | roll | ≤ 5° | ≤ 10° | `wingtip_strike` |
+//! | pitch | 0 … 10° | −2 … +15° | `nose_first` / `tail_strike` |
+//! | airspeed | V_s … 1.3 V_s | ≥ V_s | `stall` |
+//!
+//! landing.md leaves sink rates between 1.0 and 1.5 m/s outside both "acceptable" and
+//! "hard": here they are not a success (reason `hard`). Airspeed has no separate
+//! "acceptable" band in landing.md; a success only requires the wing still to fly
+//! (Va ≥ V_s).
+//!
+//! **Stall speed.** [`stall_speed`]: V_s = √(2 m g / (ρ S C_L,max)), with C_L,max the
+//! largest *trimmed* lift coefficient of the model — the maximum over attached-flow α ∈
+//! [0, α_stall] of C_L(α) + C_Lδe δe(α), where δe(α) = −(C_m0 + C_mα α)/C_mδe balances
+//! the pitching moment (rate terms are zero in steady flight). For the Zagi of Table E.1:
+//! α_stall = 0.415 rad (23.8°), C_L,max ≈ 1.32, V_s ≈ 8.4 m/s, 1.3 V_s ≈ 10.9 m/s. The
+//! level 6-DoF trim exists down to about 9.5 m/s, where the (braking) propeller, not the
+//! wing, runs out: δt → 0.
+//!
+//! Note on the "good" band: the Zagi flies at high α when slow (α* = 13.6° at 11 m/s, 9.4°
+//! at 13 m/s), so a touchdown at Va ≤ 1.3 V_s ≈ 10.9 m/s has θ ≈ α − 1° ≈ 13°, outside the
+//! good pitch band 0…10°. For this airframe the good-pitch and good-airspeed bands of
+//! landing.md (scaled from conventional aircraft) do not overlap; the reported
+//! good-landing rate is therefore zero by construction unless the criteria are rescaled.
+
+use crate::control::Flight;
+use crate::guidance::wrap_angle;
+use crate::params::Airframe;
+
+/// The touchdown figures at the interpolated instant of ground contact.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Touchdown {
+    /// Time of contact, s.
+    pub time: f64,
+    /// Sink rate −ḣ, m/s (positive descending).
+    pub sink_rate: f64,
+    /// Along-track position from the aim point, m (positive beyond it).
+    pub along_track: f64,
+    /// Lateral offset from the centreline, m (positive right).
+    pub lateral: f64,
+    /// Roll φ, rad.
+    pub roll: f64,
+    /// Pitch θ, rad.
+    pub pitch: f64,
+    /// Airspeed V_a, m/s.
+    pub airspeed: f64,
+    /// Ground speed, m/s.
+    pub ground_speed: f64,
+    /// Heading minus runway heading (crab angle), rad.
+    pub crab: f64,
+    /// Course minus runway heading (drift of the ground track), rad.
+    pub course: f64,
+}
+
+impl Touchdown {
+    /// The figures of one measured instant.
+    pub fn from_flight(f: &Flight) -> Touchdown {
+        Touchdown {
+            time: f.time,
+            sink_rate: -f.h_dot,
+            along_track: f.x,
+            lateral: f.y,
+            roll: f.phi,
+            pitch: f.theta,
+            airspeed: f.va,
+            ground_speed: f.ground_speed,
+            crab: wrap_angle(f.psi),
+            course: wrap_angle(f.course),
+        }
+    }
+
+    /// Name–value pairs (SI units, radians).
+    pub fn to_pairs(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("time", self.time),
+            ("sink_rate", self.sink_rate),
+            ("along_track", self.along_track),
+            ("lateral", self.lateral),
+            ("roll", self.roll),
+            ("pitch", self.pitch),
+            ("airspeed", self.airspeed),
+            ("ground_speed", self.ground_speed),
+            ("crab", self.crab),
+            ("course", self.course),
+        ]
+    }
+}
+
+/// Contact between two consecutive samples: `Some` when h crosses from above zero to zero
+/// or below, with the figures interpolated at the crossing.
+pub fn detect(previous: &Flight, current: &Flight) -> Option<Touchdown> {
+    if previous.h > 0.0 && current.h <= 0.0 {
+        let s = previous.h / (previous.h - current.h);
+        Some(Touchdown::from_flight(&previous.lerp(current, s)))
+    } else {
+        None
+    }
+}
+
+/// Quality class of a touchdown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Every figure in the "good" band.
+    Good,
+    /// Every figure acceptable, at least one outside "good".
+    Success,
+    /// At least one figure unacceptable.
+    Fail,
+}
+
+/// Why a touchdown failed (the first criterion violated, in the table's order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailReason {
+    /// Sink rate above 2.1 m/s.
+    Crash,
+    /// Sink rate above the acceptable 1.0 m/s.
+    Hard,
+    /// Lateral offset beyond the acceptable 2 m.
+    OffStrip,
+    /// Before the acceptable window (short of the threshold).
+    Short,
+    /// Past the acceptable window.
+    Long,
+    /// Roll beyond the acceptable 10°.
+    WingtipStrike,
+    /// Pitch below −2°.
+    NoseFirst,
+    /// Pitch above 15°.
+    TailStrike,
+    /// Airspeed below V_s before contact.
+    Stall,
+}
+
+impl FailReason {
+    /// Lower-case name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            FailReason::Crash => "crash",
+            FailReason::Hard => "hard",
+            FailReason::OffStrip => "off_strip",
+            FailReason::Short => "short",
+            FailReason::Long => "long",
+            FailReason::WingtipStrike => "wingtip_strike",
+            FailReason::NoseFirst => "nose_first",
+            FailReason::TailStrike => "tail_strike",
+            FailReason::Stall => "stall",
+        }
+    }
+}
+
+/// The verdict: class and, for a fail, the reason; `not_good` names the first figure
+/// outside the good band (None for a good landing).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Verdict {
+    /// Good, success or fail.
+    pub outcome: Outcome,
+    /// For a fail: the first criterion violated.
+    pub reason: Option<FailReason>,
+    /// The first figure outside the good band, by name (None when good).
+    pub not_good: Option<&'static str>,
+}
+
+impl Verdict {
+    /// Whether the landing is acceptable (good or success).
+    pub fn is_success(&self) -> bool {
+        self.outcome != Outcome::Fail
+    }
+    /// Whether the landing is good.
+    pub fn is_good(&self) -> bool {
+        self.outcome == Outcome::Good
+    }
+}
+
+/// The limits of the verdict (defaults: landing.md's table).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Criteria {
+    /// Stall speed V_s, m/s.
+    pub stall_speed: f64,
+    /// Good sink rate, m/s.
+    pub good_sink: f64,
+    /// Acceptable sink rate, m/s.
+    pub max_sink: f64,
+    /// Crash sink rate, m/s.
+    pub crash_sink: f64,
+    /// Good |lateral| offset, m.
+    pub good_lateral: f64,
+    /// Acceptable |lateral| offset, m.
+    pub max_lateral: f64,
+    /// Good along-track window (min, max), m.
+    pub good_along: (f64, f64),
+    /// Acceptable along-track window (min, max), m.
+    pub along: (f64, f64),
+    /// Good |roll|, rad.
+    pub good_roll: f64,
+    /// Acceptable |roll|, rad.
+    pub max_roll: f64,
+    /// Good pitch window, rad.
+    pub good_pitch: (f64, f64),
+    /// Acceptable pitch window, rad.
+    pub pitch: (f64, f64),
+    /// Upper bound of the good airspeed band as a multiple of V_s.
+    pub good_speed_ratio: f64,
+}
+
+impl Criteria {
+    /// landing.md's limits with the given stall speed.
+    pub fn new(stall_speed: f64) -> Criteria {
+        Criteria {
+            stall_speed,
+            good_sink: 0.5,
+            max_sink: 1.0,
+            crash_sink: 2.1,
+            good_lateral: 1.0,
+            max_lateral: 2.0,
+            good_along: (-5.0, 15.0),
+            along: (-10.0, 30.0),
+            good_roll: 5f64.to_radians(),
+            max_roll: 10f64.to_radians(),
+            good_pitch: (0.0, 10f64.to_radians()),
+            pitch: (-2f64.to_radians(), 15f64.to_radians()),
+            good_speed_ratio: 1.3,
+        }
+    }
+
+    /// landing.md's limits with the stall speed of `airframe` ([`stall_speed`]).
+    pub fn for_airframe(airframe: &Airframe) -> Criteria {
+        Criteria::new(stall_speed(airframe))
+    }
+}
+
+/// Judges a touchdown against the criteria (pure; see the module table).
+pub fn judge(t: &Touchdown, c: &Criteria) -> Verdict {
+    let within = |v: f64, (lo, hi): (f64, f64)| v >= lo && v <= hi;
+    let reason = if !(t.sink_rate <= c.crash_sink) {
+        Some(FailReason::Crash)
+    } else if t.sink_rate > c.max_sink {
+        Some(FailReason::Hard)
+    } else if !(t.lateral.abs() <= c.max_lateral) {
+        Some(FailReason::OffStrip)
+    } else if !(t.along_track >= c.along.0) {
+        Some(FailReason::Short)
+    } else if !(t.along_track <= c.along.1) {
+        Some(FailReason::Long)
+    } else if !(t.roll.abs() <= c.max_roll) {
+        Some(FailReason::WingtipStrike)
+    } else if !(t.pitch >= c.pitch.0) {
+        Some(FailReason::NoseFirst)
+    } else if !(t.pitch <= c.pitch.1) {
+        Some(FailReason::TailStrike)
+    } else if !(t.airspeed >= c.stall_speed) {
+        Some(FailReason::Stall)
+    } else {
+        None
+    };
+    let not_good = if t.sink_rate > c.good_sink {
+        Some("sink_rate")
+    } else if t.lateral.abs() > c.good_lateral {
+        Some("lateral")
+    } else if !within(t.along_track, c.good_along) {
+        Some("along_track")
+    } else if t.roll.abs() > c.good_roll {
+        Some("roll")
+    } else if !within(t.pitch, c.good_pitch) {
+        Some("pitch")
+    } else if !within(t.airspeed, (c.stall_speed, c.good_speed_ratio * c.stall_speed)) {
+        Some("airspeed")
+    } else {
+        None
+    };
+    let outcome = match (reason, not_good) {
+        (Some(_), _) => Outcome::Fail,
+        (None, Some(_)) => Outcome::Success,
+        (None, None) => Outcome::Good,
+    };
+    Verdict { outcome, reason, not_good }
+}
+
+/// Largest trimmed lift coefficient of the attached-flow lift curve (see the module docs).
+pub fn trimmed_lift_max(af: &Airframe) -> f64 {
+    let stall = crate::aero::alpha_stall(af);
+    let n = 400;
+    (0..=n)
+        .map(|i| {
+            let alpha = stall * i as f64 / n as f64;
+            let delta_e = -(af.c_m_0 + af.c_m_alpha * alpha) / af.c_m_delta_e;
+            crate::aero::lift_coefficient(af, alpha) + af.c_l_delta_e * delta_e
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Stall speed V_s = √(2 m g / (ρ S C_L,max)) of the airframe, m/s (see the module docs).
+pub fn stall_speed(af: &Airframe) -> f64 {
+    (2.0 * af.mass * af.gravity / (af.rho * af.wing_area * trimmed_lift_max(af))).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn nominal() -> Touchdown {
+        Touchdown {
+            time: 0.0,
+            sink_rate: 0.3,
+            along_track: 4.0,
+            lateral: 0.2,
+            roll: 0.02,
+            pitch: 0.1,
+            airspeed: 10.0,
+            ground_speed: 10.0,
+            crab: 0.0,
+            course: 0.0,
+        }
+    }
+
+    #[test]
+    fn stall_speed_of_the_zagi() {
+        let af = Airframe::zagi();
+        let vs = stall_speed(&af);
+        assert!(vs > 7.5 && vs < 9.5, "V_s = {vs}");
+        // No level trim exists below V_s.
+        let model = crate::models::six_dof::SixDof::new(af);
+        assert!(crate::trim::trim_six_dof(&model, &crate::trim::TrimTarget::straight(vs - 0.1, 0.0)).is_err());
+    }
+
+    #[test]
+    fn verdict_table() {
+        let c = Criteria::new(8.4);
+        assert_eq!(judge(&nominal(), &c).outcome, Outcome::Good);
+        let v = judge(&Touchdown { sink_rate: 0.8, ..nominal() }, &c);
+        assert_eq!((v.outcome, v.not_good), (Outcome::Success, Some("sink_rate")));
+        let cases = [
+            (Touchdown { sink_rate: 1.2, ..nominal() }, FailReason::Hard),
+            (Touchdown { sink_rate: 2.5, ..nominal() }, FailReason::Crash),
+            (Touchdown { sink_rate: f64::NAN, ..nominal() }, FailReason::Crash),
+            (Touchdown { lateral: -2.5, ..nominal() }, FailReason::OffStrip),
+            (Touchdown { along_track: -11.0, ..nominal() }, FailReason::Short),
+            (Touchdown { along_track: 31.0, ..nominal() }, FailReason::Long),
+            (Touchdown { roll: -0.2, ..nominal() }, FailReason::WingtipStrike),
+            (Touchdown { pitch: -0.05, ..nominal() }, FailReason::NoseFirst),
+            (Touchdown { pitch: 0.3, ..nominal() }, FailReason::TailStrike),
+            (Touchdown { airspeed: 8.0, ..nominal() }, FailReason::Stall),
+        ];
+        for (t, reason) in cases {
+            let v = judge(&t, &c);
+            assert_eq!(v.outcome, Outcome::Fail, "{t:?}");
+            assert_eq!(v.reason, Some(reason));
+        }
+        // Pitch 12° is acceptable, not good.
+        let v = judge(&Touchdown { pitch: 12f64.to_radians(), ..nominal() }, &c);
+        assert_eq!((v.outcome, v.not_good), (Outcome::Success, Some("pitch")));
+    }
+
+    #[test]
+    fn contact_is_interpolated() {
+        let a = Flight { time: 1.0, h: 0.1, h_dot: -0.4, x: 3.0, ..Flight::default() };
+        let b = Flight { time: 1.1, h: -0.3, h_dot: -0.2, x: 4.0, ..Flight::default() };
+        let t = detect(&a, &b).unwrap();
+        assert_relative_eq!(t.time, 1.025, epsilon = 1e-12);
+        assert_relative_eq!(t.sink_rate, 0.35, epsilon = 1e-12);
+        assert_relative_eq!(t.along_track, 3.25, epsilon = 1e-12);
+        assert!(detect(&b, &a).is_none());
+    }
+}

@@ -1,0 +1,507 @@
+//! The thesis' four closed-loop simulations (thesis ch. 5) with either autopilot.
+//!
+//! | scenario | operating point (design trim) | start | guidance |
+//! |---|---|---|---|
+//! | `straight` | 15 m/s, level | level trim 5 m low, 1 m/s slow, 10 m right of the line | line along x at h = 100 m |
+//! | `turn` | 15 m/s, level, R = 100 m right | on the circle in the turn trim | clockwise orbit, h = 100 m |
+//! | `climbing_turn` | 15 m/s, ḣ = 1.5 m/s, R = 100 m | on the circle in the climbing-turn trim | orbit, h_ref = 100 m + 1.5 t |
+//! | `landing` | 13 m/s, γ = −4° | 300 m before the aim point on the glide path, crabbed into the wind | [`LandingGuidance`] |
+//!
+//! The runway (frame) is the NED origin heading north; the crosswind blows from the right
+//! of that heading (from the east). Each run steps the 6-DoF simulator at `dt` (RK4) with
+//! the Dryden gusts seeded by `seed`, and records a [`Sample`] per step. A landing ends at
+//! the interpolated touchdown ([`crate::guidance::touchdown::detect`]) and is judged by
+//! [`crate::guidance::touchdown::judge`].
+//!
+//! [`Metrics`]: tracking RMS errors (altitude, airspeed, course, path — cross-track or
+//! radius — and climb rate), control effort (RMS of δe, δa, δt) and control variation (RMS
+//! of the per-step changes), over the samples from `metrics_start` on.
+
+use std::str::FromStr;
+
+use crate::control::autopilot::{AnyAutopilot, Autopilot, Commands, ControllerKind, FlightMode};
+use crate::control::Flight;
+use crate::error::{require_finite, require_positive, Error, Result};
+use crate::guidance::landing::{LandingConfig, LandingGuidance};
+use crate::guidance::path::{Orbit, StraightLine};
+use crate::guidance::touchdown::{self, Criteria, Touchdown, Verdict};
+use crate::guidance::{wrap_angle, Runway};
+use crate::models::six_dof::{self, SixDof};
+use crate::models::Model;
+use crate::params::Airframe;
+use crate::simulator::Simulator;
+use crate::trim::{trim_six_dof, TrimTarget};
+use crate::wind::{GustModel, Turbulence, Wind};
+
+/// The four simulations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScenarioKind {
+    /// Straight level flight, settling from an offset.
+    Straight,
+    /// Constant-altitude orbit.
+    Turn,
+    /// Orbit with a constant climb rate.
+    ClimbingTurn,
+    /// Approach, flare and touchdown.
+    Landing,
+}
+
+impl ScenarioKind {
+    /// Lower-case name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ScenarioKind::Straight => "straight",
+            ScenarioKind::Turn => "turn",
+            ScenarioKind::ClimbingTurn => "climbing_turn",
+            ScenarioKind::Landing => "landing",
+        }
+    }
+}
+
+impl FromStr for ScenarioKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "straight" => Ok(ScenarioKind::Straight),
+            "turn" => Ok(ScenarioKind::Turn),
+            "climbing_turn" => Ok(ScenarioKind::ClimbingTurn),
+            "landing" => Ok(ScenarioKind::Landing),
+            _ => Err(Error::invalid(
+                "scenario",
+                format!("unknown scenario '{s}'; expected straight, turn, climbing_turn or landing"),
+            )),
+        }
+    }
+}
+
+/// Cruise speed of the straight and turning scenarios, m/s.
+pub const CRUISE_SPEED: f64 = 15.0;
+/// Altitude of the straight and turning scenarios, m.
+pub const CRUISE_ALTITUDE: f64 = 100.0;
+/// Orbit radius of the turning scenarios, m.
+pub const ORBIT_RADIUS: f64 = 100.0;
+/// Climb rate of the climbing turn, m/s.
+pub const CLIMB_RATE: f64 = 1.5;
+/// Distance of the landing start before the aim point, m.
+pub const LANDING_START: f64 = 300.0;
+
+fn serialize_turbulence<S: serde::Serializer>(t: &Turbulence, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(t.name())
+}
+
+/// One simulation's settings.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ScenarioConfig {
+    /// Which simulation.
+    pub scenario: ScenarioKind,
+    /// Which autopilot.
+    pub controller: ControllerKind,
+    /// Dryden turbulence level.
+    #[serde(serialize_with = "serialize_turbulence")]
+    pub turbulence: Turbulence,
+    /// Steady crosswind from the right of the runway heading, m/s.
+    pub crosswind: f64,
+    /// Gust seed.
+    pub seed: u64,
+    /// Step, s.
+    pub dt: f64,
+    /// Time limit, s.
+    pub duration: f64,
+    /// Metrics are taken over t ≥ metrics_start, s.
+    pub metrics_start: f64,
+    /// Landing guidance parameters (landing only).
+    pub landing: LandingConfig,
+    /// The airframe.
+    pub airframe: Airframe,
+}
+
+impl ScenarioConfig {
+    /// Defaults for a scenario: calm air, seed 0, dt = 0.01 s; durations 60 s (straight),
+    /// 120 s (turns, metrics from 30 s), 60 s (landing; it ends at touchdown).
+    pub fn new(scenario: ScenarioKind, controller: ControllerKind) -> ScenarioConfig {
+        let (duration, metrics_start) = match scenario {
+            ScenarioKind::Straight => (60.0, 0.0),
+            ScenarioKind::Turn | ScenarioKind::ClimbingTurn => (120.0, 30.0),
+            ScenarioKind::Landing => (60.0, 0.0),
+        };
+        ScenarioConfig {
+            scenario,
+            controller,
+            turbulence: Turbulence::None,
+            crosswind: 0.0,
+            seed: 0,
+            dt: 0.01,
+            duration,
+            metrics_start,
+            landing: LandingConfig::default(),
+            airframe: Airframe::zagi(),
+        }
+    }
+
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("dt", self.dt)?;
+        require_positive("duration", self.duration)?;
+        require_finite("crosswind", self.crosswind)?;
+        require_finite("metrics_start", self.metrics_start)?;
+        if self.duration / self.dt > 1e7 {
+            return Err(Error::invalid("duration", "more than 1e7 steps"));
+        }
+        self.airframe.validate()?;
+        self.landing.validate()
+    }
+
+    /// The design operating point of the scenario.
+    pub fn operating_point(&self) -> TrimTarget {
+        match self.scenario {
+            ScenarioKind::Straight => TrimTarget::straight(CRUISE_SPEED, 0.0),
+            ScenarioKind::Turn => TrimTarget { va: CRUISE_SPEED, gamma: 0.0, radius: ORBIT_RADIUS },
+            ScenarioKind::ClimbingTurn => {
+                TrimTarget { va: CRUISE_SPEED, gamma: (CLIMB_RATE / CRUISE_SPEED).asin(), radius: ORBIT_RADIUS }
+            }
+            ScenarioKind::Landing => TrimTarget::straight(self.landing.approach_speed, -self.landing.glide_slope),
+        }
+    }
+}
+
+/// One recorded step (the state at the start of the step and the controls applied over it).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Along-track position, m.
+    pub x: f64,
+    /// Cross-track position, m.
+    pub y: f64,
+    /// Height, m.
+    pub h: f64,
+    /// Altitude command, m.
+    pub h_ref: f64,
+    /// Vertical speed, m/s.
+    pub h_dot: f64,
+    /// Climb-rate command, m/s.
+    pub h_dot_ref: f64,
+    /// Airspeed, m/s.
+    pub va: f64,
+    /// Airspeed command, m/s.
+    pub va_ref: f64,
+    /// Course, rad.
+    pub course: f64,
+    /// Course command, rad.
+    pub course_ref: f64,
+    /// Path error (cross-track, or distance minus radius for orbits), m.
+    pub path_error: f64,
+    /// Roll, rad.
+    pub phi: f64,
+    /// Pitch, rad.
+    pub theta: f64,
+    /// Heading, rad.
+    pub psi: f64,
+    /// Angle of attack, rad.
+    pub alpha: f64,
+    /// Sideslip, rad.
+    pub beta: f64,
+    /// Roll rate, rad/s.
+    pub p: f64,
+    /// Pitch rate, rad/s.
+    pub q: f64,
+    /// Yaw rate, rad/s.
+    pub r: f64,
+    /// Elevator (applied), rad.
+    pub delta_e: f64,
+    /// Aileron (applied), rad.
+    pub delta_a: f64,
+    /// Throttle (applied).
+    pub delta_t: f64,
+    /// Guidance phase.
+    pub mode: FlightMode,
+}
+
+/// Tracking and control figures of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Metrics {
+    /// RMS of h − h_ref, m.
+    pub altitude_rms: f64,
+    /// RMS of V_a − V_c, m/s (approach only for landings: the flare cuts the throttle).
+    pub airspeed_rms: f64,
+    /// RMS of the course error, rad.
+    pub course_rms: f64,
+    /// RMS of the path error (cross-track, or radius error for orbits), m.
+    pub path_rms: f64,
+    /// Largest |path error|, m.
+    pub path_max: f64,
+    /// RMS of ḣ − ḣ_ref, m/s.
+    pub climb_rate_rms: f64,
+    /// Mean climb rate (h_end − h_start)/(t_end − t_start), m/s.
+    pub mean_climb_rate: f64,
+    /// Mean |h − h_ref| over the last 5 s, m.
+    pub final_altitude_error: f64,
+    /// Mean |V_a − V_c| over the last 5 s, m/s.
+    pub final_airspeed_error: f64,
+    /// Mean |path error| over the last 5 s, m.
+    pub final_path_error: f64,
+    /// RMS of δe, rad.
+    pub delta_e_rms: f64,
+    /// RMS of δa, rad.
+    pub delta_a_rms: f64,
+    /// RMS of δt.
+    pub delta_t_rms: f64,
+    /// RMS of the per-step change of δe, rad.
+    pub delta_e_variation: f64,
+    /// RMS of the per-step change of δa, rad.
+    pub delta_a_variation: f64,
+    /// RMS of the per-step change of δt.
+    pub delta_t_variation: f64,
+    /// Samples the metrics cover.
+    pub samples: usize,
+}
+
+impl Metrics {
+    /// Name–value pairs.
+    pub fn to_pairs(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("altitude_rms", self.altitude_rms),
+            ("airspeed_rms", self.airspeed_rms),
+            ("course_rms", self.course_rms),
+            ("path_rms", self.path_rms),
+            ("path_max", self.path_max),
+            ("climb_rate_rms", self.climb_rate_rms),
+            ("mean_climb_rate", self.mean_climb_rate),
+            ("final_altitude_error", self.final_altitude_error),
+            ("final_airspeed_error", self.final_airspeed_error),
+            ("final_path_error", self.final_path_error),
+            ("delta_e_rms", self.delta_e_rms),
+            ("delta_a_rms", self.delta_a_rms),
+            ("delta_t_rms", self.delta_t_rms),
+            ("delta_e_variation", self.delta_e_variation),
+            ("delta_a_variation", self.delta_a_variation),
+            ("delta_t_variation", self.delta_t_variation),
+            ("samples", self.samples as f64),
+        ]
+    }
+
+    /// Metrics of samples from `start` on.
+    pub fn from_samples(samples: &[Sample], start: f64) -> Metrics {
+        let s: Vec<&Sample> = samples.iter().filter(|s| s.t >= start).collect();
+        let n = s.len();
+        if n == 0 {
+            return Metrics::default();
+        }
+        let rms = |f: &dyn Fn(&Sample) -> f64, keep: &dyn Fn(&Sample) -> bool| {
+            let (sum, count) =
+                s.iter().filter(|x| keep(x)).fold((0.0, 0usize), |(a, c), x| (a + f(x).powi(2), c + 1));
+            if count == 0 {
+                0.0
+            } else {
+                (sum / count as f64).sqrt()
+            }
+        };
+        let all = |_: &Sample| true;
+        let powered = |x: &Sample| x.mode != FlightMode::Flare;
+        let variation = |f: &dyn Fn(&Sample) -> f64| {
+            if n < 2 {
+                return 0.0;
+            }
+            let sum: f64 = s.windows(2).map(|w| (f(w[1]) - f(w[0])).powi(2)).sum();
+            (sum / (n - 1) as f64).sqrt()
+        };
+        let t_end = s[n - 1].t;
+        let last: Vec<&&Sample> = s.iter().filter(|x| x.t >= t_end - 5.0).collect();
+        let mean_abs = |f: &dyn Fn(&Sample) -> f64| last.iter().map(|x| f(x).abs()).sum::<f64>() / last.len() as f64;
+        let duration = t_end - s[0].t;
+        Metrics {
+            altitude_rms: rms(&|x| x.h - x.h_ref, &all),
+            airspeed_rms: rms(&|x| x.va - x.va_ref, &powered),
+            course_rms: rms(&|x| wrap_angle(x.course - x.course_ref), &all),
+            path_rms: rms(&|x| x.path_error, &all),
+            path_max: s.iter().map(|x| x.path_error.abs()).fold(0.0, f64::max),
+            climb_rate_rms: rms(&|x| x.h_dot - x.h_dot_ref, &all),
+            mean_climb_rate: if duration > 0.0 { (s[n - 1].h - s[0].h) / duration } else { 0.0 },
+            final_altitude_error: mean_abs(&|x| x.h - x.h_ref),
+            final_airspeed_error: mean_abs(&|x| x.va - x.va_ref),
+            final_path_error: mean_abs(&|x| x.path_error),
+            delta_e_rms: rms(&|x| x.delta_e, &all),
+            delta_a_rms: rms(&|x| x.delta_a, &all),
+            delta_t_rms: rms(&|x| x.delta_t, &all),
+            delta_e_variation: variation(&|x| x.delta_e),
+            delta_a_variation: variation(&|x| x.delta_a),
+            delta_t_variation: variation(&|x| x.delta_t),
+            samples: n,
+        }
+    }
+}
+
+/// A landing's end: the figures and the verdict.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Landing {
+    /// Touchdown figures.
+    pub touchdown: Touchdown,
+    /// Verdict.
+    pub verdict: Verdict,
+}
+
+/// A finished run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ScenarioRun {
+    /// The settings.
+    pub config: ScenarioConfig,
+    /// One sample per step.
+    pub samples: Vec<Sample>,
+    /// Tracking and control figures.
+    pub metrics: Metrics,
+    /// Touchdown and verdict (landing only; None if the time ran out in the air).
+    pub landing: Option<Landing>,
+}
+
+/// The guidance law of a scenario.
+#[derive(Debug, Clone)]
+enum Guidance {
+    Line { line: StraightLine, altitude: f64, airspeed: f64 },
+    Orbit { orbit: Orbit, altitude: f64, climb_rate: f64, airspeed: f64 },
+    Landing(LandingGuidance),
+}
+
+impl Guidance {
+    fn update(&mut self, f: &Flight) -> (Commands, f64) {
+        match self {
+            Guidance::Line { line, altitude, airspeed } => {
+                let c = line.command(f.x, f.y);
+                (Commands { course: c.course, ..Commands::hold(c.course, *altitude, *airspeed) }, c.path_error)
+            }
+            Guidance::Orbit { orbit, altitude, climb_rate, airspeed } => {
+                let c = orbit.command(f.x, f.y, f.ground_speed);
+                let cmd = Commands {
+                    course_rate: c.course_rate,
+                    climb_rate: *climb_rate,
+                    mode: FlightMode::Orbit,
+                    ..Commands::hold(c.course, *altitude + *climb_rate * f.time, *airspeed)
+                };
+                (cmd, c.path_error)
+            }
+            Guidance::Landing(g) => (g.update(f), f.y),
+        }
+    }
+}
+
+/// Initial 6-DoF state: the trim's air-relative velocity and attitude at heading `psi`,
+/// position (north, east, h), the ground velocity including the steady wind.
+fn initial_state(trim_state: &six_dof::EulerState, psi: f64, north: f64, east: f64, h: f64, wind: &Wind, speed_scale: f64) -> six_dof::State {
+    let x = six_dof::EulerState {
+        pn: north,
+        pe: east,
+        pd: -h,
+        u: trim_state.u * speed_scale,
+        v: trim_state.v * speed_scale,
+        w: trim_state.w * speed_scale,
+        psi,
+        ..*trim_state
+    };
+    let r = six_dof::rotation_from_euler(x.phi, x.theta, x.psi);
+    let wind_body = r.tr_mul(&wind.steady_ned);
+    six_dof::EulerState { u: x.u + wind_body.x, v: x.v + wind_body.y, w: x.w + wind_body.z, ..x }.to_quaternion()
+}
+
+/// Runs one scenario.
+pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
+    config.validate()?;
+    let model = SixDof::new(config.airframe.clone());
+    let target = config.operating_point();
+    let trim = trim_six_dof(&model, &target)?;
+    let runway = Runway::ned();
+    let wind = Wind::new(runway.crosswind_ned(config.crosswind), config.turbulence, GustModel::default())?;
+    let mut autopilot = AnyAutopilot::new(config.controller, &model, &target, config.dt)?;
+    // Crab into the wind on a north track: ψ = asin(V_w,cross / V_a).
+    let crab = (config.crosswind / target.va).clamp(-0.9, 0.9).asin();
+    let (x0, mut guidance) = match config.scenario {
+        ScenarioKind::Straight => {
+            let line = StraightLine::new(0.0, 0.0, 0.0)?;
+            let x0 = initial_state(&trim.state, crab, 0.0, 10.0, CRUISE_ALTITUDE - 5.0, &wind, (CRUISE_SPEED - 1.0) / CRUISE_SPEED);
+            (x0, Guidance::Line { line, altitude: CRUISE_ALTITUDE, airspeed: CRUISE_SPEED })
+        }
+        ScenarioKind::Turn | ScenarioKind::ClimbingTurn => {
+            let orbit = Orbit::new(0.0, ORBIT_RADIUS, ORBIT_RADIUS, true)?;
+            let climb_rate = if config.scenario == ScenarioKind::Turn { 0.0 } else { CLIMB_RATE };
+            let x0 = initial_state(&trim.state, crab, 0.0, 0.0, CRUISE_ALTITUDE, &wind, 1.0);
+            (x0, Guidance::Orbit { orbit, altitude: CRUISE_ALTITUDE, climb_rate, airspeed: CRUISE_SPEED })
+        }
+        ScenarioKind::Landing => {
+            let g = LandingGuidance::new(config.landing)?;
+            let h = g.glide_path(-LANDING_START);
+            let (n, e) = runway.to_ned(-LANDING_START, 0.0);
+            let x0 = initial_state(&trim.state, runway.heading + crab, n, e, h, &wind, 1.0);
+            (x0, Guidance::Landing(g))
+        }
+    };
+    let mut sim = Simulator::new(model.clone(), x0, wind, config.dt, config.seed)?;
+    let measure = |sim: &Simulator<SixDof>| {
+        let air = sim.model.air_data(sim.state(), sim.air());
+        Flight::from_state(sim.state(), &air, &runway, sim.time())
+    };
+    let criteria = Criteria::for_airframe(&config.airframe);
+    let steps = (config.duration / config.dt).round() as usize;
+    let mut samples = Vec::with_capacity(steps.min(1 << 20));
+    let mut flight = measure(&sim);
+    let mut landing = None;
+    autopilot.reset();
+    for _ in 0..steps {
+        let (commands, path_error) = guidance.update(&flight);
+        let u = autopilot.update(&flight, &commands);
+        let applied = model.apply_limits(&u);
+        samples.push(Sample {
+            t: flight.time,
+            x: flight.x,
+            y: flight.y,
+            h: flight.h,
+            h_ref: commands.altitude,
+            h_dot: flight.h_dot,
+            h_dot_ref: commands.climb_rate,
+            va: flight.va,
+            va_ref: commands.airspeed,
+            course: flight.course,
+            course_ref: commands.course,
+            path_error,
+            phi: flight.phi,
+            theta: flight.theta,
+            psi: flight.psi,
+            alpha: flight.alpha,
+            beta: flight.beta,
+            p: flight.p,
+            q: flight.q,
+            r: flight.r,
+            delta_e: applied.delta_e,
+            delta_a: applied.delta_a,
+            delta_t: applied.delta_t,
+            mode: commands.mode,
+        });
+        sim.step(&u)?;
+        let next = measure(&sim);
+        if let Some(td) = touchdown::detect(&flight, &next) {
+            landing = Some(Landing { touchdown: td, verdict: touchdown::judge(&td, &criteria) });
+            break;
+        }
+        flight = next;
+    }
+    let metrics = Metrics::from_samples(&samples, config.metrics_start);
+    Ok(ScenarioRun { config: config.clone(), samples, metrics, landing })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run_kind(kind: ScenarioKind, controller: ControllerKind) -> ScenarioRun {
+        run(&ScenarioConfig::new(kind, controller)).unwrap()
+    }
+
+    #[test]
+    fn scratch_print() {
+        for c in [ControllerKind::Pid, ControllerKind::Lqr] {
+            for k in [ScenarioKind::Straight, ScenarioKind::Turn, ScenarioKind::ClimbingTurn, ScenarioKind::Landing] {
+                let r = run_kind(k, c);
+                println!("{:?} {:?} {:?}", c, k, r.metrics);
+                println!("   landing {:?}", r.landing);
+            }
+        }
+    }
+}
