@@ -195,3 +195,11 @@ def test_dryden_series_shape_seed_and_validation():
             zagi.dryden_gusts(**args)
     with pytest.raises(ValueError, match="va"):
         zagi.dryden_gusts("light", 0.0, 30.0, 1.0)
+
+
+def test_stub_matches_the_built_module():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "zagi._core"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -4,14 +4,30 @@ Frames: NED inertial (altitude h = -pd), body forward-right-down. Units: SI, rad
 """
 
 from os import PathLike
-from typing import Mapping
+from typing import Mapping, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import Self
+
+__all__ = [
+    "Airframe",
+    "Linearization",
+    "Simulator",
+    "StateSpace",
+    "Trim",
+    "Wind",
+    "ZagiError",
+    "dryden_gusts",
+    "dryden_parameters",
+    "linearize",
+    "trim",
+]
 
 class ZagiError(Exception):
     """A numerical failure in the core (e.g. a state that became non-finite)."""
 
+@final
 class Airframe:
     """Airframe parameters; ``Airframe()`` is the Zagi (Beard & McLain Table E.1).
 
@@ -20,7 +36,7 @@ class Airframe:
     naming the field.
     """
 
-    def __init__(self, **fields: float | str) -> None: ...
+    def __new__(cls, **fields: float | str) -> Self: ...
     @staticmethod
     def zagi() -> Airframe:
         """The Zagi flying wing."""
@@ -31,8 +47,9 @@ class Airframe:
         """Writes every field as TOML."""
     def to_dict(self) -> dict[str, float | str]:
         """Every field by name (SI units, radians)."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
+@final
 class Wind:
     """Steady wind in NED (m/s, the air's velocity over the ground) plus Dryden gusts.
 
@@ -41,12 +58,12 @@ class Wind:
     "beard" (Beard & McLain Table 4.1).
     """
 
-    def __init__(
-        self,
-        steady_ned: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    def __new__(
+        cls,
+        steady_ned: tuple[float, float, float] = ...,
         turbulence: str = "none",
         model: str = "mil-f-8785c",
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def steady_ned(self) -> tuple[float, float, float]: ...
     @property
@@ -54,6 +71,7 @@ class Wind:
     @property
     def model(self) -> str: ...
 
+@final
 class Simulator:
     """One flight model stepped with fixed-step RK4.
 
@@ -73,14 +91,14 @@ class Simulator:
     ``seed`` drives the Dryden gusts (``None``: drawn from the OS).
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         model: str = "six_dof",
         airframe: Airframe | None = None,
         wind: Wind | None = None,
         dt: float = 0.01,
         seed: int | None = None,
-    ) -> None: ...
+    ) -> Self: ...
     def reset(self, state: Mapping[str, float], seed: int | None = None) -> None:
         """Sets the state (every field by name) and the clock to zero; with ``seed`` the
         gusts restart from it, otherwise their random stream continues."""
@@ -115,3 +133,80 @@ def dryden_gusts(
 
 def dryden_parameters(turbulence: str, altitude: float, model: str = "mil-f-8785c") -> dict[str, float]:
     """sigma_u, sigma_v, sigma_w (m/s) and l_u, l_v, l_w (m) at an altitude (m)."""
+
+@final
+class Trim:
+    """A trim of one model: the state and controls that fly a steady path."""
+
+    @property
+    def model(self) -> str: ...
+    @property
+    def state(self) -> dict[str, float]:
+        """The model's named trim state (six_dof: Euler-angle form, pd = -100 m)."""
+    @property
+    def controls(self) -> dict[str, float]:
+        """six_dof: delta_e, delta_a, delta_t and elevon_right, elevon_left (rad)."""
+    @property
+    def alpha(self) -> float | None: ...
+    @property
+    def beta(self) -> float | None: ...
+    @property
+    def phi(self) -> float | None: ...
+    @property
+    def theta(self) -> float | None: ...
+    @property
+    def residual(self) -> float:
+        """||f(x*, u*) - xdot*||_2 on the model's own derivative."""
+    @property
+    def target(self) -> tuple[float, float, float]:
+        """(va, gamma, radius) that was trimmed for."""
+
+def trim(
+    va: float,
+    gamma: float = 0.0,
+    radius: float = ...,
+    model: str = "six_dof",
+    airframe: Airframe | None = None,
+) -> Trim:
+    """Trim for airspeed ``va`` (m/s), flight-path angle ``gamma`` (rad, + climb) and turn
+    radius (m; inf straight, + right, - left). Outside the envelope raises ``ValueError``
+    naming the limit (delta_t, elevon_right/left, alpha_stall, c_l_max) and the value
+    it would need."""
+
+@final
+class StateSpace:
+    """A linear subsystem xdot = A x + B u about a trim (deviations from it)."""
+
+    @property
+    def a(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def b(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def state_names(self) -> list[str]: ...
+    @property
+    def input_names(self) -> list[str]: ...
+
+@final
+class Linearization:
+    """The 6-DoF model linearized about a trim: 12 Euler-angle states, inputs delta_e,
+    delta_a, delta_t."""
+
+    @property
+    def a(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def b(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def state_names(self) -> list[str]: ...
+    @property
+    def input_names(self) -> list[str]: ...
+    def longitudinal(self) -> StateSpace:
+        """States u, w, q, theta, h; inputs delta_e, delta_t."""
+    def lateral(self) -> StateSpace:
+        """States v, p, r, phi, psi; input delta_a."""
+    def transfer_functions(self) -> dict[str, float]:
+        """Beard & McLain's a_phi1, a_phi2, a_theta1..3, a_v1..3 at the trim."""
+    def modes(self) -> list[dict[str, float | str | None]]:
+        """Named flight modes: name, subsystem, real, imag, wn, zeta, time_constant."""
+
+def linearize(trim: Trim) -> Linearization:
+    """Linearizes the 6-DoF model about a six_dof trim."""
