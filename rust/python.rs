@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use nalgebra::Vector3;
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2};
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -409,6 +409,45 @@ fn linearize_trim(trim: &PyTrim) -> PyResult<PyLinearization> {
     }
 }
 
+fn to_dmatrix(name: &str, array: &PyReadonlyArray2<'_, f64>) -> Result<nalgebra::DMatrix<f64>, Error> {
+    let view = array.as_array();
+    let (rows, cols) = view.dim();
+    if rows == 0 || cols == 0 {
+        return Err(Error::invalid(name, "must be a non-empty 2-D array"));
+    }
+    Ok(nalgebra::DMatrix::from_fn(rows, cols, |i, j| view[(i, j)]))
+}
+
+/// Stabilizing solution X of the continuous algebraic Riccati equation
+/// AᵀX + XA − XBR⁻¹BᵀX + Q = 0.
+#[pyfunction]
+fn solve_care<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    q: PyReadonlyArray2<'py, f64>,
+    r: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (a, b, q, r) = (to_dmatrix("a", &a)?, to_dmatrix("b", &b)?, to_dmatrix("q", &q)?, to_dmatrix("r", &r)?);
+    let x = py.detach(|| crate::control::lqr::solve_care(&a, &b, &q, &r))?;
+    Ok(matrix(py, &x))
+}
+
+/// Stabilizing solution X of the discrete algebraic Riccati equation
+/// X = AᵀXA − AᵀXB(R + BᵀXB)⁻¹BᵀXA + Q.
+#[pyfunction]
+fn solve_dare<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    q: PyReadonlyArray2<'py, f64>,
+    r: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (a, b, q, r) = (to_dmatrix("a", &a)?, to_dmatrix("b", &b)?, to_dmatrix("q", &q)?, to_dmatrix("r", &r)?);
+    let x = py.detach(|| crate::control::lqr::solve_dare(&a, &b, &q, &r))?;
+    Ok(matrix(py, &x))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ZagiError", m.py().get_type::<ZagiError>())?;
@@ -422,5 +461,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyLinearization>()?;
     m.add_function(wrap_pyfunction!(trim_py, m)?)?;
     m.add_function(wrap_pyfunction!(linearize_trim, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_care, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_dare, m)?)?;
     Ok(())
 }

@@ -15,6 +15,8 @@ from zagi._core import (
     dryden_gusts,
     dryden_parameters,
     linearize,
+    solve_care,
+    solve_dare,
     trim,
 )
 
@@ -29,6 +31,8 @@ __all__ = [
     "dryden_gusts",
     "dryden_parameters",
     "linearize",
+    "solve_care",
+    "solve_dare",
     "trim",
 ]
 __version__ = "0.1.0"

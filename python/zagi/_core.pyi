@@ -21,6 +21,8 @@ __all__ = [
     "dryden_gusts",
     "dryden_parameters",
     "linearize",
+    "solve_care",
+    "solve_dare",
     "trim",
 ]
 
@@ -210,3 +212,13 @@ class Linearization:
 
 def linearize(trim: Trim) -> Linearization:
     """Linearizes the 6-DoF model about a six_dof trim."""
+
+def solve_care(
+    a: npt.ArrayLike, b: npt.ArrayLike, q: npt.ArrayLike, r: npt.ArrayLike
+) -> npt.NDArray[np.float64]:
+    """Stabilizing X of A'X + XA - XBR^-1B'X + Q = 0 (solved in Rust)."""
+
+def solve_dare(
+    a: npt.ArrayLike, b: npt.ArrayLike, q: npt.ArrayLike, r: npt.ArrayLike
+) -> npt.NDArray[np.float64]:
+    """Stabilizing X of X = A'XA - A'XB(R + B'XB)^-1 B'XA + Q (solved in Rust)."""

@@ -482,13 +482,26 @@ fn augment(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>) -> (DMatrix<f64
     (aa, bb)
 }
 
-/// Lateral model in tracking coordinates (v, p, r, φ, χ) with χ = ψ + v/V*: the similarity
-/// transform z = T x.
+/// Lateral model in tracking coordinates (v, p, r, φ, χ): the similarity transform z = T x
+/// whose last row is the linearized course of the full model,
+/// δχ = (ṗn* δṗe − ṗe* δṗn)/V_g*² with δṗn, δṗe the position-rate rows of the 12-state
+/// Jacobian. It is ψ + v/V* − (w*/V*) φ at a level trim: with α* ≠ 0, banking tilts the
+/// body z axis and with it the w component of the velocity sideways.
 fn lateral_tracking(lin: &Linearization) -> (DMatrix<f64>, DMatrix<f64>) {
     let ss = lin.lateral();
-    let va = lin.trim.target.va;
+    let idx = |name: &str| lin.state_names.iter().position(|n| *n == name);
+    let x = &lin.trim.state;
+    let ground = crate::models::six_dof::rotation_from_euler(x.phi, x.theta, x.psi) * nalgebra::Vector3::new(x.u, x.v, x.w);
+    let (vn, ve) = (ground.x, ground.y);
+    let vg2 = (vn * vn + ve * ve).max(1e-6);
     let mut t = DMatrix::<f64>::identity(5, 5);
-    t[(4, 0)] = 1.0 / va;
+    if let (Some(i_n), Some(i_e)) = (idx("pn"), idx("pe")) {
+        for (j, name) in ["v", "p", "r", "phi", "psi"].iter().enumerate() {
+            if let Some(col) = idx(name) {
+                t[(4, j)] = (vn * lin.a[(i_e, col)] - ve * lin.a[(i_n, col)]) / vg2;
+            }
+        }
+    }
     let t_inv = t.clone().try_inverse().unwrap_or_else(|| DMatrix::identity(5, 5));
     (&t * &ss.a * &t_inv, &t * &ss.b)
 }
@@ -957,36 +970,35 @@ mod debug_tests {
     #[test]
     fn debug_lateral() {
         let model = SixDof::new(Airframe::zagi());
-        for target in [TrimTarget::straight(15.0, 0.0), TrimTarget::straight(13.0, -4f64.to_radians())] {
+        for target in [TrimTarget::straight(13.0, -4f64.to_radians())] {
             let lin = operating_point(&model, &target).unwrap();
             let tf = lin.transfer_functions();
-            let g = PidGainSet::design(&lin.airframe, &tf, &lin.trim, &PidDesign::default()).unwrap();
             let (a, b) = lateral_tracking(&lin);
             let va = target.va;
             let mut c = DMatrix::zeros(1, 5);
             c[(0, 4)] = -1.0;
             let (aa, bb) = augment(&a, &b, &c);
-            for wr in [0.0, 1.0, 1.5, 2.0, 3.0] {
-              for kb in [0.0, 1.0, 2.0] {
+            for wchi in [8.0, 15.0, 25.0, 40.0] {
+            let g = PidGainSet::design(&lin.airframe, &tf, &lin.trim, &PidDesign { w_chi: wchi, ..PidDesign::default() }).unwrap();
+            for wr in [0.0, 1.0] {
+              for kb in [0.0, 3.0, 6.0] {
+               for ki in [1.0, 0.0] {
                 let kr = wr * va / 9.81;
                 let kp_phi = g.roll.kp;
                 let mut k = DMatrix::zeros(1, 6);
-                // phi_c = -kpchi chi + kichi I + kr r - kb v/va
                 k[(0, 0)] = kp_phi * kb / va;
                 k[(0, 1)] = g.roll.kd;
                 k[(0, 2)] = -kp_phi * kr;
                 k[(0, 3)] = kp_phi;
                 k[(0, 4)] = kp_phi * g.course.kp;
-                k[(0, 5)] = -kp_phi * g.course.ki;
+                k[(0, 5)] = -kp_phi * g.course.ki * ki;
                 let e = eigenvalues(&(&aa - &bb * &k));
-                let mut e2: Vec<String> = e.iter().map(|x| format!("{:.3}{:+.3}i", x.0, x.1)).collect();
-                e2.sort();
-                println!("va {va} wr {wr} kb {kb}: {:?}", e2);
+                let m = e.iter().map(|x| x.0).fold(f64::NEG_INFINITY, f64::max);
+                println!("wchi {wchi} wr {wr} kb {kb} ki {ki}: max re {m:.4}");
+               }
               }
             }
-            let lqr = LqrAutopilot::from_linearization(&lin, LqrDesign::default(), 0.01).unwrap();
-            println!("LQR lat K {:?} eig {:?}", lqr.k_lateral, lqr.closed.lateral);
-            println!("LQR lon K {:?} eig {:?}", lqr.k_longitudinal, lqr.closed.longitudinal);
+            }
         }
     }
 }

@@ -149,12 +149,7 @@ pub struct Lqr {
 /// a non-symmetric or indefinite `Q`, or an `R` that is not symmetric positive definite;
 /// [`Error::Numerical`] when no stabilizing solution is found (e.g. `(A, B)` not
 /// stabilizable, or an unobservable mode of `(Q, A)` on the imaginary axis).
-pub fn solve_care(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<DMatrix<f64>> {
+pub fn solve_care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     Ok(lqr(a, b, q, r)?.x)
 }
 
@@ -171,12 +166,7 @@ pub fn solve_care(
 /// [`Error::InvalidInput`] as for [`solve_care`]; [`Error::Numerical`] when no stabilizing
 /// solution is found (e.g. `(A, B)` not stabilizable, or an unobservable mode of `(Q, A)` on
 /// the unit circle).
-pub fn solve_dare(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<DMatrix<f64>> {
+pub fn solve_dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     Ok(dlqr(a, b, q, r)?.x)
 }
 
@@ -224,9 +214,7 @@ pub fn dlqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         return Err(first_err);
     };
     match refine(&p, Kind::Discrete, x_reg, FALLBACK_STEPS) {
-        (x, last_step) if last_step <= FALLBACK_CONVERGED => {
-            accept(&p, Kind::Discrete, x).map_err(|_| first_err)
-        }
+        (x, last_step) if last_step <= FALLBACK_CONVERGED => accept(&p, Kind::Discrete, x).map_err(|_| first_err),
         _ => Err(first_err),
     }
 }
@@ -281,11 +269,7 @@ impl Problem {
         if n == 0 || a.ncols() != n {
             return Err(Error::invalid(
                 "a",
-                format!(
-                    "must be square and non-empty, got {}×{}",
-                    a.nrows(),
-                    a.ncols()
-                ),
+                format!("must be square and non-empty, got {}×{}", a.nrows(), a.ncols()),
             ));
         }
         require_finite_entries("a", a)?;
@@ -398,15 +382,12 @@ fn care_sign(p: &Problem) -> Result<DMatrix<f64>> {
 
     let eye = DMatrix::<f64>::identity(n, n);
     let mut lhs = DMatrix::zeros(2 * n, n);
-    lhs.view_mut((0, 0), (n, n))
-        .copy_from(&w.view((0, n), (n, n)));
-    lhs.view_mut((n, 0), (n, n))
-        .copy_from(&(w.view((n, n), (n, n)) + &eye));
+    lhs.view_mut((0, 0), (n, n)).copy_from(&w.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n)).copy_from(&(w.view((n, n), (n, n)) + &eye));
     let mut rhs = DMatrix::zeros(2 * n, n);
     rhs.view_mut((0, 0), (n, n))
         .copy_from(&(-(w.view((0, 0), (n, n)) + &eye)));
-    rhs.view_mut((n, 0), (n, n))
-        .copy_from(&(-w.view((n, 0), (n, n))));
+    rhs.view_mut((n, 0), (n, n)).copy_from(&(-w.view((n, 0), (n, n))));
 
     let qr = lhs.qr();
     let r_fac = qr.r();
@@ -441,12 +422,7 @@ fn matrix_sign(mut z: DMatrix<f64>) -> Result<DMatrix<f64>> {
     };
     for _ in 0..MAX_SIGN_ITER {
         let lu = z.clone().lu();
-        let log_det: f64 = lu
-            .lu_internal()
-            .diagonal()
-            .iter()
-            .map(|u| u.abs().ln())
-            .sum();
+        let log_det: f64 = lu.lu_internal().diagonal().iter().map(|u| u.abs().ln()).sum();
         if !log_det.is_finite() {
             return Err(fail());
         }
@@ -707,12 +683,7 @@ fn lyapunov_sign(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let mut prev_change = f64::INFINITY;
     for _ in 0..MAX_SIGN_ITER {
         let lu = f.clone().lu();
-        let log_det: f64 = lu
-            .lu_internal()
-            .diagonal()
-            .iter()
-            .map(|u| u.abs().ln())
-            .sum();
+        let log_det: f64 = lu.lu_internal().diagonal().iter().map(|u| u.abs().ln()).sum();
         let f_inv = lu.try_inverse()?;
         let s = if scaling && log_det.is_finite() {
             (log_det / n).exp()
@@ -770,9 +741,7 @@ fn accept(p: &Problem, kind: Kind, x: DMatrix<f64>) -> Result<Lqr> {
     require_finite_matrix(&x, &format!("{name} solution"))?;
     let k = match kind {
         Kind::Continuous => p.r_chol.solve(&(p.b.transpose() * &x)),
-        Kind::Discrete => {
-            dare_gain(p, &x).ok_or_else(|| Error::Numerical("DARE: R + BᵀXB is singular".into()))?
-        }
+        Kind::Discrete => dare_gain(p, &x).ok_or_else(|| Error::Numerical("DARE: R + BᵀXB is singular".into()))?,
     };
     let acl = &p.a - &p.b * &k;
     require_finite_matrix(&acl, "closed-loop matrix")?;
@@ -810,13 +779,7 @@ fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let shift = m.norm();
     let shifted = m + DMatrix::identity(n, n) * shift;
     Schur::try_new(shifted, f64::EPSILON, max_iter)
-        .map(|schur| {
-            schur
-                .complex_eigenvalues()
-                .iter()
-                .map(|l| l - shift)
-                .collect()
-        })
+        .map(|schur| schur.complex_eigenvalues().iter().map(|l| l - shift).collect())
         .ok_or_else(|| Error::Numerical("closed-loop eigenvalues did not converge".into()))
 }
 
@@ -828,24 +791,12 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    fn care_res(
-        a: &DMatrix<f64>,
-        b: &DMatrix<f64>,
-        q: &DMatrix<f64>,
-        r: &DMatrix<f64>,
-        x: &DMatrix<f64>,
-    ) -> f64 {
+    fn care_res(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>, x: &DMatrix<f64>) -> f64 {
         let rinv = r.clone().try_inverse().unwrap();
         (a.transpose() * x + x * a - x * b * rinv * b.transpose() * x + q).norm()
     }
 
-    fn dare_res(
-        a: &DMatrix<f64>,
-        b: &DMatrix<f64>,
-        q: &DMatrix<f64>,
-        r: &DMatrix<f64>,
-        x: &DMatrix<f64>,
-    ) -> f64 {
+    fn dare_res(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>, x: &DMatrix<f64>) -> f64 {
         let s = (r + b.transpose() * x * b).try_inverse().unwrap();
         let atxb = a.transpose() * x * b;
         (a.transpose() * x * a - &atxb * s * atxb.transpose() + q - x).norm()
@@ -951,10 +902,7 @@ mod tests {
 
             let c_res = lqr(&a, &b, &q, &r).unwrap();
             let cr = care_res(&a, &b, &q, &r, &c_res.x);
-            assert!(
-                cr <= 1e-9 * c_res.x.norm(),
-                "CARE n={n} m={m}: residual {cr:e}"
-            );
+            assert!(cr <= 1e-9 * c_res.x.norm(), "CARE n={n} m={m}: residual {cr:e}");
             assert_symmetric_psd(&c_res.x);
             assert_eq!(c_res.closed_loop_eigenvalues.len(), n);
             assert!(c_res.closed_loop_eigenvalues.iter().all(|l| l.re < 0.0));
@@ -967,10 +915,7 @@ mod tests {
             let ad = &a * 1.5;
             let d_res = dlqr(&ad, &b, &q, &r).unwrap();
             let dr = dare_res(&ad, &b, &q, &r, &d_res.x);
-            assert!(
-                dr <= 1e-9 * d_res.x.norm(),
-                "DARE n={n} m={m}: residual {dr:e}"
-            );
+            assert!(dr <= 1e-9 * d_res.x.norm(), "DARE n={n} m={m}: residual {dr:e}");
             assert_symmetric_psd(&d_res.x);
             assert!(d_res.closed_loop_eigenvalues.iter().all(|l| l.norm() < 1.0));
         }
@@ -997,22 +942,10 @@ mod tests {
     fn zero_q_unstable_a_gives_minimum_energy_solution() {
         // Q = 0: (Q, A) undetectable but the stabilizing solution exists; it mirrors the
         // unstable pole (continuous) or reflects it in the unit circle (discrete).
-        let c = lqr(
-            &dmatrix![2.0],
-            &dmatrix![1.0],
-            &dmatrix![0.0],
-            &dmatrix![1.0],
-        )
-        .unwrap();
+        let c = lqr(&dmatrix![2.0], &dmatrix![1.0], &dmatrix![0.0], &dmatrix![1.0]).unwrap();
         assert_relative_eq!(c.x[0], 4.0, max_relative = 1e-13);
         assert_relative_eq!(c.closed_loop_eigenvalues[0].re, -2.0, max_relative = 1e-13);
-        let d = dlqr(
-            &dmatrix![2.0],
-            &dmatrix![1.0],
-            &dmatrix![0.0],
-            &dmatrix![1.0],
-        )
-        .unwrap();
+        let d = dlqr(&dmatrix![2.0], &dmatrix![1.0], &dmatrix![0.0], &dmatrix![1.0]).unwrap();
         // x = a²x r/(r + x) ⇒ x = a² − 1 = 3; closed loop a r/(r + x) = 0.5.
         assert_relative_eq!(d.x[0], 3.0, max_relative = 1e-12);
         assert_relative_eq!(d.closed_loop_eigenvalues[0].re, 0.5, max_relative = 1e-12);
@@ -1026,16 +959,10 @@ mod tests {
         let r = dmatrix![1.0];
         let a = dmatrix![1.0, 0.0; 0.0, -1.0];
         assert!(matches!(lqr(&a, &b, &q, &r), Err(Error::Numerical(_))));
-        assert!(matches!(
-            solve_care(&a, &b, &q, &r),
-            Err(Error::Numerical(_))
-        ));
+        assert!(matches!(solve_care(&a, &b, &q, &r), Err(Error::Numerical(_))));
         let ad = dmatrix![1.5, 0.0; 0.0, 0.5];
         assert!(matches!(dlqr(&ad, &b, &q, &r), Err(Error::Numerical(_))));
-        assert!(matches!(
-            solve_dare(&ad, &b, &q, &r),
-            Err(Error::Numerical(_))
-        ));
+        assert!(matches!(solve_dare(&ad, &b, &q, &r), Err(Error::Numerical(_))));
         // Marginal uncontrollable modes: on the imaginary axis / unit circle.
         let a0 = dmatrix![0.0, 0.0; 0.0, -1.0];
         assert!(matches!(lqr(&a0, &b, &q, &r), Err(Error::Numerical(_))));
@@ -1055,10 +982,7 @@ mod tests {
         let r = dmatrix![1.0];
         for solve in [lqr, dlqr] {
             assert_invalid(solve(&DMatrix::zeros(2, 3), &b, &q, &r), "a");
-            assert_invalid(
-                solve(&DMatrix::zeros(0, 0), &DMatrix::zeros(0, 1), &q, &r),
-                "a",
-            );
+            assert_invalid(solve(&DMatrix::zeros(0, 0), &DMatrix::zeros(0, 1), &q, &r), "a");
             assert_invalid(solve(&a, &dmatrix![1.0; 2.0; 3.0], &q, &r), "b");
             assert_invalid(solve(&a, &DMatrix::zeros(2, 0), &q, &r), "b");
             assert_invalid(solve(&a, &b, &DMatrix::identity(3, 3), &r), "q");
@@ -1085,10 +1009,7 @@ mod tests {
     #[test]
     fn bryson_rule() {
         let q = bryson(&[2.0, 0.5, 10.0]).unwrap();
-        assert_relative_eq!(
-            q,
-            DMatrix::from_diagonal(&DVector::from_vec(vec![0.25, 4.0, 0.01]))
-        );
+        assert_relative_eq!(q, DMatrix::from_diagonal(&DVector::from_vec(vec![0.25, 4.0, 0.01])));
         for bad in [&[1.0, 0.0][..], &[-1.0], &[f64::NAN], &[f64::INFINITY], &[]] {
             assert_invalid(bryson(bad), "max_values");
         }
