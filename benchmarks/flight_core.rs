@@ -33,8 +33,15 @@ fn cruise() -> EulerState {
 fn bench(c: &mut Criterion) {
     let model = SixDof::new(Airframe::zagi());
     let x = cruise().to_quaternion();
-    let u = Controls { delta_e: -0.35, delta_a: 0.01, delta_t: 0.4 };
-    let air = AirMass { steady_ned: Vector3::new(0.0, 4.0, 0.0), gust_body: Vector3::new(0.3, -0.2, 0.1) };
+    let u = Controls {
+        delta_e: -0.35,
+        delta_a: 0.01,
+        delta_t: 0.4,
+    };
+    let air = AirMass {
+        steady_ned: Vector3::new(0.0, 4.0, 0.0),
+        gust_body: Vector3::new(0.3, -0.2, 0.1),
+    };
 
     c.bench_function("six_dof_derivative", |b| {
         b.iter(|| model.derivative(black_box(&x), black_box(&u), black_box(&air)))

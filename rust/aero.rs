@@ -83,9 +83,17 @@ mod tests {
     #[test]
     fn attached_flow_lift_is_linear_and_post_stall_is_flat_plate() {
         let af = Airframe::zagi();
-        assert_relative_eq!(lift_coefficient(&af, 0.05), af.c_l_0 + af.c_l_alpha * 0.05, max_relative = 1e-6);
+        assert_relative_eq!(
+            lift_coefficient(&af, 0.05),
+            af.c_l_0 + af.c_l_alpha * 0.05,
+            max_relative = 1e-6
+        );
         let a: f64 = 1.0;
-        assert_relative_eq!(lift_coefficient(&af, a), 2.0 * a.sin().powi(2) * a.cos(), max_relative = 1e-6);
+        assert_relative_eq!(
+            lift_coefficient(&af, a),
+            2.0 * a.sin().powi(2) * a.cos(),
+            max_relative = 1e-6
+        );
         assert!(stall_blend(&af, 0.0) < 1e-9);
     }
 

@@ -17,10 +17,12 @@
 #![deny(missing_docs)]
 
 pub mod aero;
+pub mod batch;
 pub mod control;
 pub mod error;
 pub mod guidance;
 pub mod integrate;
+pub mod landing;
 pub mod linearize;
 pub mod math;
 pub mod model_trim;

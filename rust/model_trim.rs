@@ -96,17 +96,29 @@ impl ModelTrim {
     /// ‖f(x*, u*) − ẋ*‖₂ on the model's own derivative.
     pub fn residual(&self, airframe: &Airframe, target: &TrimTarget) -> f64 {
         let calm = AirMass::default();
-        let turn_rate = |v: f64| if target.radius.is_finite() { v / target.radius } else { 0.0 };
+        let turn_rate = |v: f64| {
+            if target.radius.is_finite() {
+                v / target.radius
+            } else {
+                0.0
+            }
+        };
         match self {
             ModelTrim::SixDof(t) => t.residual,
             ModelTrim::PointMass3d(x, u) => {
-                let mut d = PointMass3d { airframe: airframe.clone() }.derivative(x, u, &calm);
+                let mut d = PointMass3d {
+                    airframe: airframe.clone(),
+                }
+                .derivative(x, u, &calm);
                 d.z += x.v * x.gamma.sin();
                 d.psi -= turn_rate(x.v) * x.gamma.cos();
                 norm_without(&d, &["x", "y"])
             }
             ModelTrim::Coordinated2d(x, u) => {
-                let mut d = Coordinated2d { gravity: airframe.gravity }.derivative(x, u, &calm);
+                let mut d = Coordinated2d {
+                    gravity: airframe.gravity,
+                }
+                .derivative(x, u, &calm);
                 d.psi -= turn_rate(x.v);
                 norm_without(&d, &["x", "y"])
             }

@@ -323,7 +323,8 @@ impl Airframe {
 
     /// Parses TOML text; missing fields take the Zagi's values, unknown fields are errors.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        let airframe: Airframe = toml::from_str(text).map_err(|e| Error::invalid("airframe", e.message().to_string()))?;
+        let airframe: Airframe =
+            toml::from_str(text).map_err(|e| Error::invalid("airframe", e.message().to_string()))?;
         airframe.validate()?;
         Ok(airframe)
     }
@@ -343,7 +344,9 @@ impl Airframe {
             }
             table.insert(name, value);
         }
-        let airframe: Airframe = table.try_into().map_err(|e: toml::de::Error| Error::invalid("airframe", e.message().to_string()))?;
+        let airframe: Airframe = table
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::invalid("airframe", e.message().to_string()))?;
         airframe.validate()?;
         Ok(airframe)
     }
@@ -394,18 +397,27 @@ mod tests {
 
     #[test]
     fn overrides_replace_fields_and_are_validated() {
-        let af = Airframe::zagi().with_overrides(vec![("mass".into(), toml::Value::Float(2.5))]).unwrap();
+        let af = Airframe::zagi()
+            .with_overrides(vec![("mass".into(), toml::Value::Float(2.5))])
+            .unwrap();
         assert_eq!(af.mass, 2.5);
-        let err = Airframe::zagi().with_overrides(vec![("mass".into(), toml::Value::Float(-1.0))]).unwrap_err();
+        let err = Airframe::zagi()
+            .with_overrides(vec![("mass".into(), toml::Value::Float(-1.0))])
+            .unwrap_err();
         assert_eq!(field_of(err), "airframe.mass");
-        let err = Airframe::zagi().with_overrides(vec![("wingspan".into(), toml::Value::Float(1.0))]).unwrap_err();
+        let err = Airframe::zagi()
+            .with_overrides(vec![("wingspan".into(), toml::Value::Float(1.0))])
+            .unwrap_err();
         assert_eq!(field_of(err), "airframe.wingspan");
     }
 
     #[test]
     fn unknown_toml_field_is_rejected() {
         let err = Airframe::from_toml_str("masss = 2.0").unwrap_err();
-        assert!(matches!(err, Error::InvalidInput { ref reason, .. } if reason.contains("masss")), "{err}");
+        assert!(
+            matches!(err, Error::InvalidInput { ref reason, .. } if reason.contains("masss")),
+            "{err}"
+        );
     }
 
     fn field_of(err: Error) -> String {
@@ -417,15 +429,30 @@ mod tests {
 
     #[test]
     fn invalid_values_name_the_field() {
-        let bad = Airframe { mass: 0.0, ..Airframe::zagi() };
+        let bad = Airframe {
+            mass: 0.0,
+            ..Airframe::zagi()
+        };
         assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.mass");
-        let bad = Airframe { jy: -1.0, ..Airframe::zagi() };
+        let bad = Airframe {
+            jy: -1.0,
+            ..Airframe::zagi()
+        };
         assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.jy");
-        let bad = Airframe { wing_area: f64::NAN, ..Airframe::zagi() };
+        let bad = Airframe {
+            wing_area: f64::NAN,
+            ..Airframe::zagi()
+        };
         assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.wing_area");
-        let bad = Airframe { c_m_alpha: f64::INFINITY, ..Airframe::zagi() };
+        let bad = Airframe {
+            c_m_alpha: f64::INFINITY,
+            ..Airframe::zagi()
+        };
         assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.c_m_alpha");
-        let bad = Airframe { jxz: 0.2, ..Airframe::zagi() };
+        let bad = Airframe {
+            jxz: 0.2,
+            ..Airframe::zagi()
+        };
         assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.jxz");
     }
 

@@ -19,7 +19,7 @@
 
 use std::str::FromStr;
 
-use crate::control::autopilot::{AnyAutopilot, Autopilot, Commands, ControllerKind, FlightMode};
+use crate::control::autopilot::{AnyAutopilot, Autopilot, Commands, ControllerKind, FlightMode, LqrDesign, PidDesign};
 use crate::control::Flight;
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::{LandingConfig, LandingGuidance};
@@ -114,6 +114,10 @@ pub struct ScenarioConfig {
     pub landing: LandingConfig,
     /// The airframe.
     pub airframe: Airframe,
+    /// PID design choices.
+    pub pid: PidDesign,
+    /// LQR design choices (also the PID autopilot's lateral law).
+    pub lqr: LqrDesign,
 }
 
 impl ScenarioConfig {
@@ -136,6 +140,8 @@ impl ScenarioConfig {
             metrics_start,
             landing: LandingConfig::default(),
             airframe: Airframe::zagi(),
+            pid: PidDesign::default(),
+            lqr: LqrDesign::default(),
         }
     }
 
@@ -410,7 +416,7 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
     let trim = trim_six_dof(&model, &target)?;
     let runway = Runway::ned();
     let wind = Wind::new(runway.crosswind_ned(config.crosswind), config.turbulence, GustModel::default())?;
-    let mut autopilot = AnyAutopilot::new(config.controller, &model, &target, config.dt)?;
+    let mut autopilot = AnyAutopilot::with_designs(config.controller, &model, &target, &config.pid, &config.lqr, config.dt)?;
     // Crab into the wind on a north track: ψ = asin(V_w,cross / V_a).
     let crab = (config.crosswind / target.va).clamp(-0.9, 0.9).asin();
     let (x0, mut guidance) = match config.scenario {
@@ -486,12 +492,198 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
     Ok(ScenarioRun { config: config.clone(), samples, metrics, landing })
 }
 
+/// Distribution of one touchdown figure over a set of runs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Distribution {
+    /// Mean.
+    pub mean: f64,
+    /// 95th percentile of the absolute value (nearest-rank).
+    pub p95_abs: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Distribution {
+    /// Distribution of `values` (empty: all zero).
+    pub fn of(values: &[f64]) -> Distribution {
+        if values.is_empty() {
+            return Distribution::default();
+        }
+        let n = values.len();
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let mut abs: Vec<f64> = values.iter().map(|v| v.abs()).collect();
+        abs.sort_by(f64::total_cmp);
+        let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n) - 1;
+        Distribution {
+            mean,
+            p95_abs: abs[rank],
+            min: values.iter().copied().fold(f64::INFINITY, f64::min),
+            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+/// A Monte Carlo set of landings.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LandingStatistics {
+    /// Runs.
+    pub runs: usize,
+    /// Runs that touched down (the rest ran out of time in the air).
+    pub touchdowns: usize,
+    /// Fraction of runs judged a success (good or acceptable).
+    pub success_rate: f64,
+    /// Fraction of runs judged good.
+    pub good_rate: f64,
+    /// Sink rate, m/s.
+    pub sink_rate: Distribution,
+    /// Along-track position, m.
+    pub along_track: Distribution,
+    /// Lateral offset, m.
+    pub lateral: Distribution,
+    /// Roll, rad.
+    pub roll: Distribution,
+    /// Pitch, rad.
+    pub pitch: Distribution,
+    /// Airspeed, m/s.
+    pub airspeed: Distribution,
+    /// Crab angle, rad.
+    pub crab: Distribution,
+    /// Fail reasons with their counts.
+    pub fail_reasons: Vec<(&'static str, usize)>,
+    /// The individual landings (None: no touchdown).
+    pub landings: Vec<Option<Landing>>,
+}
+
+/// Runs `config` (a landing) once per seed and summarizes the touchdowns.
+pub fn landing_statistics(config: &ScenarioConfig, seeds: &[u64]) -> Result<LandingStatistics> {
+    if config.scenario != ScenarioKind::Landing {
+        return Err(Error::invalid("scenario", "landing statistics need the landing scenario"));
+    }
+    let mut landings = Vec::with_capacity(seeds.len());
+    for &seed in seeds {
+        let run = run(&ScenarioConfig { seed, ..config.clone() })?;
+        landings.push(run.landing);
+    }
+    let touched: Vec<&Landing> = landings.iter().flatten().collect();
+    let n = seeds.len().max(1) as f64;
+    let pick = |f: &dyn Fn(&Touchdown) -> f64| Distribution::of(&touched.iter().map(|l| f(&l.touchdown)).collect::<Vec<_>>());
+    let mut fail_reasons: Vec<(&'static str, usize)> = Vec::new();
+    for l in &touched {
+        if let Some(r) = l.verdict.reason {
+            match fail_reasons.iter_mut().find(|(name, _)| *name == r.name()) {
+                Some(entry) => entry.1 += 1,
+                None => fail_reasons.push((r.name(), 1)),
+            }
+        }
+    }
+    let no_touchdown = landings.len() - touched.len();
+    if no_touchdown > 0 {
+        fail_reasons.push(("no_touchdown", no_touchdown));
+    }
+    Ok(LandingStatistics {
+        runs: seeds.len(),
+        touchdowns: touched.len(),
+        success_rate: touched.iter().filter(|l| l.verdict.is_success()).count() as f64 / n,
+        good_rate: touched.iter().filter(|l| l.verdict.is_good()).count() as f64 / n,
+        sink_rate: pick(&|t| t.sink_rate),
+        along_track: pick(&|t| t.along_track),
+        lateral: pick(&|t| t.lateral),
+        roll: pick(&|t| t.roll),
+        pitch: pick(&|t| t.pitch),
+        airspeed: pick(&|t| t.airspeed),
+        crab: pick(&|t| t.crab),
+        fail_reasons,
+        landings,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn run_kind(kind: ScenarioKind, controller: ControllerKind) -> ScenarioRun {
         run(&ScenarioConfig::new(kind, controller)).unwrap()
+    }
+
+    #[test]
+    fn scratch_mc() {
+        let n: u64 = std::env::var("MC_N").ok().and_then(|v| v.parse().ok()).unwrap_or(50);
+        let cw: f64 = std::env::var("MC_CW").ok().and_then(|v| v.parse().ok()).unwrap_or(4.0);
+        let turb: Turbulence = std::env::var("MC_TURB").ok().and_then(|v| v.parse().ok()).unwrap_or(Turbulence::Light);
+        for c in [ControllerKind::Pid, ControllerKind::Lqr] {
+            let mut cfg = ScenarioConfig::new(ScenarioKind::Landing, c);
+            cfg.turbulence = turb;
+            cfg.crosswind = cw;
+            let seeds: Vec<u64> = (0..n).collect();
+            let st = landing_statistics(&cfg, &seeds).unwrap();
+            let LandingStatistics { landings, .. } = st.clone();
+            println!("{:?}: success {} good {} reasons {:?}", c, st.success_rate, st.good_rate, st.fail_reasons);
+            println!("  sink {:?}\n  along {:?}\n  lat {:?}\n  roll {:?}\n  pitch {:?}\n  va {:?}\n  crab {:?}", st.sink_rate, st.along_track, st.lateral, st.roll, st.pitch, st.airspeed, st.crab);
+            for l in landings.iter().take(5) { println!("   {:?}", l.map(|l| (l.touchdown.sink_rate, l.touchdown.along_track, l.touchdown.lateral, l.touchdown.roll, l.verdict.reason))); }
+        }
+    }
+
+    #[test]
+    fn scratch_series() {
+        let seed: u64 = std::env::var("MC_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(0);
+        let cw: f64 = std::env::var("MC_CW").ok().and_then(|v| v.parse().ok()).unwrap_or(0.0);
+        for c in [ControllerKind::Pid, ControllerKind::Lqr] {
+            let mut cfg = ScenarioConfig::new(ScenarioKind::Landing, c);
+            cfg.turbulence = Turbulence::Light;
+            cfg.crosswind = cw;
+            cfg.seed = seed;
+            let r = run(&cfg).unwrap();
+            println!("{c:?} {:?}", r.landing.map(|l| (l.touchdown, l.verdict)));
+            for s in r.samples.iter().step_by(50) {
+                println!("t {:5.1} x {:7.1} y {:6.2} h {:6.2} href {:6.2} hd {:5.2} hdr {:5.2} va {:5.2} th {:5.1} phi {:5.1} chi {:5.1} chic {:5.1} de {:6.3} da {:6.3} dt {:4.2} {:?}", s.t, s.x, s.y, s.h, s.h_ref, s.h_dot, s.h_dot_ref, s.va, s.theta.to_degrees(), s.phi.to_degrees(), s.course.to_degrees(), s.course_ref.to_degrees(), s.delta_e, s.delta_a, s.delta_t, s.mode);
+            }
+        }
+    }
+
+    #[test]
+    fn scratch_sweep() {
+        for da in [0.25f64, 0.1, 0.05] {
+            for vmax in [3.0f64, 10.0] {
+                for rmax in [1.0f64, 0.3] {
+                    let mut cfg = ScenarioConfig::new(ScenarioKind::Landing, ControllerKind::Lqr);
+                    cfg.turbulence = Turbulence::Light;
+                    cfg.crosswind = 4.0;
+                    cfg.lqr.lateral_max[0] = vmax;
+                    cfg.lqr.lateral_max[2] = rmax;
+                    cfg.lqr.delta_a_max = da;
+                    let seeds: Vec<u64> = (0..10).collect();
+                    match landing_statistics(&cfg, &seeds) {
+                        Ok(st) => println!("da {da} v {vmax} r {rmax}: success {} roll {:?} lat {:?} sink {:?}", st.success_rate, st.roll.p95_abs, st.lateral.p95_abs, st.sink_rate.p95_abs),
+                        Err(e) => println!("da {da} v {vmax} r {rmax}: {e}"),
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn scratch_tune() {
+        for chi in [10.0f64, 5.0, 3.0] {
+            for int in [100.0f64, 30.0, 10.0] {
+                for phi in [30.0f64, 15.0] {
+                let mut cfg = ScenarioConfig::new(ScenarioKind::Turn, ControllerKind::Lqr);
+                cfg.lqr.lateral_max[4] = chi.to_radians();
+                cfg.lqr.lateral_max[5] = int.to_radians();
+                cfg.lqr.lateral_max[3] = phi.to_radians();
+                match run(&cfg) {
+                    Ok(r) => {
+                        let mut c2 = cfg.clone();
+                        c2.scenario = ScenarioKind::Straight;
+                        let s = run(&c2).unwrap();
+                        println!("chi {chi} int {int} phi {phi}: turn path_max {:.2} final {:.2} course_rms {:.3} | straight path_rms {:.2} final {:.2} da_var {:.5}", r.metrics.path_max, r.metrics.final_path_error, r.metrics.course_rms, s.metrics.path_rms, s.metrics.final_path_error, s.metrics.delta_a_variation)
+                    }
+                    Err(e) => println!("chi {chi} int {int}: {e}"),
+                }
+                }
+            }
+        }
     }
 
     #[test]

@@ -43,8 +43,19 @@ impl<M: Model> Simulator<M> {
             ));
         }
         let gusts = DrydenGusts::new(wind.turbulence, wind.model, seed);
-        let air = AirMass { steady_ned: wind.steady_ned, gust_body: Vector3::zeros() };
-        let mut sim = Simulator { model, state: initial, wind, gusts, air, dt, time: 0.0 };
+        let air = AirMass {
+            steady_ned: wind.steady_ned,
+            gust_body: Vector3::zeros(),
+        };
+        let mut sim = Simulator {
+            model,
+            state: initial,
+            wind,
+            gusts,
+            air,
+            dt,
+            time: 0.0,
+        };
         sim.reset(initial, None)?;
         Ok(sim)
     }
@@ -136,7 +147,9 @@ impl FromStr for ModelKind {
             "point_mass_3d" => Ok(ModelKind::PointMass3d),
             other => Err(Error::invalid(
                 "model",
-                format!("unknown model '{other}'; expected one of six_dof, point_mass_2d, coordinated_2d, point_mass_3d"),
+                format!(
+                    "unknown model '{other}'; expected one of six_dof, point_mass_2d, coordinated_2d, point_mass_3d"
+                ),
             )),
         }
     }
@@ -156,7 +169,10 @@ pub fn from_named<S: StateVector>(what: &str, values: &BTreeMap<String, f64>) ->
             .get(*name)
             .ok_or_else(|| Error::invalid(format!("{what}.{name}"), "missing"))?;
         if !v.is_finite() {
-            return Err(Error::invalid(format!("{what}.{name}"), format!("must be finite, got {v}")));
+            return Err(Error::invalid(
+                format!("{what}.{name}"),
+                format!("must be finite, got {v}"),
+            ));
         }
         flat.push(v);
     }
@@ -219,16 +235,37 @@ impl AnySimulator {
                 AnySimulator::SixDof(Simulator::new(SixDof::new(airframe), x0, wind, dt, seed)?)
             }
             ModelKind::PointMass2d => {
-                let x0 = point_mass_2d::State { x: 0.0, y: 0.0, v: v0, psi: 0.0 };
+                let x0 = point_mass_2d::State {
+                    x: 0.0,
+                    y: 0.0,
+                    v: v0,
+                    psi: 0.0,
+                };
                 AnySimulator::PointMass2d(Simulator::new(PointMass2d, x0, wind, dt, seed)?)
             }
             ModelKind::Coordinated2d => {
-                let x0 = coordinated_2d::State { x: 0.0, y: 0.0, phi: 0.0, psi: 0.0, v: v0 };
-                let model = Coordinated2d { gravity: airframe.gravity };
+                let x0 = coordinated_2d::State {
+                    x: 0.0,
+                    y: 0.0,
+                    phi: 0.0,
+                    psi: 0.0,
+                    v: v0,
+                };
+                let model = Coordinated2d {
+                    gravity: airframe.gravity,
+                };
                 AnySimulator::Coordinated2d(Simulator::new(model, x0, wind, dt, seed)?)
             }
             ModelKind::PointMass3d => {
-                let x0 = point_mass_3d::State { x: 0.0, y: 0.0, z: -100.0, phi: 0.0, gamma: 0.0, psi: 0.0, v: v0 };
+                let x0 = point_mass_3d::State {
+                    x: 0.0,
+                    y: 0.0,
+                    z: -100.0,
+                    phi: 0.0,
+                    gamma: 0.0,
+                    psi: 0.0,
+                    v: v0,
+                };
                 AnySimulator::PointMass3d(Simulator::new(PointMass3d { airframe }, x0, wind, dt, seed)?)
             }
         })
@@ -264,7 +301,8 @@ impl AnySimulator {
                 let state = if euler.iter().any(|k| values.contains_key(*k)) {
                     let mut v = values.clone();
                     let mut angle = |k: &str| -> Result<f64> {
-                        v.remove(k).ok_or_else(|| Error::invalid(format!("state.{k}"), "missing"))
+                        v.remove(k)
+                            .ok_or_else(|| Error::invalid(format!("state.{k}"), "missing"))
                     };
                     let (phi, theta, psi) = (angle("phi")?, angle("theta")?, angle("psi")?);
                     let [e0, e1, e2, e3] = quaternion_from_euler(phi, theta, psi);
@@ -338,7 +376,12 @@ mod tests {
     #[test]
     fn point_mass_2d_straight_line_matches_the_thesis_run() {
         // Thesis §3.3: v = 20 m/s, ψ = 45°, from (0, 100), 180 s.
-        let x0 = point_mass_2d::State { x: 0.0, y: 100.0, v: 20.0, psi: std::f64::consts::FRAC_PI_4 };
+        let x0 = point_mass_2d::State {
+            x: 0.0,
+            y: 100.0,
+            v: 20.0,
+            psi: std::f64::consts::FRAC_PI_4,
+        };
         let mut sim = Simulator::new(PointMass2d, x0, Wind::calm(), 0.01, 0).unwrap();
         let u = point_mass_2d::Controls { a_lon: 0.0, a_lat: 0.0 };
         for _ in 0..18000 {
@@ -356,7 +399,13 @@ mod tests {
         let (v, radius, g): (f64, f64, f64) = (20.0, 100.0, 9.81);
         let phi = (v * v / (radius * g)).atan();
         let psi0 = std::f64::consts::FRAC_PI_4;
-        let x0 = coordinated_2d::State { x: 0.0, y: 100.0, phi, psi: psi0, v };
+        let x0 = coordinated_2d::State {
+            x: 0.0,
+            y: 100.0,
+            phi,
+            psi: psi0,
+            v,
+        };
         let mut sim = Simulator::new(Coordinated2d { gravity: g }, x0, Wind::calm(), 0.01, 0).unwrap();
         // Right turn: the centre lies to the right of the velocity.
         let centre = (x0.x - radius * psi0.sin(), x0.y + radius * psi0.cos());
@@ -378,9 +427,21 @@ mod tests {
         let model = PointMass3d { airframe: af.clone() };
         let c_l = 2.0 * af.mass * af.gravity / (af.rho * v * v * af.wing_area);
         let (_, drag) = model.lift_drag(v, c_l);
-        let x0 = point_mass_3d::State { x: 0.0, y: 0.0, z: -100.0, phi: 0.0, gamma: 0.0, psi: 0.0, v };
+        let x0 = point_mass_3d::State {
+            x: 0.0,
+            y: 0.0,
+            z: -100.0,
+            phi: 0.0,
+            gamma: 0.0,
+            psi: 0.0,
+            v,
+        };
         let mut sim = Simulator::new(model, x0, Wind::calm(), 0.01, 0).unwrap();
-        let u = point_mass_3d::Controls { thrust: drag, roll_rate: 0.0, c_l };
+        let u = point_mass_3d::Controls {
+            thrust: drag,
+            roll_rate: 0.0,
+            c_l,
+        };
         for _ in 0..6000 {
             sim.step(&u).unwrap();
         }
@@ -395,7 +456,11 @@ mod tests {
             AnySimulator::SixDof(s) => s,
             _ => unreachable!(),
         };
-        let u = six_dof::Controls { delta_e: -0.35, delta_a: 0.08, delta_t: 0.7 };
+        let u = six_dof::Controls {
+            delta_e: -0.35,
+            delta_a: 0.08,
+            delta_t: 0.7,
+        };
         let n = (4.0 / dt).round() as usize;
         for _ in 0..n {
             sim.step(&u).unwrap();
@@ -408,7 +473,11 @@ mod tests {
         let reference = manoeuvre(0.00125);
         let error = |dt: f64| {
             let x = manoeuvre(dt);
-            x.to_vec().iter().zip(reference.to_vec()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+            x.to_vec()
+                .iter()
+                .zip(reference.to_vec())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
         };
         let (e1, e2) = (error(0.04), error(0.02));
         let ratio = e1 / e2;
@@ -431,11 +500,20 @@ mod tests {
         assert_eq!(field(e), "wind");
 
         let mut sim = AnySimulator::new(ModelKind::SixDof, Airframe::zagi(), Wind::calm(), 0.01, 0).unwrap();
-        let e = sim.step(&named(&[("delta_e", f64::NAN), ("delta_a", 0.0), ("delta_t", 0.5)])).unwrap_err();
+        let e = sim
+            .step(&named(&[("delta_e", f64::NAN), ("delta_a", 0.0), ("delta_t", 0.5)]))
+            .unwrap_err();
         assert_eq!(field(e), "controls.delta_e");
         let e = sim.step(&named(&[("delta_e", 0.0), ("delta_a", 0.0)])).unwrap_err();
         assert_eq!(field(e), "controls.delta_t");
-        let e = sim.step(&named(&[("delta_e", 0.0), ("delta_a", 0.0), ("delta_t", 0.5), ("rudder", 0.0)])).unwrap_err();
+        let e = sim
+            .step(&named(&[
+                ("delta_e", 0.0),
+                ("delta_a", 0.0),
+                ("delta_t", 0.5),
+                ("rudder", 0.0),
+            ]))
+            .unwrap_err();
         assert_eq!(field(e), "controls.rudder");
         let mut state: BTreeMap<String, f64> = sim.state().into_iter().map(|(k, v)| (k.to_string(), v)).collect();
         state.insert("u".into(), f64::INFINITY);

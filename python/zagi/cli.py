@@ -2,6 +2,7 @@
 
     zagi demo      a 6-DoF flight from trim in light turbulence: summary and plot
     zagi trim      trim (and optionally the flight modes) of any model
+    zagi simulate  the thesis' simulations with the PID or LQR autopilot
 """
 
 from __future__ import annotations
@@ -69,6 +70,29 @@ def cmd_trim(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from zagi import simulate
+
+    scenarios = simulate.SCENARIOS if args.scenario == "all" else (args.scenario,)
+    controllers = simulate.CONTROLLERS if args.controller == "all" else (args.controller,)
+    out = Path(args.out)
+    for scenario in scenarios:
+        for controller in controllers:
+            report = simulate.simulate_to(out, scenario, controller, turbulence=args.turbulence,
+                                          crosswind=args.crosswind, seed=args.seed)
+            m = report["metrics"]
+            line = (f"{scenario:<14} {controller:<4} altitude RMS {m['altitude_rms']:.3f} m, "
+                    f"airspeed RMS {m['airspeed_rms']:.3f} m/s, path RMS {m['path_rms']:.3f} m")
+            landing = report["landing"]
+            if landing is not None:
+                td, verdict = landing["touchdown"], landing["verdict"]
+                line += (f"; touchdown sink {td['sink_rate']:.2f} m/s, x {td['along_track']:+.1f} m, "
+                         f"y {td['lateral']:+.2f} m, roll {math.degrees(td['roll']):+.1f} deg: {verdict['outcome']}")
+            print(line)
+    print(f"wrote CSV, PNG and JSON files to {out}")
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from zagi.demo import run_demo
 
@@ -84,6 +108,15 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="out/demo", help="folder for the plot and CSV")
     demo.add_argument("--seed", type=int, default=1)
     demo.set_defaults(func=cmd_demo)
+
+    sim = sub.add_parser("simulate", help="the thesis' simulations with the PID or LQR autopilot")
+    sim.add_argument("--scenario", required=True, choices=["straight", "turn", "climbing-turn", "landing", "all"])
+    sim.add_argument("--controller", required=True, choices=["pid", "lqr", "all"])
+    sim.add_argument("--turbulence", default="none", choices=["none", "light", "moderate", "severe"])
+    sim.add_argument("--crosswind", type=float, default=0.0, help="steady crosswind from the right, m/s")
+    sim.add_argument("--seed", type=int, default=1)
+    sim.add_argument("--out", required=True, help="folder for the CSV, PNG and JSON files")
+    sim.set_defaults(func=cmd_simulate)
 
     trim = sub.add_parser("trim", help="trim a model and optionally list its flight modes")
     trim.add_argument("--va", type=float, required=True, help="airspeed, m/s")

@@ -539,19 +539,35 @@ pub trait Autopilot {
     fn schedule(&self) -> &TrimSchedule;
 }
 
-/// The PID autopilot (successive loop closure).
+/// The PID autopilot: successive loop closure on the longitudinal axis (pitch, altitude,
+/// airspeed-throttle loops with the book's gains), and the lateral LQR law.
+///
+/// **Why not the book's lateral loops.** The Zagi of Table E.1 is directionally unstable
+/// (C_nβ = −0.0004 < 0) and has no rudder; the bare airframe is stable only through the
+/// roll–sideslip coupling (dihedral C_ℓβ), which lets the wing drop and turn the flight
+/// path after the nose. A stiff roll-attitude loop (the book's inner loop) removes that
+/// coupling: with φ held, the (v, r) pair diverges with λ ≈ +0.40 1/s at 15 m/s. The course
+/// loop on top does not recover it for any design tried (W_χ 2–40, e_φmax 15–360°, with
+/// sideslip-to-roll or yaw-rate feedback added): the book design's lateral loop keeps a
+/// real eigenvalue ≈ +0.46 1/s ([`PidAutopilot::book_lateral_eigenvalues`]). The LQR
+/// solution stabilizes it with a structure no successive-loop design has: a yaw damper
+/// through the adverse aileron yaw (δa ≈ +7.8 r) with a weak, *positive* roll feedback. The
+/// book's roll and course gains are still computed ([`PidGainSet::roll`],
+/// [`PidGainSet::course`]) for reference.
 #[derive(Debug, Clone)]
 pub struct PidAutopilot {
     /// Design choices.
     pub design: PidDesign,
     /// Computed gains.
     pub gains: PidGainSet,
+    /// The lateral law (LQR; see above).
+    pub lateral: LateralLqr,
+    /// Eigenvalues of the book's lateral successive-loop design (roll + course PI) on the
+    /// linear model: at least one is unstable for the Zagi.
+    pub book_lateral_eigenvalues: Vec<(f64, f64)>,
     schedule: TrimSchedule,
     limits: SurfaceLimits,
     closed: ClosedLoops,
-    gravity: f64,
-    roll: Pid,
-    course: Pid,
     pitch: Pid,
     altitude: Pid,
     airspeed: Pid,
@@ -570,22 +586,28 @@ impl PidAutopilot {
         Self::from_linearization(&lin, design, dt)
     }
 
-    /// Designs from an existing trim and linearization.
+    /// Designs from an existing trim and linearization (default lateral weights).
     pub fn from_linearization(lin: &Linearization, design: PidDesign, dt: f64) -> Result<PidAutopilot> {
+        Self::with_lateral(lin, design, &LqrDesign::default(), dt)
+    }
+
+    /// Designs with the lateral law's weights taken from `lateral`.
+    pub fn with_lateral(lin: &Linearization, design: PidDesign, lateral: &LqrDesign, dt: f64) -> Result<PidAutopilot> {
         let af = &lin.airframe;
         let tf = lin.transfer_functions();
         let gains = PidGainSet::design(af, &tf, &lin.trim, &design)?;
-        let closed = Self::closed_loops_of(lin, &gains)?;
+        let lateral = LateralLqr::design(lin, lateral, dt)?;
+        let (book_lateral_eigenvalues, longitudinal) = Self::closed_loops_of(lin, &gains)?;
+        let closed = ClosedLoops { lateral: lateral.eigenvalues.clone(), longitudinal };
         let mk = |g: PidGains| Pid::new(g, dt).map(|p| p.with_anti_windup(design.anti_windup));
         Ok(PidAutopilot {
             design,
             gains,
+            lateral,
+            book_lateral_eigenvalues,
             schedule: TrimSchedule::new(af, &lin.trim),
             limits: SurfaceLimits::new(af, design.delta_a_max),
             closed,
-            gravity: af.gravity,
-            roll: mk(gains.roll)?,
-            course: mk(gains.course)?,
             pitch: mk(gains.pitch)?,
             altitude: mk(gains.altitude)?,
             airspeed: mk(gains.airspeed_throttle)?,
@@ -596,7 +618,7 @@ impl PidAutopilot {
     /// rates, continuous-time integrators): lateral (v, p, r, φ, ψ, ∫χ̃) with the roll and
     /// course loops; longitudinal (u, w, q, θ, h, ∫h̃, ∫Ṽ) with pitch, altitude and
     /// airspeed-throttle loops.
-    fn closed_loops_of(lin: &Linearization, g: &PidGainSet) -> Result<ClosedLoops> {
+    fn closed_loops_of(lin: &Linearization, g: &PidGainSet) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>)> {
         // Lateral: χ = ψ + v/V. δa = k_pφ(k_pχ(−χ) + k_iχ I − φ) − k_dφ p; İ = −χ.
         let (a, b) = lateral_tracking(lin);
         let mut c = DMatrix::zeros(1, 5);
@@ -609,7 +631,6 @@ impl PidAutopilot {
         k[(0, 4)] = kp_phi * g.course.kp;
         k[(0, 5)] = -kp_phi * g.course.ki;
         let lateral = eigenvalues(&(&aa - &bb * &k));
-        let _ = require_stable("PID lateral", &lateral);
         // Longitudinal in (V, α, q, θ, h): θ_c = k_ph(−h) + k_ih I_h, δe = k_pθ(θ_c − θ) − k_dθ q,
         // σ = k_pV(−V) + k_iV I_V; İ_h = −h, İ_V = −V.
         let (a, b) = longitudinal_tracking(lin);
@@ -627,24 +648,14 @@ impl PidAutopilot {
         k[(1, 6)] = -g.airspeed_throttle.ki;
         let longitudinal = eigenvalues(&(&aa - &bb * &k));
         require_stable("PID longitudinal", &longitudinal)?;
-        Ok(ClosedLoops { lateral, longitudinal })
+        Ok((lateral, longitudinal))
     }
 }
 
 impl Autopilot for PidAutopilot {
     fn update(&mut self, f: &Flight, c: &Commands) -> Controls {
         let s = &self.schedule;
-        // Lateral: course → roll → aileron.
-        let e_chi = wrap_angle(c.course - f.course);
-        let phi_ff = (f.ground_speed * c.course_rate / self.gravity).atan();
-        // Integrate the course error only when it is small: the linear design does not
-        // hold for large turns, and the orbit capture would wind the integrator up.
-        let small = e_chi.abs() < 20f64.to_radians();
-        let roll_limit = c.roll_limit.max(0.0);
-        self.course.gains.u_min = -roll_limit - phi_ff;
-        self.course.gains.u_max = roll_limit - phi_ff;
-        let phi_c = phi_ff + self.course.update(e_chi, 0.0, small);
-        let delta_a = s.controls.delta_a + self.roll.update_with_rate(phi_c - f.phi, f.p, 0.0, false);
+        let delta_a = self.lateral.update(f, c);
         // Longitudinal: altitude → pitch → elevator; airspeed → throttle.
         let va = f.va.max(1.0);
         let (alpha_ff, delta_e_ff) = s.at(va);
@@ -674,9 +685,10 @@ impl Autopilot for PidAutopilot {
     }
 
     fn reset(&mut self) {
-        for pid in [&mut self.roll, &mut self.course, &mut self.pitch, &mut self.altitude, &mut self.airspeed] {
+        for pid in [&mut self.pitch, &mut self.altitude, &mut self.airspeed] {
             pid.reset();
         }
+        self.lateral.reset();
     }
 
     fn closed_loops(&self) -> &ClosedLoops {
@@ -710,12 +722,14 @@ pub struct LqrDesign {
 }
 
 impl Default for LqrDesign {
-    /// Lateral: v 3 m/s, p 1 rad/s, r 1 rad/s, φ 30°, χ̃ 10°, ∫χ̃ 10°·10 s; δa 0.25 rad.
+    /// Lateral: v 3 m/s, p 1 rad/s, r 1 rad/s, φ 30°, χ̃ 3°, ∫χ̃ 100° s; δa 0.25 rad (a
+    /// tighter course weight than 3° or a heavier integral weight than 100° s gave slow
+    /// limit cycles in the orbit; looser ones a radius error of 4–9 m).
     /// Longitudinal: Ṽ 1 m/s, α̃ 0.1 rad, q 1 rad/s, θ̃ 15°, h̃ 1.5 m, ∫h̃ 3 m s, ∫Ṽ 5 m;
     /// δe 0.2 rad, σ 0.3. Integrators run within 20°, 10 m and 5 m/s.
     fn default() -> Self {
         LqrDesign {
-            lateral_max: [3.0, 1.0, 1.0, 30f64.to_radians(), 10f64.to_radians(), 100f64.to_radians()],
+            lateral_max: [3.0, 1.0, 1.0, 30f64.to_radians(), 3f64.to_radians(), 100f64.to_radians()],
             delta_a_max: 0.25,
             longitudinal_max: [1.0, 0.1, 1.0, 15f64.to_radians(), 1.5, 3.0, 5.0],
             longitudinal_input_max: [0.2, 0.3],
@@ -727,25 +741,118 @@ impl Default for LqrDesign {
     }
 }
 
+/// The lateral LQR law with integral action on the course (module docs), shared by both
+/// autopilots: the book's lateral successive loop closure is unstable on this airframe
+/// (see [`PidAutopilot`]).
+#[derive(Debug, Clone)]
+pub struct LateralLqr {
+    /// Gain row K (1×6) on (v, p, r, φ, χ̃, ∫χ̃).
+    pub k: [f64; 6],
+    /// Closed-loop eigenvalues (re, im).
+    pub eigenvalues: Vec<(f64, f64)>,
+    delta_a_max: f64,
+    chi_integrate: f64,
+    anti_windup: bool,
+    gravity: f64,
+    dt: f64,
+    trim_v: f64,
+    trim_p: f64,
+    trim_r: f64,
+    trim_phi: f64,
+    trim_delta_a: f64,
+    integrator: f64,
+}
+
+impl LateralLqr {
+    /// Designs the law on the lateral model of `lin` (Bryson weights of `design`).
+    pub fn design(lin: &Linearization, design: &LqrDesign, dt: f64) -> Result<LateralLqr> {
+        require_positive("dt", dt)?;
+        let (a, b) = lateral_tracking(lin);
+        let mut c = DMatrix::zeros(1, 5);
+        c[(0, 4)] = 1.0;
+        let (aa, bb) = augment(&a, &b, &c);
+        let q = bryson(&design.lateral_max)?;
+        let r = bryson(&[design.delta_a_max])?;
+        let sol = lqr(&aa, &bb, &q, &r)?;
+        let eigenvalues = eigenvalues(&(&aa - &bb * &sol.k));
+        require_stable("LQR lateral", &eigenvalues)?;
+        let mut k = [0.0; 6];
+        for (j, kj) in k.iter_mut().enumerate() {
+            *kj = sol.k[(0, j)];
+        }
+        if k[3].abs() < 1e-9 {
+            return Err(Error::Numerical("lateral LQR design has no roll feedback (K_phi = 0)".into()));
+        }
+        let x = &lin.trim.state;
+        Ok(LateralLqr {
+            k,
+            eigenvalues,
+            delta_a_max: SurfaceLimits::new(&lin.airframe, design.delta_a_max).delta_a,
+            chi_integrate: design.chi_integrate,
+            anti_windup: design.anti_windup,
+            gravity: lin.airframe.gravity,
+            dt,
+            trim_v: x.v,
+            trim_p: x.p,
+            trim_r: x.r,
+            trim_phi: lin.trim.phi,
+            trim_delta_a: lin.trim.controls.delta_a,
+            integrator: 0.0,
+        })
+    }
+
+    /// The course integrator ∫χ̃, rad s.
+    pub fn integrator(&self) -> f64 {
+        self.integrator
+    }
+
+    /// Clears the integrator.
+    pub fn reset(&mut self) {
+        self.integrator = 0.0;
+    }
+
+    /// Aileron for one sample (allocation-free).
+    pub fn update(&mut self, f: &Flight, c: &Commands) -> f64 {
+        let k = &self.k;
+        let va = f.va.max(1.0);
+        let e_chi = wrap_angle(f.course - c.course);
+        let phi_ff = (f.ground_speed * c.course_rate / self.gravity).atan();
+        // The design trim's rates and sideslip apply only when turning its way.
+        let turning = c.course_rate != 0.0 && self.trim_phi != 0.0 && (c.course_rate > 0.0) == (self.trim_phi > 0.0);
+        let (v_ref, p_ref, r_ref, da_ref) = if turning {
+            (self.trim_v, self.trim_p, self.trim_r, self.trim_delta_a)
+        } else {
+            (0.0, 0.0, 0.0, 0.0)
+        };
+        let v_air = va * f.beta.sin();
+        let roll_limit = c.roll_limit.max(0.0);
+        let phi_dem_raw = phi_ff - (k[4] * e_chi + k[5] * self.integrator) / k[3];
+        let phi_dem = phi_dem_raw.clamp(-roll_limit, roll_limit);
+        let da_unsat = da_ref - k[0] * (v_air - v_ref) - k[1] * (f.p - p_ref) - k[2] * (f.r - r_ref) - k[3] * (f.phi - phi_dem);
+        let delta_a = da_unsat.clamp(-self.delta_a_max, self.delta_a_max);
+        let free = !self.anti_windup || (phi_dem == phi_dem_raw && delta_a == da_unsat);
+        if e_chi.abs() < self.chi_integrate && free {
+            self.integrator += self.dt * e_chi;
+        }
+        delta_a
+    }
+}
+
 /// The LQR autopilot.
 #[derive(Debug, Clone)]
 pub struct LqrAutopilot {
     /// Design choices.
     pub design: LqrDesign,
-    /// Lateral gain row K (1×6) on (v, p, r, φ, χ̃, ∫χ̃).
-    pub k_lateral: [f64; 6],
+    /// The lateral law.
+    pub lateral: LateralLqr,
     /// Longitudinal gains K (2×7) on (Ṽ, α̃, q, θ̃, h̃, ∫h̃, ∫Ṽ): rows δe, σ.
     pub k_longitudinal: [[f64; 7]; 2],
     schedule: TrimSchedule,
     limits: SurfaceLimits,
     closed: ClosedLoops,
-    gravity: f64,
     dt: f64,
-    trim_v: f64,
-    trim_p: f64,
     trim_q: f64,
-    trim_r: f64,
-    int_chi: f64,
+    trim_phi: f64,
     int_h: f64,
     int_v: f64,
 }
@@ -763,16 +870,7 @@ impl LqrAutopilot {
         if lin.trim.controls.delta_t < 0.02 {
             return Err(Error::invalid("operating_point", "the trim throttle leaves no throttle authority"));
         }
-        // Lateral: İ_χ = χ̃.
-        let (a, b) = lateral_tracking(lin);
-        let mut c = DMatrix::zeros(1, 5);
-        c[(0, 4)] = 1.0;
-        let (aa, bb) = augment(&a, &b, &c);
-        let q = bryson(&design.lateral_max)?;
-        let r = bryson(&[design.delta_a_max])?;
-        let lat = lqr(&aa, &bb, &q, &r)?;
-        let lateral = eigenvalues(&(&aa - &bb * &lat.k));
-        require_stable("LQR lateral", &lateral)?;
+        let lateral = LateralLqr::design(lin, &design, dt)?;
         // Longitudinal: İ_h = h̃, İ_V = Ṽ.
         let (a, b) = longitudinal_tracking(lin);
         let mut c = DMatrix::zeros(2, 5);
@@ -784,35 +882,26 @@ impl LqrAutopilot {
         let lon = lqr(&aa, &bb, &q, &r)?;
         let longitudinal = eigenvalues(&(&aa - &bb * &lon.k));
         require_stable("LQR longitudinal", &longitudinal)?;
-        let mut k_lateral = [0.0; 6];
-        for (j, k) in k_lateral.iter_mut().enumerate() {
-            *k = lat.k[(0, j)];
-        }
         let mut k_longitudinal = [[0.0; 7]; 2];
         for (i, row) in k_longitudinal.iter_mut().enumerate() {
             for (j, k) in row.iter_mut().enumerate() {
                 *k = lon.k[(i, j)];
             }
         }
-        if k_lateral[3].abs() < 1e-9 || k_longitudinal[0][3].abs() < 1e-9 {
-            return Err(Error::Numerical("LQR design has no attitude feedback (K_phi or K_theta is zero)".into()));
+        if k_longitudinal[0][3].abs() < 1e-9 {
+            return Err(Error::Numerical("LQR design has no pitch feedback (K_theta = 0)".into()));
         }
         let af = &lin.airframe;
-        let x = &lin.trim.state;
         Ok(LqrAutopilot {
             design,
-            k_lateral,
+            closed: ClosedLoops { lateral: lateral.eigenvalues.clone(), longitudinal },
+            lateral,
             k_longitudinal,
             schedule: TrimSchedule::new(af, &lin.trim),
             limits: SurfaceLimits::new(af, design.delta_a_max),
-            closed: ClosedLoops { lateral, longitudinal },
-            gravity: af.gravity,
             dt,
-            trim_v: x.v,
-            trim_p: x.p,
-            trim_q: x.q,
-            trim_r: x.r,
-            int_chi: 0.0,
+            trim_q: lin.trim.state.q,
+            trim_phi: lin.trim.phi,
             int_h: 0.0,
             int_v: 0.0,
         })
@@ -820,7 +909,7 @@ impl LqrAutopilot {
 
     /// The integrator states (∫χ̃, ∫h̃, ∫Ṽ).
     pub fn integrators(&self) -> (f64, f64, f64) {
-        (self.int_chi, self.int_h, self.int_v)
+        (self.lateral.integrator(), self.int_h, self.int_v)
     }
 }
 
@@ -829,29 +918,7 @@ impl Autopilot for LqrAutopilot {
         let s = self.schedule;
         let d = &self.design;
         let va = f.va.max(1.0);
-        // ---- Lateral.
-        let k = &self.k_lateral;
-        let e_chi = wrap_angle(f.course - c.course);
-        let phi_ff = (f.ground_speed * c.course_rate / self.gravity).atan();
-        // Turn direction of the design trim: its rates apply only when turning that way.
-        let turning = c.course_rate != 0.0 && (c.course_rate > 0.0) == (s.phi > 0.0) && s.phi != 0.0;
-        let (v_ref, p_ref, r_ref, phi_ref) =
-            if turning { (self.trim_v, self.trim_p, self.trim_r, phi_ff) } else { (0.0, 0.0, 0.0, phi_ff) };
-        let v_air = va * f.beta.sin();
-        let roll_limit = c.roll_limit.max(0.0);
-        let phi_dem_raw = phi_ref - (k[4] * e_chi + k[5] * self.int_chi) / k[3];
-        let phi_dem = phi_dem_raw.clamp(-roll_limit, roll_limit);
-        let da_unsat = s.controls.delta_a
-            - k[0] * (v_air - v_ref)
-            - k[1] * (f.p - p_ref)
-            - k[2] * (f.r - r_ref)
-            - k[3] * (f.phi - phi_dem);
-        let delta_a = da_unsat.clamp(-self.limits.delta_a, self.limits.delta_a);
-        let lat_free = !d.anti_windup || (phi_dem == phi_dem_raw && delta_a == da_unsat);
-        if e_chi.abs() < d.chi_integrate && lat_free {
-            self.int_chi += self.dt * e_chi;
-        }
-        // ---- Longitudinal.
+        let delta_a = self.lateral.update(f, c);
         let k = &self.k_longitudinal;
         let (alpha_ff, delta_e_ff) = s.at(va);
         let gamma_c = (c.climb_rate / va).clamp(-0.5, 0.5).asin();
@@ -861,6 +928,7 @@ impl Autopilot for LqrAutopilot {
         // error and integrator are dropped), the elevator alone holds the path.
         let e_v = if c.throttle_cut { 0.0 } else { f.va - c.airspeed };
         let e_alpha = f.alpha - alpha_ff;
+        let turning = c.course_rate != 0.0 && self.trim_phi != 0.0 && (c.course_rate > 0.0) == (self.trim_phi > 0.0);
         let q_ref = if turning { self.trim_q } else { 0.0 };
         let int_v = if c.throttle_cut { 0.0 } else { self.int_v };
         let row = &k[0];
@@ -901,7 +969,7 @@ impl Autopilot for LqrAutopilot {
     }
 
     fn reset(&mut self) {
-        self.int_chi = 0.0;
+        self.lateral.reset();
         self.int_h = 0.0;
         self.int_v = 0.0;
     }
@@ -927,10 +995,23 @@ pub enum AnyAutopilot {
 impl AnyAutopilot {
     /// Designs the autopilot of `kind` at `target` with default design choices.
     pub fn new(kind: ControllerKind, model: &SixDof, target: &TrimTarget, dt: f64) -> Result<AnyAutopilot> {
+        Self::with_designs(kind, model, target, &PidDesign::default(), &LqrDesign::default(), dt)
+    }
+
+    /// Designs the autopilot of `kind` at `target` with the given design choices (the PID
+    /// autopilot's lateral law uses `lqr`'s lateral weights).
+    pub fn with_designs(
+        kind: ControllerKind,
+        model: &SixDof,
+        target: &TrimTarget,
+        pid: &PidDesign,
+        lqr: &LqrDesign,
+        dt: f64,
+    ) -> Result<AnyAutopilot> {
         let lin = operating_point(model, target)?;
         Ok(match kind {
-            ControllerKind::Pid => AnyAutopilot::Pid(PidAutopilot::from_linearization(&lin, PidDesign::default(), dt)?),
-            ControllerKind::Lqr => AnyAutopilot::Lqr(LqrAutopilot::from_linearization(&lin, LqrDesign::default(), dt)?),
+            ControllerKind::Pid => AnyAutopilot::Pid(PidAutopilot::with_lateral(&lin, *pid, lqr, dt)?),
+            ControllerKind::Lqr => AnyAutopilot::Lqr(LqrAutopilot::from_linearization(&lin, *lqr, dt)?),
         })
     }
 
@@ -964,41 +1045,3 @@ impl Autopilot for AnyAutopilot {
     }
 }
 
-#[cfg(test)]
-mod debug_tests {
-    use super::*;
-    #[test]
-    fn debug_lateral() {
-        let model = SixDof::new(Airframe::zagi());
-        for target in [TrimTarget::straight(13.0, -4f64.to_radians())] {
-            let lin = operating_point(&model, &target).unwrap();
-            let tf = lin.transfer_functions();
-            let (a, b) = lateral_tracking(&lin);
-            let va = target.va;
-            let mut c = DMatrix::zeros(1, 5);
-            c[(0, 4)] = -1.0;
-            let (aa, bb) = augment(&a, &b, &c);
-            for wchi in [8.0, 15.0, 25.0, 40.0] {
-            let g = PidGainSet::design(&lin.airframe, &tf, &lin.trim, &PidDesign { w_chi: wchi, ..PidDesign::default() }).unwrap();
-            for wr in [0.0, 1.0] {
-              for kb in [0.0, 3.0, 6.0] {
-               for ki in [1.0, 0.0] {
-                let kr = wr * va / 9.81;
-                let kp_phi = g.roll.kp;
-                let mut k = DMatrix::zeros(1, 6);
-                k[(0, 0)] = kp_phi * kb / va;
-                k[(0, 1)] = g.roll.kd;
-                k[(0, 2)] = -kp_phi * kr;
-                k[(0, 3)] = kp_phi;
-                k[(0, 4)] = kp_phi * g.course.kp;
-                k[(0, 5)] = -kp_phi * g.course.ki * ki;
-                let e = eigenvalues(&(&aa - &bb * &k));
-                let m = e.iter().map(|x| x.0).fold(f64::NEG_INFINITY, f64::max);
-                println!("wchi {wchi} wr {wr} kb {kb} ki {ki}: max re {m:.4}");
-               }
-              }
-            }
-            }
-        }
-    }
-}

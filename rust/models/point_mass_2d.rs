@@ -39,7 +39,12 @@ impl Model for PointMass2d {
 
     fn derivative(&self, x: &State, u: &Controls, _air: &AirMass) -> State {
         let (s, c) = x.psi.sin_cos();
-        State { x: x.v * c, y: x.v * s, v: u.a_lon, psi: u.a_lat / x.v }
+        State {
+            x: x.v * c,
+            y: x.v * s,
+            v: u.a_lon,
+            psi: u.a_lat / x.v,
+        }
     }
     fn altitude(&self, _x: &State) -> f64 {
         0.0

@@ -25,7 +25,15 @@ pub struct State {
     /// Speed, m/s.
     pub v: f64,
 }
-named_vector!(State { x, y, z, phi, gamma, psi, v });
+named_vector!(State {
+    x,
+    y,
+    z,
+    phi,
+    gamma,
+    psi,
+    v
+});
 
 /// Controls: thrust T (N), roll rate φ̇ (rad/s) and lift coefficient C_L.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -55,7 +55,21 @@ pub struct State {
     /// Yaw rate, rad/s.
     pub r: f64,
 }
-named_vector!(State { pn, pe, pd, u, v, w, e0, e1, e2, e3, p, q, r });
+named_vector!(State {
+    pn,
+    pe,
+    pd,
+    u,
+    v,
+    w,
+    e0,
+    e1,
+    e2,
+    e3,
+    p,
+    q,
+    r
+});
 
 /// Euler-angle state (thesis' 12 states): the form used for trim and linearization.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,7 +99,20 @@ pub struct EulerState {
     /// Yaw rate, rad/s.
     pub r: f64,
 }
-named_vector!(EulerState { pn, pe, pd, u, v, w, phi, theta, psi, p, q, r });
+named_vector!(EulerState {
+    pn,
+    pe,
+    pd,
+    u,
+    v,
+    w,
+    phi,
+    theta,
+    psi,
+    p,
+    q,
+    r
+});
 
 /// Virtual control surfaces and throttle.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -97,7 +124,11 @@ pub struct Controls {
     /// Throttle δt, 0…1.
     pub delta_t: f64,
 }
-named_vector!(Controls { delta_e, delta_a, delta_t });
+named_vector!(Controls {
+    delta_e,
+    delta_a,
+    delta_t
+});
 
 impl Controls {
     /// Physical elevon deflections (right, left), rad: δer = (δe − δa)/2, δel = (δe + δa)/2.
@@ -106,7 +137,11 @@ impl Controls {
     }
     /// Virtual surfaces from physical elevons (right, left).
     pub fn from_elevons(right: f64, left: f64, delta_t: f64) -> Self {
-        Controls { delta_e: right + left, delta_a: left - right, delta_t }
+        Controls {
+            delta_e: right + left,
+            delta_a: left - right,
+            delta_t,
+        }
     }
 }
 
@@ -135,7 +170,11 @@ fn air_data_with_trig(rotation: &Matrix3<f64>, velocity_body: &Vector3<f64>, air
     let rel = velocity_body - rotation.tr_mul(&air.steady_ned) - air.gust_body;
     let va = rel.norm();
     let alpha = crate::math::atan2(rel.z, rel.x);
-    let beta = if va > 0.0 { (rel.y / va).clamp(-1.0, 1.0).asin() } else { 0.0 };
+    let beta = if va > 0.0 {
+        (rel.y / va).clamp(-1.0, 1.0).asin()
+    } else {
+        0.0
+    };
     // Plain sqrt, not hypot: components are O(10) m/s, far from overflow, and hypot is slow.
     let xz = (rel.x * rel.x + rel.z * rel.z).sqrt();
     let (sin_alpha, cos_alpha) = if xz > 0.0 { (rel.z / xz, rel.x / xz) } else { (0.0, 1.0) };
@@ -352,7 +391,11 @@ impl SixDof {
             * af.span
             * (va2 * (af.c_n_0 + af.c_n_beta * ad.beta + af.c_n_delta_a * u.delta_a)
                 + ad.va * half_b * (af.c_n_p * p + af.c_n_r * r));
-        Wrench { force, moment: Vector3::new(roll, pitch, yaw), air: ad }
+        Wrench {
+            force,
+            moment: Vector3::new(roll, pitch, yaw),
+            air: ad,
+        }
     }
 
     /// Newton–Euler equations (thesis eqs. 2.41, 2.52, 2.57) for a given attitude matrix.
@@ -381,7 +424,11 @@ impl SixDof {
             g5 * p * r - g6 * (p * p - r * r) + m / self.airframe.jy,
             g7 * p * q - g1 * q * r + g4 * l + g8 * n,
         );
-        BodyRates { position_dot: rotation * vel, velocity_dot, rates_dot }
+        BodyRates {
+            position_dot: rotation * vel,
+            velocity_dot,
+            rates_dot,
+        }
     }
 
     /// The thesis' 12-state Euler-angle derivative (eq. 2.48 for the attitude).
@@ -457,7 +504,13 @@ impl Model for SixDof {
     /// RK4 does not keep |e| = 1 exactly; renormalizing after each step does.
     fn normalize(&self, x: &State) -> State {
         let n = (x.e0 * x.e0 + x.e1 * x.e1 + x.e2 * x.e2 + x.e3 * x.e3).sqrt();
-        State { e0: x.e0 / n, e1: x.e1 / n, e2: x.e2 / n, e3: x.e3 / n, ..*x }
+        State {
+            e0: x.e0 / n,
+            e1: x.e1 / n,
+            e2: x.e2 / n,
+            e3: x.e3 / n,
+            ..*x
+        }
     }
 
     fn altitude(&self, x: &State) -> f64 {
@@ -505,8 +558,16 @@ mod tests {
 
     fn random_air(rng: &mut ChaCha8Rng) -> AirMass {
         AirMass {
-            steady_ned: Vector3::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0), rng.random_range(-1.0..1.0)),
-            gust_body: Vector3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-1.0..1.0)),
+            steady_ned: Vector3::new(
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-1.0..1.0),
+            ),
+            gust_body: Vector3::new(
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-2.0..2.0),
+                rng.random_range(-1.0..1.0),
+            ),
         }
     }
 
@@ -547,9 +608,13 @@ mod tests {
         let tau = ix * iz - ixz * ixz;
         let (p, q, r) = (x.p, x.q, x.r);
         let (lr, mp, ny) = (wrench.moment.x, wrench.moment.y, wrench.moment.z);
-        let p_dot = ixz * (ix - iy + iz) / tau * p * q - (iz * (iz - iy) + ixz * ixz) / tau * q * r + iz / tau * lr + ixz / tau * ny;
+        let p_dot = ixz * (ix - iy + iz) / tau * p * q - (iz * (iz - iy) + ixz * ixz) / tau * q * r
+            + iz / tau * lr
+            + ixz / tau * ny;
         let q_dot = (iz - ix) / iy * p * r - ixz / iy * (p * p - r * r) + mp / iy;
-        let r_dot = ((ix - iy) * ix + ixz * ixz) / tau * p * q - ixz * (ix - iy + iz) / tau * q * r + ixz / tau * lr + ix / tau * ny;
+        let r_dot = ((ix - iy) * ix + ixz * ixz) / tau * p * q - ixz * (ix - iy + iz) / tau * q * r
+            + ixz / tau * lr
+            + ix / tau * ny;
         EulerState {
             pn: pos_dot.x,
             pe: pos_dot.y,
@@ -626,8 +691,11 @@ mod tests {
     fn rotation_matrices_are_orthonormal_and_agree() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         for _ in 0..500 {
-            let (phi, theta, psi) =
-                (rng.random_range(-3.1..3.1), rng.random_range(-1.5..1.5), rng.random_range(-3.1..3.1));
+            let (phi, theta, psi) = (
+                rng.random_range(-3.1..3.1),
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-3.1..3.1),
+            );
             let [e0, e1, e2, e3] = quaternion_from_euler(phi, theta, psi);
             let rq = rotation_from_quaternion(e0, e1, e2, e3);
             let re = rotation_from_euler(phi, theta, psi);
@@ -648,11 +716,22 @@ mod tests {
         let air = AirMass::default();
         let xe = random_euler_state(&mut rng);
         let mut x = xe.to_quaternion();
-        let d = model.derivative(&x, &Controls { delta_e: -0.2, delta_a: 0.05, delta_t: 0.5 }, &air);
+        let d = model.derivative(
+            &x,
+            &Controls {
+                delta_e: -0.2,
+                delta_a: 0.05,
+                delta_t: 0.5,
+            },
+            &air,
+        );
         let dot = x.e0 * d.e0 + x.e1 * d.e1 + x.e2 * d.e2 + x.e3 * d.e3;
         assert!(dot.abs() < 1e-15, "e·ė = {dot}");
         // A tumbling body (no aero: vacuum), 60 s at 100 Hz, plain RK4 without renormalizing.
-        let vacuum = SixDof::new(Airframe { rho: 0.0, ..Airframe::zagi() });
+        let vacuum = SixDof::new(Airframe {
+            rho: 0.0,
+            ..Airframe::zagi()
+        });
         x.p = 2.0;
         x.q = -1.0;
         x.r = 0.7;
@@ -667,7 +746,10 @@ mod tests {
     #[test]
     fn without_air_the_body_falls_with_g_exactly() {
         // ρ = 0 switches off aerodynamics and thrust (both scale with ρ); the body tumbles.
-        let model = SixDof::new(Airframe { rho: 0.0, ..Airframe::zagi() });
+        let model = SixDof::new(Airframe {
+            rho: 0.0,
+            ..Airframe::zagi()
+        });
         let x0 = EulerState {
             pn: 0.0,
             pe: 0.0,
@@ -684,7 +766,11 @@ mod tests {
         };
         let mut x = x0.to_quaternion();
         let v0_ned = x.rotation() * x.velocity_body();
-        let u = Controls { delta_e: 0.1, delta_a: 0.1, delta_t: 1.0 };
+        let u = Controls {
+            delta_e: 0.1,
+            delta_a: 0.1,
+            delta_t: 1.0,
+        };
         let (dt, n) = (0.01, 500);
         for _ in 0..n {
             x = model.normalize(&rk4_step(&x, dt, |s| model.derivative(s, &u, &AirMass::default())));
@@ -693,7 +779,11 @@ mod tests {
         let g = model.airframe.gravity;
         let v_ned = x.rotation() * x.velocity_body();
         let expected_v = v0_ned + Vector3::new(0.0, 0.0, g * t);
-        assert!((v_ned - expected_v).norm() < 1e-9, "velocity error {}", (v_ned - expected_v).norm());
+        assert!(
+            (v_ned - expected_v).norm() < 1e-9,
+            "velocity error {}",
+            (v_ned - expected_v).norm()
+        );
         let expected_pd = x0.pd + v0_ned.z * t + 0.5 * g * t * t;
         assert_relative_eq!(x.pd, expected_pd, max_relative = 1e-10);
         assert_relative_eq!(x.pn, v0_ned.x * t, max_relative = 1e-9);
@@ -717,13 +807,24 @@ mod tests {
             r: 0.0,
         };
         let mut x = x0.to_quaternion();
-        let u = Controls { delta_e: -0.25, delta_a: 0.0, delta_t: 0.6 };
+        let u = Controls {
+            delta_e: -0.25,
+            delta_a: 0.0,
+            delta_t: 0.6,
+        };
         for _ in 0..3000 {
             x = model.normalize(&rk4_step(&x, 0.01, |s| model.derivative(s, &u, &AirMass::default())));
         }
         let (phi, _, psi) = x.euler();
         let ad = model.air_data(&x, &AirMass::default());
-        for (name, value) in [("v", x.v), ("p", x.p), ("r", x.r), ("phi", phi), ("beta", ad.beta), ("psi - psi0", psi - 0.3)] {
+        for (name, value) in [
+            ("v", x.v),
+            ("p", x.p),
+            ("r", x.r),
+            ("phi", phi),
+            ("beta", ad.beta),
+            ("psi - psi0", psi - 0.3),
+        ] {
             assert!(value.abs() < 1e-12, "{name} = {value}");
         }
         assert!(x.u.is_finite() && x.q.abs() < 10.0);
@@ -732,7 +833,11 @@ mod tests {
     #[test]
     fn elevon_mixing_round_trips_and_saturates_per_elevon() {
         let model = SixDof::new(Airframe::zagi());
-        let u = Controls { delta_e: -0.3, delta_a: 0.1, delta_t: 0.5 };
+        let u = Controls {
+            delta_e: -0.3,
+            delta_a: 0.1,
+            delta_t: 0.5,
+        };
         let (r, l) = u.elevons();
         assert_relative_eq!(r, -0.2);
         assert_relative_eq!(l, -0.1);
@@ -740,7 +845,11 @@ mod tests {
         assert_relative_eq!(back.delta_e, u.delta_e);
         assert_relative_eq!(back.delta_a, u.delta_a);
         let lim = model.airframe.elevon_limit;
-        let sat = model.apply_limits(&Controls { delta_e: -1.2, delta_a: 0.2, delta_t: 1.7 });
+        let sat = model.apply_limits(&Controls {
+            delta_e: -1.2,
+            delta_a: 0.2,
+            delta_t: 1.7,
+        });
         let (r, l) = sat.elevons();
         assert_relative_eq!(r, -lim);
         assert_relative_eq!(l, -lim, epsilon = 1e-12);

@@ -1,0 +1,555 @@
+//! Many landings stepped in one call: the native vector environment.
+//!
+//! A [`Batch`] owns N [`LandingTask`]s. [`Batch::step`] advances all of them with one
+//! action each, writing observations, rewards, flags and end records into caller-provided
+//! buffers (numpy arrays allocated once on the Python side): nothing is allocated per step.
+//! When N is large enough, the envs are split into contiguous chunks stepped on scoped
+//! threads ([`std::thread::scope`]); each env's result does not depend on the split.
+//!
+//! **Time limit.** With `max_steps`, an episode is truncated after that many steps (the
+//! flag is set whatever the termination flag says, as Gymnasium's `TimeLimit` does).
+//!
+//! **Autoreset** ([`AutoReset`], Gymnasium 1.x modes):
+//! - `NextStep`: an env that ended (terminated or truncated) is reset by the *next* call
+//!   to [`Batch::step`], whose action for it is ignored; that step reports the reset
+//!   observation, reward 0, both flags false and `reset[i] = true`.
+//! - `SameStep` (stable-baselines3): an env that ended is reset in the same call; the
+//!   observation it ended with goes to `final_observations`, the reset one to
+//!   `observations`.
+//! - `Disabled`: ended envs stay ended until [`Batch::reset`] with a mask.
+//!
+//! Every reset draws its episode from `seeds[i]`, so the caller decides the seed stream
+//! (the Python side draws each env's seeds from its own generator, exactly as N single envs
+//! would).
+
+use crate::error::{Error, Result};
+use crate::landing::{LandingTask, TaskConfig, ACTION_SIZE, END_FIGURES, OBSERVATION_SIZE, WIND_FIGURES};
+
+/// Values per env in the `info` buffer: [`END_FIGURES`] then [`WIND_FIGURES`].
+pub const INFO_SIZE: usize = END_FIGURES.len() + WIND_FIGURES.len();
+
+/// Fewest envs per thread: below it, the thread start costs more than it saves. Measured
+/// with `benchmarks/env_throughput.py` on 2 cores: at 64 envs a control step of one chunk
+/// takes ~0.1 ms against ~0.02 ms to start a scoped thread.
+pub const MIN_ENVS_PER_THREAD: usize = 64;
+
+/// When ended envs are reset (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AutoReset {
+    /// Reset on the next step (Gymnasium's default).
+    NextStep,
+    /// Reset on the same step, keeping the final observation (stable-baselines3).
+    SameStep,
+    /// Never reset automatically.
+    Disabled,
+}
+
+impl std::str::FromStr for AutoReset {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "next_step" => Ok(AutoReset::NextStep),
+            "same_step" => Ok(AutoReset::SameStep),
+            "disabled" => Ok(AutoReset::Disabled),
+            other => Err(Error::invalid(
+                "autoreset",
+                format!("unknown mode '{other}'; expected next_step, same_step or disabled"),
+            )),
+        }
+    }
+}
+
+/// The per-step buffers, each with N rows (row length in brackets).
+#[derive(Debug)]
+pub struct StepBuffers<'a> {
+    /// Normalized actions [3].
+    pub actions: &'a [f32],
+    /// Seeds for envs reset during this step [1].
+    pub seeds: &'a [u64],
+    /// Observations [`OBSERVATION_SIZE`].
+    pub observations: &'a mut [f32],
+    /// Rewards [1].
+    pub rewards: &'a mut [f64],
+    /// Terminated flags [1].
+    pub terminated: &'a mut [bool],
+    /// Truncated flags [1].
+    pub truncated: &'a mut [bool],
+    /// Whether the env was reset during this step [1].
+    pub reset: &'a mut [bool],
+    /// Same-step mode: the observation an env ended with [`OBSERVATION_SIZE`].
+    pub final_observations: &'a mut [f32],
+    /// For envs that ended: outcome code and reason code [2]
+    /// ([`crate::landing::Outcome::code`], [`crate::landing::EpisodeEnd::reason_code`];
+    /// a truncation in the air has outcome 255).
+    pub codes: &'a mut [u8],
+    /// For envs that ended: [`END_FIGURES`] then the episode's [`WIND_FIGURES`] [`INFO_SIZE`].
+    pub info: &'a mut [f64],
+    /// For envs reset during this step: the new episode's [`WIND_FIGURES`] [6].
+    pub reset_wind: &'a mut [f64],
+}
+
+/// Outcome code of an episode truncated in the air.
+pub const TRUNCATED_CODE: u8 = 255;
+
+impl<'a> StepBuffers<'a> {
+    fn check(&self, n: usize) -> Result<()> {
+        let rows = [
+            ("actions", self.actions.len(), ACTION_SIZE),
+            ("seeds", self.seeds.len(), 1),
+            ("observations", self.observations.len(), OBSERVATION_SIZE),
+            ("rewards", self.rewards.len(), 1),
+            ("terminated", self.terminated.len(), 1),
+            ("truncated", self.truncated.len(), 1),
+            ("reset", self.reset.len(), 1),
+            ("final_observations", self.final_observations.len(), OBSERVATION_SIZE),
+            ("codes", self.codes.len(), 2),
+            ("info", self.info.len(), INFO_SIZE),
+            ("reset_wind", self.reset_wind.len(), WIND_FIGURES.len()),
+        ];
+        for (name, len, width) in rows {
+            if len != n * width {
+                return Err(Error::invalid(name, format!("expected {n} x {width} values, got {len}")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Splits every buffer after `k` envs.
+    fn split_at(self, k: usize) -> (StepBuffers<'a>, StepBuffers<'a>) {
+        let (a0, a1) = self.actions.split_at(k * ACTION_SIZE);
+        let (s0, s1) = self.seeds.split_at(k);
+        let (o0, o1) = self.observations.split_at_mut(k * OBSERVATION_SIZE);
+        let (r0, r1) = self.rewards.split_at_mut(k);
+        let (t0, t1) = self.terminated.split_at_mut(k);
+        let (u0, u1) = self.truncated.split_at_mut(k);
+        let (z0, z1) = self.reset.split_at_mut(k);
+        let (f0, f1) = self.final_observations.split_at_mut(k * OBSERVATION_SIZE);
+        let (c0, c1) = self.codes.split_at_mut(k * 2);
+        let (i0, i1) = self.info.split_at_mut(k * INFO_SIZE);
+        let (w0, w1) = self.reset_wind.split_at_mut(k * WIND_FIGURES.len());
+        (
+            StepBuffers {
+                actions: a0,
+                seeds: s0,
+                observations: o0,
+                rewards: r0,
+                terminated: t0,
+                truncated: u0,
+                reset: z0,
+                final_observations: f0,
+                codes: c0,
+                info: i0,
+                reset_wind: w0,
+            },
+            StepBuffers {
+                actions: a1,
+                seeds: s1,
+                observations: o1,
+                rewards: r1,
+                terminated: t1,
+                truncated: u1,
+                reset: z1,
+                final_observations: f1,
+                codes: c1,
+                info: i1,
+                reset_wind: w1,
+            },
+        )
+    }
+}
+
+/// One env's bookkeeping besides its task.
+#[derive(Debug, Clone, Copy, Default)]
+struct Lane {
+    steps: u64,
+    /// Ended (terminated or truncated) and not yet reset.
+    done: bool,
+}
+
+/// N landings with shared settings.
+#[derive(Debug, Clone)]
+pub struct Batch {
+    tasks: Vec<LandingTask>,
+    lanes: Vec<Lane>,
+    max_steps: Option<u64>,
+    autoreset: AutoReset,
+    threads: usize,
+}
+
+impl Batch {
+    /// `n` ≥ 1 landings of `config`; `max_steps` (≥ 1) truncates; `threads` = 0 picks the
+    /// machine's parallelism (still only used when each thread gets
+    /// [`MIN_ENVS_PER_THREAD`] envs).
+    pub fn new(config: TaskConfig, n: usize, max_steps: Option<u64>, autoreset: AutoReset, threads: usize) -> Result<Batch> {
+        if n == 0 {
+            return Err(Error::invalid("num_envs", "must be at least 1"));
+        }
+        if max_steps == Some(0) {
+            return Err(Error::invalid("max_episode_steps", "must be at least 1 (or None)"));
+        }
+        let task = LandingTask::new(config)?;
+        let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |p| p.get()) } else { threads };
+        Ok(Batch { tasks: vec![task; n], lanes: vec![Lane::default(); n], max_steps, autoreset, threads })
+    }
+
+    /// Number of envs.
+    pub fn len(&self) -> usize {
+        self.tasks.len()
+    }
+    /// Always false (a batch has at least one env).
+    pub fn is_empty(&self) -> bool {
+        self.tasks.is_empty()
+    }
+    /// The tasks.
+    pub fn tasks(&self) -> &[LandingTask] {
+        &self.tasks
+    }
+    /// The autoreset mode.
+    pub fn autoreset(&self) -> AutoReset {
+        self.autoreset
+    }
+    /// Steps taken in each env's current episode.
+    pub fn episode_steps(&self) -> impl Iterator<Item = u64> + '_ {
+        self.lanes.iter().map(|l| l.steps)
+    }
+
+    /// Threads a step of this batch uses.
+    pub fn threads_used(&self) -> usize {
+        (self.len() / MIN_ENVS_PER_THREAD).clamp(1, self.threads.max(1))
+    }
+
+    /// Resets the envs selected by `mask` (all when None) from `seeds[i]`, writing their
+    /// observations and winds.
+    pub fn reset(&mut self, seeds: &[u64], mask: Option<&[bool]>, observations: &mut [f32], wind: &mut [f64]) -> Result<()> {
+        let n = self.len();
+        let w = WIND_FIGURES.len();
+        if seeds.len() != n || observations.len() != n * OBSERVATION_SIZE || wind.len() != n * w {
+            return Err(Error::invalid("reset", format!("buffers must hold {n} envs")));
+        }
+        if mask.is_some_and(|m| m.len() != n) {
+            return Err(Error::invalid("reset_mask", format!("expected {n} flags")));
+        }
+        for i in 0..n {
+            if mask.is_none_or(|m| m[i]) {
+                self.tasks[i].reset(seeds[i], &mut observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE])?;
+                wind[i * w..(i + 1) * w].copy_from_slice(&self.tasks[i].wind_figures());
+                self.lanes[i] = Lane::default();
+            }
+        }
+        Ok(())
+    }
+
+    /// One step of every env (see the module docs); actions are checked first, so a bad
+    /// one leaves every env untouched.
+    pub fn step(&mut self, buffers: StepBuffers<'_>) -> Result<()> {
+        let n = self.len();
+        buffers.check(n)?;
+        for (i, (task, lane)) in self.tasks.iter().zip(&self.lanes).enumerate() {
+            let resets_now = lane.done && self.autoreset == AutoReset::NextStep;
+            if resets_now {
+                continue;
+            }
+            if !task.is_ready() {
+                return Err(Error::invalid("reset", "call reset() before step()"));
+            }
+            if lane.done {
+                return Err(Error::invalid("reset", format!("env {i} has ended: reset it (autoreset is disabled)")));
+            }
+            let a = &buffers.actions[i * ACTION_SIZE..(i + 1) * ACTION_SIZE];
+            let a64 = [f64::from(a[0]), f64::from(a[1]), f64::from(a[2])];
+            LandingTask::check_action(&a64).map_err(|e| match e {
+                Error::InvalidInput { field, reason } => Error::invalid(format!("actions[{i}].{}", field.trim_start_matches("action.")), reason),
+                other => other,
+            })?;
+        }
+        let (max_steps, autoreset) = (self.max_steps, self.autoreset);
+        let threads = self.threads_used();
+        if threads <= 1 {
+            return step_chunk(&mut self.tasks, &mut self.lanes, buffers, max_steps, autoreset);
+        }
+        let chunk = n.div_ceil(threads);
+        let failure = std::sync::Mutex::new(None);
+        std::thread::scope(|scope| {
+            let (mut tasks, mut lanes, mut rest) = (&mut self.tasks[..], &mut self.lanes[..], buffers);
+            while tasks.len() > chunk {
+                let (t0, t1) = tasks.split_at_mut(chunk);
+                let (l0, l1) = lanes.split_at_mut(chunk);
+                let (b0, b1) = rest.split_at(chunk);
+                let failure = &failure;
+                scope.spawn(move || {
+                    if let Err(e) = step_chunk(t0, l0, b0, max_steps, autoreset) {
+                        failure.lock().map(|mut f| *f = Some(e)).ok();
+                    }
+                });
+                (tasks, lanes, rest) = (t1, l1, b1);
+            }
+            if let Err(e) = step_chunk(tasks, lanes, rest, max_steps, autoreset) {
+                failure.lock().map(|mut f| *f = Some(e)).ok();
+            }
+        });
+        match failure.into_inner() {
+            Ok(Some(e)) => Err(e),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Steps a contiguous chunk of envs with its slices of the buffers.
+fn step_chunk(
+    tasks: &mut [LandingTask],
+    lanes: &mut [Lane],
+    b: StepBuffers<'_>,
+    max_steps: Option<u64>,
+    autoreset: AutoReset,
+) -> Result<()> {
+    const D: usize = OBSERVATION_SIZE;
+    const W: usize = WIND_FIGURES.len();
+    for (i, (task, lane)) in tasks.iter_mut().zip(lanes.iter_mut()).enumerate() {
+        let obs = &mut b.observations[i * D..(i + 1) * D];
+        b.reset[i] = false;
+        if lane.done && autoreset == AutoReset::NextStep {
+            task.reset(b.seeds[i], obs)?;
+            b.reset_wind[i * W..(i + 1) * W].copy_from_slice(&task.wind_figures());
+            *lane = Lane::default();
+            b.rewards[i] = 0.0;
+            b.terminated[i] = false;
+            b.truncated[i] = false;
+            b.reset[i] = true;
+            continue;
+        }
+        let a = &b.actions[i * ACTION_SIZE..(i + 1) * ACTION_SIZE];
+        let step = task.step(&[f64::from(a[0]), f64::from(a[1]), f64::from(a[2])], obs)?;
+        lane.steps += 1;
+        let truncated = max_steps.is_some_and(|m| lane.steps >= m);
+        b.rewards[i] = step.reward;
+        b.terminated[i] = step.terminated;
+        b.truncated[i] = truncated;
+        if !(step.terminated || truncated) {
+            continue;
+        }
+        lane.done = true;
+        let info = &mut b.info[i * INFO_SIZE..(i + 1) * INFO_SIZE];
+        match (task.end(), task.end_figures()) {
+            (Some(end), Some(figures)) => {
+                b.codes[2 * i] = end.outcome.code();
+                b.codes[2 * i + 1] = end.reason_code();
+                info[..END_FIGURES.len()].copy_from_slice(&figures);
+            }
+            _ => {
+                // Truncated in the air: the figures of the final instant.
+                b.codes[2 * i] = TRUNCATED_CODE;
+                b.codes[2 * i + 1] = TRUNCATED_CODE;
+                let t = crate::guidance::touchdown::Touchdown::from_flight(task.flight());
+                let figures = [t.time, t.sink_rate, t.along_track, t.lateral, t.roll, t.pitch, t.airspeed, t.ground_speed, t.crab, t.course];
+                info[..END_FIGURES.len()].copy_from_slice(&figures);
+            }
+        }
+        info[END_FIGURES.len()..].copy_from_slice(&task.wind_figures());
+        if autoreset == AutoReset::SameStep {
+            b.final_observations[i * D..(i + 1) * D].copy_from_slice(obs);
+            task.reset(b.seeds[i], obs)?;
+            b.reset_wind[i * W..(i + 1) * W].copy_from_slice(&task.wind_figures());
+            *lane = Lane::default();
+            b.reset[i] = true;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::landing::OBSERVATION_SIZE as D;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Owned buffers for `n` envs.
+    struct Owned {
+        actions: Vec<f32>,
+        seeds: Vec<u64>,
+        obs: Vec<f32>,
+        rewards: Vec<f64>,
+        terminated: Vec<bool>,
+        truncated: Vec<bool>,
+        reset: Vec<bool>,
+        final_obs: Vec<f32>,
+        codes: Vec<u8>,
+        info: Vec<f64>,
+        reset_wind: Vec<f64>,
+    }
+
+    impl Owned {
+        fn new(n: usize) -> Owned {
+            Owned {
+                actions: vec![0.0; n * ACTION_SIZE],
+                seeds: vec![0; n],
+                obs: vec![0.0; n * D],
+                rewards: vec![0.0; n],
+                terminated: vec![false; n],
+                truncated: vec![false; n],
+                reset: vec![false; n],
+                final_obs: vec![0.0; n * D],
+                codes: vec![0; 2 * n],
+                info: vec![0.0; n * INFO_SIZE],
+                reset_wind: vec![0.0; n * WIND_FIGURES.len()],
+            }
+        }
+        fn buffers(&mut self) -> StepBuffers<'_> {
+            StepBuffers {
+                actions: &self.actions,
+                seeds: &self.seeds,
+                observations: &mut self.obs,
+                rewards: &mut self.rewards,
+                terminated: &mut self.terminated,
+                truncated: &mut self.truncated,
+                reset: &mut self.reset,
+                final_observations: &mut self.final_obs,
+                codes: &mut self.codes,
+                info: &mut self.info,
+                reset_wind: &mut self.reset_wind,
+            }
+        }
+    }
+
+    fn action(rng: &mut ChaCha8Rng) -> [f32; 3] {
+        [rng.random_range(-0.4..0.0), rng.random_range(-0.2..0.2), rng.random_range(-1.0..1.0)]
+    }
+
+    /// Runs `n` envs for `steps` steps with per-env action streams; returns a bitwise trace
+    /// per env of (obs, reward, terminated) and the episode boundaries.
+    fn batch_trace(n: usize, steps: usize, threads: usize) -> Vec<Vec<u64>> {
+        let mut batch = Batch::new(TaskConfig::default(), n, Some(400), AutoReset::NextStep, threads).unwrap();
+        let mut b = Owned::new(n);
+        b.seeds = (0..n as u64).map(|i| 1000 + i).collect();
+        let mut wind = vec![0.0; n * WIND_FIGURES.len()];
+        batch.reset(&b.seeds.clone(), None, &mut b.obs, &mut wind).unwrap();
+        let mut rngs: Vec<ChaCha8Rng> = (0..n as u64).map(ChaCha8Rng::seed_from_u64).collect();
+        let mut traces: Vec<Vec<u64>> = (0..n).map(|i| b.obs[i * D..(i + 1) * D].iter().map(|v| v.to_bits() as u64).collect()).collect();
+        for _ in 0..steps {
+            for (i, rng) in rngs.iter_mut().enumerate() {
+                b.actions[i * 3..(i + 1) * 3].copy_from_slice(&action(rng));
+                b.seeds[i] = 5000 + i as u64;
+            }
+            batch.step(b.buffers()).unwrap();
+            for (i, trace) in traces.iter_mut().enumerate() {
+                trace.extend(b.obs[i * D..(i + 1) * D].iter().map(|v| v.to_bits() as u64));
+                trace.extend([b.rewards[i].to_bits(), b.terminated[i] as u64, b.truncated[i] as u64, b.reset[i] as u64]);
+            }
+        }
+        traces
+    }
+
+    #[test]
+    fn batch_equals_single_tasks_and_threads_do_not_matter() {
+        let n = 3;
+        let steps = 700;
+        let traces = batch_trace(n, steps, 1);
+        for (i, trace) in traces.iter().enumerate() {
+            // The same env stepped alone, with next-step autoreset done by hand.
+            let mut task = LandingTask::new(TaskConfig::default()).unwrap();
+            let mut obs = [0f32; D];
+            task.reset(1000 + i as u64, &mut obs).unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(i as u64);
+            let mut single: Vec<u64> = obs.iter().map(|v| v.to_bits() as u64).collect();
+            let (mut done, mut k) = (false, 0u64);
+            for _ in 0..steps {
+                let a = action(&mut rng);
+                if done {
+                    task.reset(5000 + i as u64, &mut obs).unwrap();
+                    single.extend(obs.iter().map(|v| v.to_bits() as u64));
+                    single.extend([0f64.to_bits(), 0, 0, 1]);
+                    done = false;
+                    k = 0;
+                    continue;
+                }
+                let r = task.step(&a.map(f64::from), &mut obs).unwrap();
+                k += 1;
+                let truncated = k >= 400;
+                single.extend(obs.iter().map(|v| v.to_bits() as u64));
+                single.extend([r.reward.to_bits(), r.terminated as u64, truncated as u64, 0]);
+                done = r.terminated || truncated;
+            }
+            assert_eq!(trace, &single, "env {i}");
+        }
+        // Threads: chunks of MIN_ENVS_PER_THREAD envs give the same results.
+        let n = 2 * MIN_ENVS_PER_THREAD + 5;
+        assert_eq!(batch_trace(n, 60, 1), batch_trace(n, 60, 3));
+    }
+
+    #[test]
+    fn same_step_autoreset_keeps_the_final_observation() {
+        let n = 2;
+        let mut batch = Batch::new(TaskConfig::default(), n, Some(5), AutoReset::SameStep, 1).unwrap();
+        let mut b = Owned::new(n);
+        let mut wind = vec![0.0; n * WIND_FIGURES.len()];
+        batch.reset(&[1, 2], None, &mut b.obs, &mut wind).unwrap();
+        for k in 1..=5 {
+            b.seeds = vec![10 + k, 20 + k];
+            batch.step(b.buffers()).unwrap();
+        }
+        // Both truncated at step 5 and reset at once from the seeds of that step.
+        assert!(b.truncated.iter().all(|t| *t) && b.reset.iter().all(|r| *r));
+        assert_eq!(&b.codes[..2], &[TRUNCATED_CODE, TRUNCATED_CODE]);
+        let mut task = LandingTask::new(TaskConfig::default()).unwrap();
+        let mut obs = [0f32; D];
+        task.reset(15, &mut obs).unwrap();
+        assert_eq!(&b.obs[..D], &obs);
+        assert_ne!(&b.final_obs[..D], &obs);
+        assert_eq!(&b.reset_wind[..WIND_FIGURES.len()], &task.wind_figures());
+        assert!(batch.episode_steps().all(|s| s == 0));
+    }
+
+    #[test]
+    fn bad_input_leaves_the_batch_untouched() {
+        let n = 2;
+        let mut batch = Batch::new(TaskConfig::default(), n, None, AutoReset::Disabled, 1).unwrap();
+        let mut b = Owned::new(n);
+        let e = batch.step(b.buffers()).unwrap_err();
+        assert!(e.to_string().contains("reset"), "{e}");
+        let mut wind = vec![0.0; n * WIND_FIGURES.len()];
+        batch.reset(&[1, 2], None, &mut b.obs, &mut wind).unwrap();
+        let before = batch.tasks()[0].flight().to_values();
+        b.actions[4] = f32::NAN;
+        let e = batch.step(b.buffers()).unwrap_err();
+        assert!(e.to_string().contains("actions[1].delta_a"), "{e}");
+        assert_eq!(batch.tasks()[0].flight().to_values(), before);
+        let mut short = Owned::new(n);
+        short.rewards.pop();
+        assert!(batch.step(short.buffers()).unwrap_err().to_string().contains("rewards"));
+        assert!(Batch::new(TaskConfig::default(), 0, None, AutoReset::NextStep, 1).is_err());
+        assert!(Batch::new(TaskConfig::default(), 1, Some(0), AutoReset::NextStep, 1).is_err());
+        assert!("sometimes".parse::<AutoReset>().is_err());
+        // Masked reset: only env 1 restarts.
+        b.actions[4] = 0.0;
+        batch.step(b.buffers()).unwrap();
+        batch.reset(&[7, 8], Some(&[false, true]), &mut b.obs, &mut wind).unwrap();
+        let steps: Vec<u64> = batch.episode_steps().collect();
+        assert_eq!(steps, vec![1, 0]);
+    }
+
+    /// Not a test: `cargo test --release --lib batch::tests::throughput -- --ignored --nocapture`
+    /// prints steps/s against the thread count (used to choose [`MIN_ENVS_PER_THREAD`]).
+    #[test]
+    #[ignore]
+    fn throughput() {
+        for n in [16usize, 64, 128, 256, 1024] {
+            for threads in [1usize, 2] {
+                let mut batch = Batch::new(TaskConfig::default(), n, Some(3000), AutoReset::NextStep, threads).unwrap();
+                let mut b = Owned::new(n);
+                let mut wind = vec![0.0; n * WIND_FIGURES.len()];
+                batch.reset(&b.seeds.clone(), None, &mut b.obs, &mut wind).unwrap();
+                let mut rng = ChaCha8Rng::seed_from_u64(0);
+                let steps = 200_000 / n + 10;
+                let start = std::time::Instant::now();
+                for _ in 0..steps {
+                    for a in b.actions.iter_mut() {
+                        *a = rng.random_range(-1.0..1.0);
+                    }
+                    batch.step(b.buffers()).unwrap();
+                }
+                let rate = (steps * n) as f64 / start.elapsed().as_secs_f64();
+                println!("n = {n:5} threads = {threads} ({} used): {rate:10.0} env-steps/s", batch.threads_used());
+            }
+        }
+    }
+}
