@@ -62,8 +62,8 @@ impl std::str::FromStr for AutoReset {
 /// The per-step buffers, each with N rows (row length in brackets).
 #[derive(Debug)]
 pub struct StepBuffers<'a> {
-    /// Normalized actions [3].
-    pub actions: &'a [f32],
+    /// Normalized actions [3] (clipped, then rounded to `f32`, by the task).
+    pub actions: &'a [f64],
     /// Seeds for envs reset during this step [1].
     pub seeds: &'a [u64],
     /// Observations [`OBSERVATION_SIZE`].
@@ -256,8 +256,7 @@ impl Batch {
                 return Err(Error::invalid("reset", format!("env {i} has ended: reset it (autoreset is disabled)")));
             }
             let a = &buffers.actions[i * ACTION_SIZE..(i + 1) * ACTION_SIZE];
-            let a64 = [f64::from(a[0]), f64::from(a[1]), f64::from(a[2])];
-            LandingTask::check_action(&a64).map_err(|e| match e {
+            LandingTask::check_action(a).map_err(|e| match e {
                 Error::InvalidInput { field, reason } => Error::invalid(format!("actions[{i}].{}", field.trim_start_matches("action.")), reason),
                 other => other,
             })?;
@@ -318,7 +317,7 @@ fn step_chunk(
             continue;
         }
         let a = &b.actions[i * ACTION_SIZE..(i + 1) * ACTION_SIZE];
-        let step = task.step(&[f64::from(a[0]), f64::from(a[1]), f64::from(a[2])], obs)?;
+        let step = task.step(&[a[0], a[1], a[2]], obs)?;
         lane.steps += 1;
         let truncated = max_steps.is_some_and(|m| lane.steps >= m);
         b.rewards[i] = step.reward;
@@ -365,7 +364,7 @@ mod tests {
 
     /// Owned buffers for `n` envs.
     struct Owned {
-        actions: Vec<f32>,
+        actions: Vec<f64>,
         seeds: Vec<u64>,
         obs: Vec<f32>,
         rewards: Vec<f64>,
@@ -411,7 +410,7 @@ mod tests {
         }
     }
 
-    fn action(rng: &mut ChaCha8Rng) -> [f32; 3] {
+    fn action(rng: &mut ChaCha8Rng) -> [f64; 3] {
         [rng.random_range(-0.4..0.0), rng.random_range(-0.2..0.2), rng.random_range(-1.0..1.0)]
     }
 
@@ -462,7 +461,7 @@ mod tests {
                     k = 0;
                     continue;
                 }
-                let r = task.step(&a.map(f64::from), &mut obs).unwrap();
+                let r = task.step(&a, &mut obs).unwrap();
                 k += 1;
                 let truncated = k >= 400;
                 single.extend(obs.iter().map(|v| v.to_bits() as u64));
@@ -509,7 +508,7 @@ mod tests {
         let mut wind = vec![0.0; n * WIND_FIGURES.len()];
         batch.reset(&[1, 2], None, &mut b.obs, &mut wind).unwrap();
         let before = batch.tasks()[0].flight().to_values();
-        b.actions[4] = f32::NAN;
+        b.actions[4] = f64::NAN;
         let e = batch.step(b.buffers()).unwrap_err();
         assert!(e.to_string().contains("actions[1].delta_a"), "{e}");
         assert_eq!(batch.tasks()[0].flight().to_values(), before);

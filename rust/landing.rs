@@ -714,6 +714,14 @@ fn approach_trim(model: &SixDof, config: &TaskConfig) -> Result<SixDofTrim> {
     }
 }
 
+fn check_observation_buffer(obs: &[f32]) -> Result<()> {
+    if obs.len() == OBSERVATION_SIZE {
+        Ok(())
+    } else {
+        Err(Error::invalid("observation", format!("the buffer must hold {OBSERVATION_SIZE} values, got {}", obs.len())))
+    }
+}
+
 /// What happened inside a control step.
 enum Event {
     Diverged,
@@ -836,6 +844,7 @@ impl LandingTask {
     /// Starts an episode from `seed` (see the module docs for the draws) and writes the
     /// first observation into `obs`.
     pub fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<()> {
+        check_observation_buffer(obs)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let c = &self.config;
         let uniform = |rng: &mut ChaCha8Rng, (lo, hi): (f64, f64)| lo + (hi - lo) * rng.random::<f64>();
@@ -913,18 +922,22 @@ impl LandingTask {
         Ok([action[0], action[1], action[2]])
     }
 
-    /// One control step with a (finite) normalized `action`; writes the observation into
+    /// One control step with a (finite) normalized `action` (clipped to [−1, 1], then
+    /// rounded to `f32`); writes the observation into
     /// `obs`. Errors: `InvalidInput` for a non-finite action or a step before
     /// [`LandingTask::reset`] or after the episode ended.
     pub fn step(&mut self, action: &[f64; ACTION_SIZE], obs: &mut [f32]) -> Result<StepOutcome> {
         LandingTask::check_action(action)?;
+        check_observation_buffer(obs)?;
         if self.sim.is_none() {
             return Err(Error::invalid("reset", "call reset() before step()"));
         }
         if self.end.is_some() {
             return Err(Error::invalid("reset", "the episode has ended: call reset()"));
         }
-        let clipped = action.map(|v| v.clamp(-1.0, 1.0));
+        // Clipped, then rounded to f32 (the action space's dtype), so that an action given
+        // in either precision acts the same.
+        let clipped = action.map(|v| v.clamp(-1.0, 1.0) as f32 as f64);
         let controls = action_to_controls(&clipped, &self.config.airframe);
         let change: f64 = clipped.iter().zip(&self.last_action).map(|(a, b)| (a - b) * (a - b)).sum();
         let mut previous = self.flight;

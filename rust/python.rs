@@ -463,5 +463,306 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(linearize_trim, m)?)?;
     m.add_function(wrap_pyfunction!(solve_care, m)?)?;
     m.add_function(wrap_pyfunction!(solve_dare, m)?)?;
+    register_landing(m)?;
+    Ok(())
+}
+
+// ---- landing environment ----
+// The bindings of `crate::landing` (one landing) and `crate::batch` (the native vector
+// env) behind `zagi.env` and `zagi.vector`: argument conversion, buffer borrowing and the
+// GIL only. Numpy buffers are allocated once by the Python classes and written in place.
+
+use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2};
+use pyo3::exceptions::PyRuntimeError;
+
+use crate::batch::{AutoReset, Batch, StepBuffers};
+use crate::landing::{self, LandingTask, TaskConfig};
+
+/// The settings of the landing task (the keyword arguments of ``ZagiLandingEnv``).
+#[pyclass(name = "LandingTaskConfig", module = "zagi._core", frozen)]
+#[derive(Clone)]
+pub struct PyLandingTaskConfig {
+    inner: TaskConfig,
+}
+
+#[pymethods]
+impl PyLandingTaskConfig {
+    #[new]
+    #[pyo3(signature = (*, turbulence=None, gust_model=None, wind_speed=None, wind_direction=None, glide_slope=None,
+        approach_speed=None, dispersion=None, start_distance=None, control_rate=None, substeps=None, airframe=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        turbulence: Option<&str>,
+        gust_model: Option<&str>,
+        wind_speed: Option<(f64, f64)>,
+        wind_direction: Option<(f64, f64)>,
+        glide_slope: Option<f64>,
+        approach_speed: Option<f64>,
+        dispersion: Option<f64>,
+        start_distance: Option<f64>,
+        control_rate: Option<f64>,
+        substeps: Option<usize>,
+        airframe: Option<PyAirframe>,
+    ) -> PyResult<Self> {
+        let d = TaskConfig::default();
+        let control_rate = control_rate.unwrap_or(d.control_rate);
+        let gust_model = gust_model
+            .map(|g| g.parse::<GustModel>().map_err(|e| Error::invalid("gust_model", e.to_string())))
+            .transpose()?;
+        let inner = TaskConfig {
+            airframe: airframe.map_or(d.airframe, |a| a.inner),
+            turbulence: turbulence.map(str::parse).transpose()?.unwrap_or(d.turbulence),
+            gust_model: gust_model.unwrap_or(d.gust_model),
+            wind_speed: wind_speed.unwrap_or(d.wind_speed),
+            wind_direction: wind_direction.unwrap_or(d.wind_direction),
+            glide_slope: glide_slope.unwrap_or(d.glide_slope),
+            approach_speed: approach_speed.unwrap_or(d.approach_speed),
+            dispersion: dispersion.unwrap_or(d.dispersion),
+            start_distance: start_distance.unwrap_or(d.start_distance),
+            control_rate,
+            substeps: substeps.unwrap_or_else(|| landing::default_substeps(control_rate)),
+        };
+        inner.validate()?;
+        Ok(PyLandingTaskConfig { inner })
+    }
+
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = &self.inner;
+        let dict = to_dict(
+            py,
+            &[
+                ("glide_slope", c.glide_slope),
+                ("approach_speed", c.approach_speed),
+                ("dispersion", c.dispersion),
+                ("start_distance", c.start_distance),
+                ("control_rate", c.control_rate),
+            ],
+        )?;
+        dict.set_item("turbulence", c.turbulence.name())?;
+        dict.set_item("gust_model", c.gust_model.name())?;
+        dict.set_item("wind_speed", c.wind_speed)?;
+        dict.set_item("wind_direction", c.wind_direction)?;
+        dict.set_item("substeps", c.substeps)?;
+        dict.set_item("airframe", PyAirframe { inner: c.airframe.clone() })?;
+        Ok(dict)
+    }
+}
+
+/// The end record of a task as (outcome, reason, touched_down, success, good, figures, wind).
+type EndRecord = (&'static str, &'static str, bool, bool, bool, Vec<f64>, Vec<f64>);
+
+fn end_record(task: &LandingTask) -> Option<EndRecord> {
+    let (end, figures) = (task.end()?, task.end_figures()?);
+    let (o, r) = (end.outcome.name(), end.reason);
+    Some((o, r, end.touched_down, end.is_success(), end.is_good(), figures.to_vec(), task.wind_figures().to_vec()))
+}
+
+/// One landing (``zagi.env.ZagiLandingEnv`` wraps it).
+#[pyclass(name = "LandingTask", module = "zagi._core")]
+pub struct PyLandingTask {
+    inner: LandingTask,
+}
+
+#[pymethods]
+impl PyLandingTask {
+    #[new]
+    fn new(py: Python<'_>, config: &PyLandingTaskConfig) -> PyResult<Self> {
+        let config = config.inner.clone();
+        Ok(PyLandingTask { inner: py.detach(|| LandingTask::new(config))? })
+    }
+
+    /// Starts an episode from `seed`, writing the first observation into `observation`.
+    fn reset(&mut self, seed: u64, mut observation: PyReadwriteArray1<'_, f32>) -> PyResult<()> {
+        Ok(self.inner.reset(seed, observation.as_slice_mut()?)?)
+    }
+
+    /// One control step (no GIL release: it takes about as long as a thread switch).
+    fn step(&mut self, action: PyReadonlyArray1<'_, f64>, mut observation: PyReadwriteArray1<'_, f32>) -> PyResult<(f64, bool)> {
+        let action = LandingTask::check_action(action.as_slice()?)?;
+        if !self.inner.is_ready() || self.inner.end().is_some() {
+            return Err(PyRuntimeError::new_err("the episode has not started or has ended: call reset() before step()"));
+        }
+        let r = self.inner.step(&action, observation.as_slice_mut()?)?;
+        Ok((r.reward, r.terminated))
+    }
+
+    fn end_record(&self) -> Option<EndRecord> {
+        end_record(&self.inner)
+    }
+
+    fn wind_figures(&self) -> Vec<f64> {
+        self.inner.wind_figures().to_vec()
+    }
+
+    fn flight(&self) -> Vec<f64> {
+        self.inner.flight().to_values().to_vec()
+    }
+
+    #[getter]
+    fn glide_path(&self) -> (f64, f64) {
+        (self.inner.glide_path().h_aim, self.inner.glide_path().tan_slope)
+    }
+
+    #[getter]
+    fn stall_speed(&self) -> f64 {
+        self.inner.criteria().stall_speed
+    }
+
+    #[getter]
+    fn trim_action(&self) -> (f64, f64, f64) {
+        let a = landing::controls_to_action(&self.inner.trim().controls, &self.inner.config().airframe);
+        (a[0], a[1], a[2])
+    }
+
+    #[getter]
+    fn config(&self) -> PyLandingTaskConfig {
+        PyLandingTaskConfig { inner: self.inner.config().clone() }
+    }
+}
+
+/// N landings stepped in one call (``zagi.vector.ZagiLandingVectorEnv`` wraps it).
+#[pyclass(name = "LandingBatch", module = "zagi._core")]
+pub struct PyLandingBatch {
+    inner: Batch,
+}
+
+#[pymethods]
+impl PyLandingBatch {
+    #[new]
+    #[pyo3(signature = (config, num_envs, max_episode_steps=None, autoreset="next_step", threads=0))]
+    fn new(
+        py: Python<'_>,
+        config: &PyLandingTaskConfig,
+        num_envs: usize,
+        max_episode_steps: Option<u64>,
+        autoreset: &str,
+        threads: usize,
+    ) -> PyResult<Self> {
+        let (config, mode) = (config.inner.clone(), autoreset.parse::<AutoReset>()?);
+        Ok(PyLandingBatch { inner: py.detach(|| Batch::new(config, num_envs, max_episode_steps, mode, threads))? })
+    }
+
+    #[pyo3(signature = (seeds, observations, wind, mask=None))]
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        seeds: PyReadonlyArray1<'_, u64>,
+        mut observations: PyReadwriteArray2<'_, f32>,
+        mut wind: PyReadwriteArray2<'_, f64>,
+        mask: Option<PyReadonlyArray1<'_, bool>>,
+    ) -> PyResult<()> {
+        let (seeds, obs, wind) = (seeds.as_slice()?, observations.as_slice_mut()?, wind.as_slice_mut()?);
+        let mask = mask.as_ref().map(|m| m.as_slice()).transpose()?;
+        Ok(py.detach(|| self.inner.reset(seeds, mask, obs, wind))?)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArray2<'_, f64>,
+        seeds: PyReadonlyArray1<'_, u64>,
+        mut observations: PyReadwriteArray2<'_, f32>,
+        mut rewards: PyReadwriteArray1<'_, f64>,
+        mut terminated: PyReadwriteArray1<'_, bool>,
+        mut truncated: PyReadwriteArray1<'_, bool>,
+        mut reset: PyReadwriteArray1<'_, bool>,
+        mut final_observations: PyReadwriteArray2<'_, f32>,
+        mut codes: PyReadwriteArray2<'_, u8>,
+        mut info: PyReadwriteArray2<'_, f64>,
+        mut reset_wind: PyReadwriteArray2<'_, f64>,
+    ) -> PyResult<()> {
+        let buffers = StepBuffers {
+            actions: actions.as_slice()?,
+            seeds: seeds.as_slice()?,
+            observations: observations.as_slice_mut()?,
+            rewards: rewards.as_slice_mut()?,
+            terminated: terminated.as_slice_mut()?,
+            truncated: truncated.as_slice_mut()?,
+            reset: reset.as_slice_mut()?,
+            final_observations: final_observations.as_slice_mut()?,
+            codes: codes.as_slice_mut()?,
+            info: info.as_slice_mut()?,
+            reset_wind: reset_wind.as_slice_mut()?,
+        };
+        let inner = &mut self.inner;
+        py.detach(|| inner.step(buffers)).map_err(|e| match e {
+            Error::InvalidInput { ref field, .. } if field == "reset" => PyRuntimeError::new_err(e.to_string()),
+            other => other.into(),
+        })
+    }
+
+    fn end_record(&self, index: usize) -> PyResult<Option<EndRecord>> {
+        let task = self.inner.tasks().get(index).ok_or_else(|| Error::invalid("index", "out of range"))?;
+        Ok(end_record(task))
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.len()
+    }
+
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.threads_used()
+    }
+}
+
+/// The measured flight (``FLIGHT_NAMES``) that an observation encodes.
+#[pyfunction]
+#[pyo3(signature = (observation, time=0.0))]
+fn decode_observation<'py>(py: Python<'py>, observation: PyReadonlyArray1<'py, f32>, time: f64) -> PyResult<Bound<'py, PyDict>> {
+    let f = landing::decode_observation(observation.as_slice()?, time)?;
+    let pairs: Vec<(&str, f64)> = crate::control::Flight::NAMES.iter().copied().zip(f.to_values()).collect();
+    to_dict(py, &pairs)
+}
+
+/// Physical controls (delta_e, delta_a in rad, delta_t) of a normalized action.
+#[pyfunction]
+#[pyo3(signature = (action, airframe=None))]
+fn action_to_controls(action: (f64, f64, f64), airframe: Option<PyAirframe>) -> (f64, f64, f64) {
+    let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+    let u = landing::action_to_controls(&[action.0, action.1, action.2], &af);
+    (u.delta_e, u.delta_a, u.delta_t)
+}
+
+/// The normalized action of physical controls (delta_e, delta_a in rad, delta_t).
+#[pyfunction]
+#[pyo3(signature = (controls, airframe=None))]
+fn controls_to_action(controls: (f64, f64, f64), airframe: Option<PyAirframe>) -> (f64, f64, f64) {
+    let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+    let u = crate::models::six_dof::Controls { delta_e: controls.0, delta_a: controls.1, delta_t: controls.2 };
+    let a = landing::controls_to_action(&u, &af);
+    (a[0], a[1], a[2])
+}
+
+/// The steepest glide slope (rad) that the airframe trims at airspeed `va` (None if none).
+#[pyfunction]
+#[pyo3(signature = (va, airframe=None))]
+fn steepest_glide_slope(py: Python<'_>, va: f64, airframe: Option<PyAirframe>) -> PyResult<Option<f64>> {
+    let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+    af.validate()?;
+    Ok(py.detach(|| landing::steepest_glide_slope(&SixDof::new(af), va)))
+}
+
+/// Registers the landing-environment classes, functions and layout constants.
+fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyLandingTaskConfig>()?;
+    m.add_class::<PyLandingTask>()?;
+    m.add_class::<PyLandingBatch>()?;
+    m.add_function(wrap_pyfunction!(decode_observation, m)?)?;
+    m.add_function(wrap_pyfunction!(action_to_controls, m)?)?;
+    m.add_function(wrap_pyfunction!(controls_to_action, m)?)?;
+    m.add_function(wrap_pyfunction!(steepest_glide_slope, m)?)?;
+    let fields: Vec<_> =
+        landing::OBSERVATION_FIELDS.iter().map(|f| (f.name, f.offset, f.scale, f.low, f.high, f.description)).collect();
+    m.add("OBSERVATION_FIELDS", pyo3::types::PyTuple::new(m.py(), fields)?)?;
+    m.add("ACTION_NAMES", ("delta_e", "delta_a", "delta_t"))?;
+    m.add("FLIGHT_NAMES", pyo3::types::PyTuple::new(m.py(), crate::control::Flight::NAMES)?)?;
+    m.add("OUTCOMES", pyo3::types::PyTuple::new(m.py(), landing::Outcome::ALL.map(|o| o.name()))?)?;
+    m.add("REASONS", pyo3::types::PyTuple::new(m.py(), landing::REASONS)?)?;
+    m.add("END_FIGURES", pyo3::types::PyTuple::new(m.py(), landing::END_FIGURES)?)?;
+    m.add("WIND_FIGURES", pyo3::types::PyTuple::new(m.py(), landing::WIND_FIGURES)?)?;
+    m.add("TRUNCATED_CODE", crate::batch::TRUNCATED_CODE)?;
     Ok(())
 }

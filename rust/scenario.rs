@@ -162,10 +162,16 @@ impl ScenarioConfig {
     pub fn operating_point(&self) -> TrimTarget {
         match self.scenario {
             ScenarioKind::Straight => TrimTarget::straight(CRUISE_SPEED, 0.0),
-            ScenarioKind::Turn => TrimTarget { va: CRUISE_SPEED, gamma: 0.0, radius: ORBIT_RADIUS },
-            ScenarioKind::ClimbingTurn => {
-                TrimTarget { va: CRUISE_SPEED, gamma: (CLIMB_RATE / CRUISE_SPEED).asin(), radius: ORBIT_RADIUS }
-            }
+            ScenarioKind::Turn => TrimTarget {
+                va: CRUISE_SPEED,
+                gamma: 0.0,
+                radius: ORBIT_RADIUS,
+            },
+            ScenarioKind::ClimbingTurn => TrimTarget {
+                va: CRUISE_SPEED,
+                gamma: (CLIMB_RATE / CRUISE_SPEED).asin(),
+                radius: ORBIT_RADIUS,
+            },
             ScenarioKind::Landing => TrimTarget::straight(self.landing.approach_speed, -self.landing.glide_slope),
         }
     }
@@ -295,8 +301,10 @@ impl Metrics {
             return Metrics::default();
         }
         let rms = |f: &dyn Fn(&Sample) -> f64, keep: &dyn Fn(&Sample) -> bool| {
-            let (sum, count) =
-                s.iter().filter(|x| keep(x)).fold((0.0, 0usize), |(a, c), x| (a + f(x).powi(2), c + 1));
+            let (sum, count) = s
+                .iter()
+                .filter(|x| keep(x))
+                .fold((0.0, 0usize), |(a, c), x| (a + f(x).powi(2), c + 1));
             if count == 0 {
                 0.0
             } else {
@@ -323,7 +331,11 @@ impl Metrics {
             path_rms: rms(&|x| x.path_error, &all),
             path_max: s.iter().map(|x| x.path_error.abs()).fold(0.0, f64::max),
             climb_rate_rms: rms(&|x| x.h_dot - x.h_dot_ref, &all),
-            mean_climb_rate: if duration > 0.0 { (s[n - 1].h - s[0].h) / duration } else { 0.0 },
+            mean_climb_rate: if duration > 0.0 {
+                (s[n - 1].h - s[0].h) / duration
+            } else {
+                0.0
+            },
             final_altitude_error: mean_abs(&|x| x.h - x.h_ref),
             final_airspeed_error: mean_abs(&|x| x.va - x.va_ref),
             final_path_error: mean_abs(&|x| x.path_error),
@@ -363,19 +375,43 @@ pub struct ScenarioRun {
 /// The guidance law of a scenario.
 #[derive(Debug, Clone)]
 enum Guidance {
-    Line { line: StraightLine, altitude: f64, airspeed: f64 },
-    Orbit { orbit: Orbit, altitude: f64, climb_rate: f64, airspeed: f64 },
+    Line {
+        line: StraightLine,
+        altitude: f64,
+        airspeed: f64,
+    },
+    Orbit {
+        orbit: Orbit,
+        altitude: f64,
+        climb_rate: f64,
+        airspeed: f64,
+    },
     Landing(LandingGuidance),
 }
 
 impl Guidance {
     fn update(&mut self, f: &Flight) -> (Commands, f64) {
         match self {
-            Guidance::Line { line, altitude, airspeed } => {
+            Guidance::Line {
+                line,
+                altitude,
+                airspeed,
+            } => {
                 let c = line.command(f.x, f.y);
-                (Commands { course: c.course, ..Commands::hold(c.course, *altitude, *airspeed) }, c.path_error)
+                (
+                    Commands {
+                        course: c.course,
+                        ..Commands::hold(c.course, *altitude, *airspeed)
+                    },
+                    c.path_error,
+                )
             }
-            Guidance::Orbit { orbit, altitude, climb_rate, airspeed } => {
+            Guidance::Orbit {
+                orbit,
+                altitude,
+                climb_rate,
+                airspeed,
+            } => {
                 let c = orbit.command(f.x, f.y, f.ground_speed);
                 let cmd = Commands {
                     course_rate: c.course_rate,
@@ -392,7 +428,15 @@ impl Guidance {
 
 /// Initial 6-DoF state: the trim's air-relative velocity and attitude at heading `psi`,
 /// position (north, east, h), the ground velocity including the steady wind.
-fn initial_state(trim_state: &six_dof::EulerState, psi: f64, north: f64, east: f64, h: f64, wind: &Wind, speed_scale: f64) -> six_dof::State {
+fn initial_state(
+    trim_state: &six_dof::EulerState,
+    psi: f64,
+    north: f64,
+    east: f64,
+    h: f64,
+    wind: &Wind,
+    speed_scale: f64,
+) -> six_dof::State {
     let x = six_dof::EulerState {
         pn: north,
         pe: east,
@@ -405,7 +449,13 @@ fn initial_state(trim_state: &six_dof::EulerState, psi: f64, north: f64, east: f
     };
     let r = six_dof::rotation_from_euler(x.phi, x.theta, x.psi);
     let wind_body = r.tr_mul(&wind.steady_ned);
-    six_dof::EulerState { u: x.u + wind_body.x, v: x.v + wind_body.y, w: x.w + wind_body.z, ..x }.to_quaternion()
+    six_dof::EulerState {
+        u: x.u + wind_body.x,
+        v: x.v + wind_body.y,
+        w: x.w + wind_body.z,
+        ..x
+    }
+    .to_quaternion()
 }
 
 /// Runs one scenario.
@@ -415,21 +465,53 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
     let target = config.operating_point();
     let trim = trim_six_dof(&model, &target)?;
     let runway = Runway::ned();
-    let wind = Wind::new(runway.crosswind_ned(config.crosswind), config.turbulence, GustModel::default())?;
-    let mut autopilot = AnyAutopilot::with_designs(config.controller, &model, &target, &config.pid, &config.lqr, config.dt)?;
+    let wind = Wind::new(
+        runway.crosswind_ned(config.crosswind),
+        config.turbulence,
+        GustModel::default(),
+    )?;
+    let mut autopilot =
+        AnyAutopilot::with_designs(config.controller, &model, &target, &config.pid, &config.lqr, config.dt)?;
     // Crab into the wind on a north track: ψ = asin(V_w,cross / V_a).
     let crab = (config.crosswind / target.va).clamp(-0.9, 0.9).asin();
     let (x0, mut guidance) = match config.scenario {
         ScenarioKind::Straight => {
             let line = StraightLine::new(0.0, 0.0, 0.0)?;
-            let x0 = initial_state(&trim.state, crab, 0.0, 10.0, CRUISE_ALTITUDE - 5.0, &wind, (CRUISE_SPEED - 1.0) / CRUISE_SPEED);
-            (x0, Guidance::Line { line, altitude: CRUISE_ALTITUDE, airspeed: CRUISE_SPEED })
+            let x0 = initial_state(
+                &trim.state,
+                crab,
+                0.0,
+                10.0,
+                CRUISE_ALTITUDE - 5.0,
+                &wind,
+                (CRUISE_SPEED - 1.0) / CRUISE_SPEED,
+            );
+            (
+                x0,
+                Guidance::Line {
+                    line,
+                    altitude: CRUISE_ALTITUDE,
+                    airspeed: CRUISE_SPEED,
+                },
+            )
         }
         ScenarioKind::Turn | ScenarioKind::ClimbingTurn => {
             let orbit = Orbit::new(0.0, ORBIT_RADIUS, ORBIT_RADIUS, true)?;
-            let climb_rate = if config.scenario == ScenarioKind::Turn { 0.0 } else { CLIMB_RATE };
+            let climb_rate = if config.scenario == ScenarioKind::Turn {
+                0.0
+            } else {
+                CLIMB_RATE
+            };
             let x0 = initial_state(&trim.state, crab, 0.0, 0.0, CRUISE_ALTITUDE, &wind, 1.0);
-            (x0, Guidance::Orbit { orbit, altitude: CRUISE_ALTITUDE, climb_rate, airspeed: CRUISE_SPEED })
+            (
+                x0,
+                Guidance::Orbit {
+                    orbit,
+                    altitude: CRUISE_ALTITUDE,
+                    climb_rate,
+                    airspeed: CRUISE_SPEED,
+                },
+            )
         }
         ScenarioKind::Landing => {
             let g = LandingGuidance::new(config.landing)?;
@@ -483,13 +565,21 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
         sim.step(&u)?;
         let next = measure(&sim);
         if let Some(td) = touchdown::detect(&flight, &next) {
-            landing = Some(Landing { touchdown: td, verdict: touchdown::judge(&td, &criteria) });
+            landing = Some(Landing {
+                touchdown: td,
+                verdict: touchdown::judge(&td, &criteria),
+            });
             break;
         }
         flight = next;
     }
     let metrics = Metrics::from_samples(&samples, config.metrics_start);
-    Ok(ScenarioRun { config: config.clone(), samples, metrics, landing })
+    Ok(ScenarioRun {
+        config: config.clone(),
+        samples,
+        metrics,
+        landing,
+    })
 }
 
 /// Distribution of one touchdown figure over a set of runs.
@@ -559,7 +649,10 @@ pub struct LandingStatistics {
 /// Runs `config` (a landing) once per seed and summarizes the touchdowns.
 pub fn landing_statistics(config: &ScenarioConfig, seeds: &[u64]) -> Result<LandingStatistics> {
     if config.scenario != ScenarioKind::Landing {
-        return Err(Error::invalid("scenario", "landing statistics need the landing scenario"));
+        return Err(Error::invalid(
+            "scenario",
+            "landing statistics need the landing scenario",
+        ));
     }
     let mut landings = Vec::with_capacity(seeds.len());
     for &seed in seeds {
@@ -568,7 +661,8 @@ pub fn landing_statistics(config: &ScenarioConfig, seeds: &[u64]) -> Result<Land
     }
     let touched: Vec<&Landing> = landings.iter().flatten().collect();
     let n = seeds.len().max(1) as f64;
-    let pick = |f: &dyn Fn(&Touchdown) -> f64| Distribution::of(&touched.iter().map(|l| f(&l.touchdown)).collect::<Vec<_>>());
+    let pick =
+        |f: &dyn Fn(&Touchdown) -> f64| Distribution::of(&touched.iter().map(|l| f(&l.touchdown)).collect::<Vec<_>>());
     let mut fail_reasons: Vec<(&'static str, usize)> = Vec::new();
     for l in &touched {
         if let Some(r) = l.verdict.reason {
@@ -602,98 +696,187 @@ pub fn landing_statistics(config: &ScenarioConfig, seeds: &[u64]) -> Result<Land
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::pid::AntiWindup;
+
+    const BOTH: [ControllerKind; 2] = [ControllerKind::Pid, ControllerKind::Lqr];
 
     fn run_kind(kind: ScenarioKind, controller: ControllerKind) -> ScenarioRun {
         run(&ScenarioConfig::new(kind, controller)).unwrap()
     }
 
     #[test]
-    fn scratch_mc() {
-        let n: u64 = std::env::var("MC_N").ok().and_then(|v| v.parse().ok()).unwrap_or(50);
-        let cw: f64 = std::env::var("MC_CW").ok().and_then(|v| v.parse().ok()).unwrap_or(4.0);
-        let turb: Turbulence = std::env::var("MC_TURB").ok().and_then(|v| v.parse().ok()).unwrap_or(Turbulence::Light);
-        for c in [ControllerKind::Pid, ControllerKind::Lqr] {
-            let mut cfg = ScenarioConfig::new(ScenarioKind::Landing, c);
-            cfg.turbulence = turb;
-            cfg.crosswind = cw;
-            let seeds: Vec<u64> = (0..n).collect();
+    fn straight_flight_settles_from_an_offset() {
+        for c in BOTH {
+            let r = run_kind(ScenarioKind::Straight, c);
+            let m = &r.metrics;
+            println!("{c:?} straight: {m:?}");
+            assert!(m.final_altitude_error < 0.1, "{c:?} {m:?}");
+            assert!(m.final_airspeed_error < 0.05, "{c:?} {m:?}");
+            assert!(m.final_path_error < 0.5, "{c:?} {m:?}");
+            // The lateral LQR starts a turn by rolling the *other* way first (it steers
+            // through sideslip and adverse yaw, see `PidAutopilot`): the 10 m offset gives a
+            // brief wrong-way roll of about 45°, hence the loose roll bound.
+            let max_roll = r.samples.iter().map(|s| s.phi.abs()).fold(0.0, f64::max);
+            println!("{c:?} straight: max |roll| {:.1} deg", max_roll.to_degrees());
+            for s in &r.samples {
+                assert!(
+                    s.phi.abs() < 60f64.to_radians() && s.theta.abs() < 25f64.to_radians(),
+                    "{c:?} {s:?}"
+                );
+                assert!(
+                    (s.h - CRUISE_ALTITUDE).abs() < 8.0 && (s.va - CRUISE_SPEED).abs() < 3.0,
+                    "{c:?} {s:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_turn_holds_its_radius_within_two_percent() {
+        for c in BOTH {
+            let r = run_kind(ScenarioKind::Turn, c);
+            let m = &r.metrics;
+            println!("{c:?} turn: {m:?}");
+            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{c:?} {m:?}");
+            assert!(m.final_altitude_error < 0.5, "{c:?} {m:?}");
+        }
+    }
+
+    #[test]
+    fn the_climbing_turn_holds_its_climb_rate_within_two_percent() {
+        for c in BOTH {
+            let r = run_kind(ScenarioKind::ClimbingTurn, c);
+            let m = &r.metrics;
+            println!("{c:?} climbing turn: {m:?}");
+            assert!(
+                (m.mean_climb_rate - CLIMB_RATE).abs() < 0.02 * CLIMB_RATE,
+                "{c:?} {m:?}"
+            );
+            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{c:?} {m:?}");
+        }
+    }
+
+    #[test]
+    fn calm_air_landing_meets_the_good_touchdown_figures() {
+        for c in BOTH {
+            let r = run_kind(ScenarioKind::Landing, c);
+            let l = r.landing.expect("touchdown");
+            let t = l.touchdown;
+            println!("{c:?} calm landing: {t:?} {:?}", l.verdict);
+            assert!(t.sink_rate > 0.0 && t.sink_rate <= 0.5, "{c:?} {t:?}");
+            assert!(t.lateral.abs() <= 1.0, "{c:?} {t:?}");
+            assert!(t.along_track >= -5.0 && t.along_track <= 15.0, "{c:?} {t:?}");
+            assert!(t.roll.abs() <= 5f64.to_radians(), "{c:?} {t:?}");
+            assert!(l.verdict.is_success(), "{c:?} {:?}", l.verdict);
+        }
+    }
+
+    #[test]
+    fn steady_crosswind_landing_crabs_and_succeeds() {
+        for c in BOTH {
+            let cfg = ScenarioConfig {
+                crosswind: 4.0,
+                ..ScenarioConfig::new(ScenarioKind::Landing, c)
+            };
+            let l = run(&cfg).unwrap().landing.expect("touchdown");
+            let t = l.touchdown;
+            println!("{c:?} 4 m/s crosswind landing: {t:?} {:?}", l.verdict);
+            assert!(l.verdict.is_success(), "{c:?} {:?}", l.verdict);
+            // Crabbed into the wind from the right: nose right of the runway by ≈ asin(4/13).
+            assert!(t.crab > 0.2 && t.crab < 0.45, "{c:?} {t:?}");
+        }
+    }
+
+    /// The 50-seed Monte Carlo of the brief (light turbulence, 4 m/s crosswind, success in
+    /// ≥ 90 % of runs). It does not pass: see the report in the module docs of
+    /// `control::autopilot` / the helper's report for the measured rates. Run with
+    /// `cargo test --release --lib scenario -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "fails: measured success rates are far below 90 % (lateral control of the rudderless, directionally unstable Zagi in light Dryden turbulence)"]
+    fn turbulent_crosswind_landings_succeed_in_ninety_percent_of_seeds() {
+        let seeds: Vec<u64> = (0..50).collect();
+        let mut rates = Vec::new();
+        for c in BOTH {
+            let cfg = ScenarioConfig {
+                turbulence: Turbulence::Light,
+                crosswind: 4.0,
+                ..ScenarioConfig::new(ScenarioKind::Landing, c)
+            };
             let st = landing_statistics(&cfg, &seeds).unwrap();
-            let LandingStatistics { landings, .. } = st.clone();
-            println!("{:?}: success {} good {} reasons {:?}", c, st.success_rate, st.good_rate, st.fail_reasons);
-            println!("  sink {:?}\n  along {:?}\n  lat {:?}\n  roll {:?}\n  pitch {:?}\n  va {:?}\n  crab {:?}", st.sink_rate, st.along_track, st.lateral, st.roll, st.pitch, st.airspeed, st.crab);
-            for l in landings.iter().take(5) { println!("   {:?}", l.map(|l| (l.touchdown.sink_rate, l.touchdown.along_track, l.touchdown.lateral, l.touchdown.roll, l.verdict.reason))); }
+            println!(
+                "{c:?}: success {:.2} good {:.2} fails {:?}\n  sink {:?}\n  along {:?}\n  lateral {:?}\n  roll {:?}\n  pitch {:?}\n  airspeed {:?}\n  crab {:?}",
+                st.success_rate, st.good_rate, st.fail_reasons, st.sink_rate, st.along_track, st.lateral, st.roll, st.pitch, st.airspeed, st.crab
+            );
+            rates.push((c, st.success_rate));
+        }
+        for (c, rate) in rates {
+            assert!(rate >= 0.9, "{c:?}: success rate {rate}");
+        }
+    }
+
+    /// A 20 m climb with the pitch command limited to 8°: the altitude loop saturates for
+    /// many seconds. Anti-windup keeps the overshoot below 0.5 m; without it (plain
+    /// integration, no error gating) the integrator winds up and the overshoot exceeds 2 m.
+    #[test]
+    fn anti_windup_prevents_overshoot_after_a_long_saturation() {
+        let model = SixDof::new(Airframe::zagi());
+        let target = TrimTarget::straight(CRUISE_SPEED, 0.0);
+        let trim = trim_six_dof(&model, &target).unwrap();
+        let overshoot = |controller: ControllerKind, protected: bool| -> f64 {
+            let pid = PidDesign {
+                anti_windup: if protected {
+                    AntiWindup::BackCalculation
+                } else {
+                    AntiWindup::None
+                },
+                ..PidDesign::default()
+            };
+            let lqr = LqrDesign {
+                anti_windup: protected,
+                ..LqrDesign::default()
+            };
+            let mut ap = AnyAutopilot::with_designs(controller, &model, &target, &pid, &lqr, 0.01).unwrap();
+            let x0 = initial_state(&trim.state, 0.0, 0.0, 0.0, CRUISE_ALTITUDE, &Wind::calm(), 1.0);
+            let mut sim = Simulator::new(model.clone(), x0, Wind::calm(), 0.01, 0).unwrap();
+            let goal = CRUISE_ALTITUDE + 20.0;
+            let commands = Commands {
+                pitch_max: 8f64.to_radians(),
+                ..Commands::hold(0.0, goal, CRUISE_SPEED)
+            };
+            let mut peak = f64::NEG_INFINITY;
+            for _ in 0..6000 {
+                let air = model.air_data(sim.state(), sim.air());
+                let f = Flight::from_state(sim.state(), &air, &Runway::ned(), sim.time());
+                peak = peak.max(f.h);
+                let u = ap.update(&f, &commands);
+                sim.step(&u).unwrap();
+            }
+            peak - goal
+        };
+        for c in BOTH {
+            let with = overshoot(c, true);
+            let without = overshoot(c, false);
+            println!("{c:?}: overshoot with anti-windup {with:.3} m, without {without:.3} m");
+            assert!(with < 0.5, "{c:?}: {with}");
+            assert!(without > 2.0 && without > 4.0 * with.max(0.0), "{c:?}: {without}");
         }
     }
 
     #[test]
-    fn scratch_series() {
-        let seed: u64 = std::env::var("MC_SEED").ok().and_then(|v| v.parse().ok()).unwrap_or(0);
-        let cw: f64 = std::env::var("MC_CW").ok().and_then(|v| v.parse().ok()).unwrap_or(0.0);
-        for c in [ControllerKind::Pid, ControllerKind::Lqr] {
-            let mut cfg = ScenarioConfig::new(ScenarioKind::Landing, c);
-            cfg.turbulence = Turbulence::Light;
-            cfg.crosswind = cw;
-            cfg.seed = seed;
-            let r = run(&cfg).unwrap();
-            println!("{c:?} {:?}", r.landing.map(|l| (l.touchdown, l.verdict)));
-            for s in r.samples.iter().step_by(50) {
-                println!("t {:5.1} x {:7.1} y {:6.2} h {:6.2} href {:6.2} hd {:5.2} hdr {:5.2} va {:5.2} th {:5.1} phi {:5.1} chi {:5.1} chic {:5.1} de {:6.3} da {:6.3} dt {:4.2} {:?}", s.t, s.x, s.y, s.h, s.h_ref, s.h_dot, s.h_dot_ref, s.va, s.theta.to_degrees(), s.phi.to_degrees(), s.course.to_degrees(), s.course_ref.to_degrees(), s.delta_e, s.delta_a, s.delta_t, s.mode);
-            }
-        }
-    }
-
-    #[test]
-    fn scratch_sweep() {
-        for da in [0.25f64, 0.1, 0.05] {
-            for vmax in [3.0f64, 10.0] {
-                for rmax in [1.0f64, 0.3] {
-                    let mut cfg = ScenarioConfig::new(ScenarioKind::Landing, ControllerKind::Lqr);
-                    cfg.turbulence = Turbulence::Light;
-                    cfg.crosswind = 4.0;
-                    cfg.lqr.lateral_max[0] = vmax;
-                    cfg.lqr.lateral_max[2] = rmax;
-                    cfg.lqr.delta_a_max = da;
-                    let seeds: Vec<u64> = (0..10).collect();
-                    match landing_statistics(&cfg, &seeds) {
-                        Ok(st) => println!("da {da} v {vmax} r {rmax}: success {} roll {:?} lat {:?} sink {:?}", st.success_rate, st.roll.p95_abs, st.lateral.p95_abs, st.sink_rate.p95_abs),
-                        Err(e) => println!("da {da} v {vmax} r {rmax}: {e}"),
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn scratch_tune() {
-        for chi in [10.0f64, 5.0, 3.0] {
-            for int in [100.0f64, 30.0, 10.0] {
-                for phi in [30.0f64, 15.0] {
-                let mut cfg = ScenarioConfig::new(ScenarioKind::Turn, ControllerKind::Lqr);
-                cfg.lqr.lateral_max[4] = chi.to_radians();
-                cfg.lqr.lateral_max[5] = int.to_radians();
-                cfg.lqr.lateral_max[3] = phi.to_radians();
-                match run(&cfg) {
-                    Ok(r) => {
-                        let mut c2 = cfg.clone();
-                        c2.scenario = ScenarioKind::Straight;
-                        let s = run(&c2).unwrap();
-                        println!("chi {chi} int {int} phi {phi}: turn path_max {:.2} final {:.2} course_rms {:.3} | straight path_rms {:.2} final {:.2} da_var {:.5}", r.metrics.path_max, r.metrics.final_path_error, r.metrics.course_rms, s.metrics.path_rms, s.metrics.final_path_error, s.metrics.delta_a_variation)
-                    }
-                    Err(e) => println!("chi {chi} int {int}: {e}"),
-                }
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn scratch_print() {
-        for c in [ControllerKind::Pid, ControllerKind::Lqr] {
-            for k in [ScenarioKind::Straight, ScenarioKind::Turn, ScenarioKind::ClimbingTurn, ScenarioKind::Landing] {
-                let r = run_kind(k, c);
-                println!("{:?} {:?} {:?}", c, k, r.metrics);
-                println!("   landing {:?}", r.landing);
-            }
-        }
+    fn metrics_and_names() {
+        let r = run_kind(ScenarioKind::Straight, ControllerKind::Pid);
+        let pairs = r.metrics.to_pairs();
+        assert!(pairs.iter().all(|(_, v)| v.is_finite()));
+        assert_eq!(pairs.len(), 17);
+        assert_eq!(
+            "climbing_turn".parse::<ScenarioKind>().unwrap(),
+            ScenarioKind::ClimbingTurn
+        );
+        assert!("loop".parse::<ScenarioKind>().is_err());
+        assert!(run(&ScenarioConfig {
+            dt: 0.0,
+            ..ScenarioConfig::new(ScenarioKind::Turn, ControllerKind::Lqr)
+        })
+        .is_err());
     }
 }

@@ -4,7 +4,12 @@ Frames and units: NED inertial frame, forward-right-down body frame, SI units, r
 The physics lives in the Rust core ``zagi._core``; this package re-exports it.
 """
 
+import gymnasium as _gymnasium
+
 from zagi._core import (
+    ACTION_NAMES,
+    FLIGHT_NAMES,
+    OBSERVATION_FIELDS,
     Airframe,
     Linearization,
     Simulator,
@@ -12,11 +17,15 @@ from zagi._core import (
     Trim,
     Wind,
     ZagiError,
+    action_to_controls,
+    controls_to_action,
+    decode_observation,
     dryden_gusts,
     dryden_parameters,
     linearize,
     solve_care,
     solve_dare,
+    steepest_glide_slope,
     trim,
 )
 
@@ -34,5 +43,23 @@ __all__ = [
     "solve_care",
     "solve_dare",
     "trim",
+    # landing environment
+    "ACTION_NAMES",
+    "FLIGHT_NAMES",
+    "OBSERVATION_FIELDS",
+    "action_to_controls",
+    "controls_to_action",
+    "decode_observation",
+    "steepest_glide_slope",
 ]
 __version__ = "0.1.0"
+
+# ---- landing environment: ZagiLanding-v0 (zagi.env, zagi.vector) ----
+if "ZagiLanding-v0" not in _gymnasium.registry:
+    # max_episode_steps = 3000 is 60 s at the default 50 Hz (zagi.env.MAX_EPISODE_STEPS).
+    _gymnasium.register(
+        id="ZagiLanding-v0",
+        entry_point="zagi.env:ZagiLandingEnv",
+        vector_entry_point="zagi.vector:ZagiLandingVectorEnv",
+        max_episode_steps=3000,
+    )

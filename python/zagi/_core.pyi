@@ -24,6 +24,22 @@ __all__ = [
     "solve_care",
     "solve_dare",
     "trim",
+    # landing environment
+    "ACTION_NAMES",
+    "END_FIGURES",
+    "FLIGHT_NAMES",
+    "LandingBatch",
+    "LandingTask",
+    "LandingTaskConfig",
+    "OBSERVATION_FIELDS",
+    "OUTCOMES",
+    "REASONS",
+    "TRUNCATED_CODE",
+    "WIND_FIGURES",
+    "action_to_controls",
+    "controls_to_action",
+    "decode_observation",
+    "steepest_glide_slope",
 ]
 
 class ZagiError(Exception):
@@ -222,3 +238,137 @@ def solve_dare(
     a: npt.ArrayLike, b: npt.ArrayLike, q: npt.ArrayLike, r: npt.ArrayLike
 ) -> npt.NDArray[np.float64]:
     """Stabilizing X of X = A'XA - A'XB(R + B'XB)^-1 B'XA + Q (solved in Rust)."""
+
+# ---- landing environment (rust/landing.rs, rust/batch.rs; wrapped by zagi.env, zagi.vector) ----
+
+OBSERVATION_FIELDS: tuple[tuple[str, float, float, float, float, str], ...]
+"""The observation layout: (name, offset, scale, low, high, description) per field; the
+value is (quantity - offset) / scale as float32, clipped to [low, high]."""
+ACTION_NAMES: tuple[str, str, str]
+"""("delta_e", "delta_a", "delta_t"): the normalized action's components."""
+FLIGHT_NAMES: tuple[str, ...]
+"""The measured flight record's fields (``decode_observation`` and ``LandingTask.flight``)."""
+OUTCOMES: tuple[str, ...]
+"""Episode outcomes by code: good, success, fail, crash, out_of_corridor, diverged."""
+REASONS: tuple[str, ...]
+"""End reasons by code."""
+END_FIGURES: tuple[str, ...]
+"""Names of the end record's figures (touchdown, or the final instant)."""
+WIND_FIGURES: tuple[str, ...]
+"""Names of the episode's wind figures."""
+TRUNCATED_CODE: int
+"""Outcome and reason code of an episode truncated in the air (LandingBatch)."""
+
+@final
+class LandingTaskConfig:
+    """The landing task's settings; every argument defaults to the task's default
+    (light turbulence, wind 0-4 m/s from anywhere, 4 deg glide slope at 13 m/s, dispersion
+    1, 300 m out, 50 Hz with RK4 sub-steps at 100 Hz). Bad values raise ``ValueError``
+    naming the argument."""
+
+    def __new__(
+        cls,
+        *,
+        turbulence: str | None = None,
+        gust_model: str | None = None,
+        wind_speed: tuple[float, float] | None = None,
+        wind_direction: tuple[float, float] | None = None,
+        glide_slope: float | None = None,
+        approach_speed: float | None = None,
+        dispersion: float | None = None,
+        start_distance: float | None = None,
+        control_rate: float | None = None,
+        substeps: int | None = None,
+        airframe: Airframe | None = None,
+    ) -> Self: ...
+    def to_dict(self) -> dict[str, object]:
+        """Every setting by name."""
+
+@final
+class LandingTask:
+    """One landing; trims the approach on construction (``ValueError`` naming
+    ``glide_slope`` or ``approach_speed`` when the airframe cannot fly it)."""
+
+    def __new__(cls, config: LandingTaskConfig) -> Self: ...
+    def reset(self, seed: int, observation: npt.NDArray[np.float32]) -> None:
+        """Starts an episode from ``seed``; writes the observation (23 float32) in place."""
+    def step(self, action: npt.NDArray[np.float64], observation: npt.NDArray[np.float32]) -> tuple[float, bool]:
+        """One control step with a (3,) float64 action; returns (reward, terminated).
+        ``ValueError`` for a non-finite action, ``RuntimeError`` before a reset or after
+        the episode ended."""
+    def end_record(self) -> tuple[str, str, bool, bool, bool, list[float], list[float]] | None:
+        """(outcome, reason, touched_down, success, good, END_FIGURES values, WIND_FIGURES
+        values) once the episode has ended."""
+    def wind_figures(self) -> list[float]:
+        """The episode's wind (WIND_FIGURES)."""
+    def flight(self) -> list[float]:
+        """The measured flight (FLIGHT_NAMES)."""
+    @property
+    def glide_path(self) -> tuple[float, float]:
+        """(h_aim, tan(glide_slope))."""
+    @property
+    def stall_speed(self) -> float: ...
+    @property
+    def trim_action(self) -> tuple[float, float, float]:
+        """The normalized action of the approach trim."""
+    @property
+    def config(self) -> LandingTaskConfig: ...
+
+@final
+class LandingBatch:
+    """N landings stepped in one call into caller-provided buffers (GIL released).
+    ``autoreset``: "next_step", "same_step" or "disabled"; ``threads`` 0: all cores."""
+
+    def __new__(
+        cls,
+        config: LandingTaskConfig,
+        num_envs: int,
+        max_episode_steps: int | None = None,
+        autoreset: str = "next_step",
+        threads: int = 0,
+    ) -> Self: ...
+    def reset(
+        self,
+        seeds: npt.NDArray[np.uint64],
+        observations: npt.NDArray[np.float32],
+        wind: npt.NDArray[np.float64],
+        mask: npt.NDArray[np.bool_] | None = None,
+    ) -> None:
+        """Resets the masked envs (all when None) from their seeds."""
+    def step(
+        self,
+        actions: npt.NDArray[np.float64],
+        seeds: npt.NDArray[np.uint64],
+        observations: npt.NDArray[np.float32],
+        rewards: npt.NDArray[np.float64],
+        terminated: npt.NDArray[np.bool_],
+        truncated: npt.NDArray[np.bool_],
+        reset: npt.NDArray[np.bool_],
+        final_observations: npt.NDArray[np.float32],
+        codes: npt.NDArray[np.uint8],
+        info: npt.NDArray[np.float64],
+        reset_wind: npt.NDArray[np.float64],
+    ) -> None:
+        """One step of every env, writing every buffer in place (see rust/batch.rs)."""
+    def end_record(self, index: int) -> tuple[str, str, bool, bool, bool, list[float], list[float]] | None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def threads(self) -> int:
+        """Threads a step uses."""
+
+def decode_observation(observation: npt.NDArray[np.float32], time: float = 0.0) -> dict[str, float]:
+    """The measured flight (FLIGHT_NAMES, SI units, radians) that an observation encodes."""
+
+def action_to_controls(
+    action: tuple[float, float, float], airframe: Airframe | None = None
+) -> tuple[float, float, float]:
+    """(delta_e, delta_a, delta_t) of a normalized action (clipped to [-1, 1])."""
+
+def controls_to_action(
+    controls: tuple[float, float, float], airframe: Airframe | None = None
+) -> tuple[float, float, float]:
+    """The normalized action of (delta_e, delta_a, delta_t) (clipped to [-1, 1])."""
+
+def steepest_glide_slope(va: float, airframe: Airframe | None = None) -> float | None:
+    """The steepest glide slope (rad) with a steady trimmed descent at ``va`` m/s."""

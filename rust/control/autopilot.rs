@@ -24,13 +24,13 @@
 //!
 //! ## PID: successive loop closure (book ch. 6, autopilot.md table)
 //! ```text
-//! roll     δa = δa* + k_pφ (φ_c − φ) − k_dφ p
-//! course   φ_c = φ_ff + k_pχ (χ_c − χ) + k_iχ ∫(χ_c − χ),  φ_ff = atan(V_g χ̇_c / g)
 //! pitch    δe = δe_ff(V_a) + k_pθ (θ_c − θ) − k_dθ q
 //! altitude θ_c = θ_ff + k_ph (h_c − h) + k_ih ∫(h_c − h),  θ_ff = α_ff(V_a) + asin(ḣ_c/V_a)
 //! airspeed σ = σ_ff + k_pV (V_c − V_a) + k_iV ∫(V_c − V_a)            (throttle)
-//! airspeed θ_c = θ* + k_pV2 (V_c − V_a) + k_iV2 ∫(V_c − V_a)          (pitch; designed, see
-//!          [`PidGainSet::airspeed_pitch`], used by callers that hold the throttle fixed)
+//! airspeed θ_c = θ* + k_pV2 (V_c − V_a) + k_iV2 ∫(V_c − V_a)          (pitch; designed,
+//!          [`PidGainSet::airspeed_pitch`], not used by the scenarios)
+//! roll     δa = δa* + k_pφ (φ_c − φ) − k_dφ p                          (designed only)
+//! course   φ_c = φ_ff + k_pχ (χ_c − χ) + k_iχ ∫(χ_c − χ)               (designed only)
 //! ```
 //! with the book's formulas evaluated on `transfer_functions()` at the trim:
 //! k_pφ = (δa_max/e_φmax) sgn a_φ2, ω_nφ = √(|a_φ2| δa_max/e_φmax),
@@ -42,6 +42,11 @@
 //! a_V2 of the book, per unit σ instead of δt); k_iV2 = −ω_nV2²/(K_θDC g),
 //! k_pV2 = (a_V1 − 2ζ_V2ω_nV2)/(K_θDC g). The design choices are [`PidDesign`].
 //!
+//! **Lateral axis.** The book's roll + course loops are *unstable* on this airframe (a real
+//! closed-loop eigenvalue ≈ +0.44…+0.54 1/s at 12–15 m/s; see [`PidAutopilot`] for why),
+//! so the PID autopilot flies the lateral LQR law [`LateralLqr`] and the two families
+//! differ only in the longitudinal axis.
+//!
 //! ## LQR with integral action (autopilot.md "LQR"; book §6 supplement)
 //! The linear models are brought to tracking coordinates:
 //! - lateral z = (v, p, r, φ, χ̃, ∫χ̃) with χ ≈ ψ + v/V_a* (calm-air course of the linear
@@ -51,13 +56,14 @@
 //!
 //! Q and R follow Bryson's rule ([`LqrDesign`] lists the maximum deviations), K from the
 //! continuous Riccati equation ([`crate::control::lqr::lqr`]), and the law is the
-//! perturbation u = u_ff − K (z − z_ref). To honour the roll and pitch limits, the part of
-//! the law that acts through the course (altitude) error is rewritten as an equivalent
-//! attitude demand: for the lateral row, φ_dem = φ_ff − (K_χ χ̃ + K_I ∫χ̃)/K_φ and
-//! δa = δa* − K_v ṽ − K_p p̃ − K_r r̃ − K_φ (φ − sat φ_dem), which equals the LQR law while
-//! the demand is inside the limit; the elevator row is treated the same way with θ.
-//! Integrators run only while their error is small and the output is unsaturated
-//! (conditional integration).
+//! perturbation u = u_ff − K (z − z_ref). To honour the pitch limits, the part of the
+//! elevator row that acts through the altitude error is rewritten as an equivalent pitch
+//! demand θ_dem = θ_ref − (K_h h̃ + K_Ih ∫h̃)/K_θ and δe = δe_ff − … − K_θ (θ − sat θ_dem),
+//! which equals the LQR law while the demand is inside the limits. The lateral row's roll
+//! feedback K_φ is weak and *positive* for the Zagi, so the roll limit is imposed instead by
+//! a protection term: past the limit, a roll-attitude loop with the book's roll gains
+//! pushes the wing back ([`LateralLqr::update`]). Integrators run only while their error is
+//! small and the output is unsaturated (conditional integration).
 //!
 //! Every designed closed loop (the PID loops closed on the 5-state linear models with
 //! their integrators, and both LQR loops) is checked for stability at construction
@@ -163,7 +169,10 @@ impl std::str::FromStr for ControllerKind {
         match s.trim().to_ascii_lowercase().as_str() {
             "pid" => Ok(ControllerKind::Pid),
             "lqr" => Ok(ControllerKind::Lqr),
-            _ => Err(Error::invalid("controller", format!("unknown controller '{s}'; expected pid or lqr"))),
+            _ => Err(Error::invalid(
+                "controller",
+                format!("unknown controller '{s}'; expected pid or lqr"),
+            )),
         }
     }
 }
@@ -181,7 +190,10 @@ pub struct SurfaceLimits {
 impl SurfaceLimits {
     /// Limits for an airframe and an aileron authority `delta_a_max`.
     pub fn new(af: &Airframe, delta_a_max: f64) -> SurfaceLimits {
-        SurfaceLimits { delta_a: delta_a_max, delta_e: (2.0 * af.elevon_limit - delta_a_max).max(0.0) }
+        SurfaceLimits {
+            delta_a: delta_a_max,
+            delta_e: (2.0 * af.elevon_limit - delta_a_max).max(0.0),
+        }
     }
 }
 
@@ -230,7 +242,14 @@ impl TrimSchedule {
             delta_e_offset: 0.0,
             gravity: af.gravity,
             c_l_per_q,
-            lift_rows: [af.c_l_0, af.c_l_alpha, af.c_l_delta_e, af.c_m_0, af.c_m_alpha, af.c_m_delta_e],
+            lift_rows: [
+                af.c_l_0,
+                af.c_l_alpha,
+                af.c_l_delta_e,
+                af.c_m_0,
+                af.c_m_alpha,
+                af.c_m_delta_e,
+            ],
         };
         let (a, d) = s.closed_form(va);
         s.alpha_offset = trim.alpha - a;
@@ -412,12 +431,54 @@ impl PidGainSet {
         let kp_v2 = (tf.a_v1 - 2.0 * d.zeta_v2 * omega_v2) / (k_theta_dc * g);
         let sigma = dt * dt;
         let set = PidGainSet {
-            roll: PidGains { kp: kp_phi, ki: 0.0, kd: kd_phi, tau: d.tau, u_min: -limits.delta_a, u_max: limits.delta_a },
-            course: PidGains { kp: kp_chi, ki: ki_chi, kd: 0.0, tau: d.tau, u_min: -big, u_max: big },
-            pitch: PidGains { kp: kp_theta, ki: 0.0, kd: kd_theta, tau: d.tau, u_min: -big, u_max: big },
-            altitude: PidGains { kp: kp_h, ki: ki_h, kd: 0.0, tau: d.tau, u_min: -big, u_max: big },
-            airspeed_throttle: PidGains { kp: kp_v, ki: ki_v, kd: 0.0, tau: d.tau, u_min: -sigma, u_max: 1.0 - sigma },
-            airspeed_pitch: PidGains { kp: kp_v2, ki: ki_v2, kd: 0.0, tau: d.tau, u_min: -big, u_max: big },
+            roll: PidGains {
+                kp: kp_phi,
+                ki: 0.0,
+                kd: kd_phi,
+                tau: d.tau,
+                u_min: -limits.delta_a,
+                u_max: limits.delta_a,
+            },
+            course: PidGains {
+                kp: kp_chi,
+                ki: ki_chi,
+                kd: 0.0,
+                tau: d.tau,
+                u_min: -big,
+                u_max: big,
+            },
+            pitch: PidGains {
+                kp: kp_theta,
+                ki: 0.0,
+                kd: kd_theta,
+                tau: d.tau,
+                u_min: -big,
+                u_max: big,
+            },
+            altitude: PidGains {
+                kp: kp_h,
+                ki: ki_h,
+                kd: 0.0,
+                tau: d.tau,
+                u_min: -big,
+                u_max: big,
+            },
+            airspeed_throttle: PidGains {
+                kp: kp_v,
+                ki: ki_v,
+                kd: 0.0,
+                tau: d.tau,
+                u_min: -sigma,
+                u_max: 1.0 - sigma,
+            },
+            airspeed_pitch: PidGains {
+                kp: kp_v2,
+                ki: ki_v2,
+                kd: 0.0,
+                tau: d.tau,
+                u_min: -big,
+                u_max: big,
+            },
             omega_phi,
             omega_chi,
             omega_theta,
@@ -435,11 +496,16 @@ impl PidGainSet {
             ("airspeed_throttle", &set.airspeed_throttle),
             ("airspeed_pitch", &set.airspeed_pitch),
         ] {
-            gains.validate().map_err(|e| Error::Numerical(format!("PID design gave bad {name} gains: {e}")))?;
+            gains
+                .validate()
+                .map_err(|e| Error::Numerical(format!("PID design gave bad {name} gains: {e}")))?;
         }
         Ok(set)
     }
 }
+
+/// A list of eigenvalues (re, im).
+pub type Eigenvalues = Vec<(f64, f64)>;
 
 /// Eigenvalues (re, im) of the designed closed loops on the linear models.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
@@ -453,7 +519,11 @@ pub struct ClosedLoops {
 impl ClosedLoops {
     /// Largest real part over both loops.
     pub fn max_real(&self) -> f64 {
-        self.lateral.iter().chain(&self.longitudinal).map(|e| e.0).fold(f64::NEG_INFINITY, f64::max)
+        self.lateral
+            .iter()
+            .chain(&self.longitudinal)
+            .map(|e| e.0)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 }
 
@@ -461,6 +531,8 @@ fn eigenvalues(m: &DMatrix<f64>) -> Vec<(f64, f64)> {
     m.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect()
 }
 
+// `!(re < 0)` on purpose: a NaN eigenvalue must count as unstable.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn require_stable(what: &str, eig: &[(f64, f64)]) -> Result<()> {
     match eig.iter().find(|e| !(e.0 < 0.0)) {
         Some(e) => Err(Error::Numerical(format!(
@@ -491,7 +563,8 @@ fn lateral_tracking(lin: &Linearization) -> (DMatrix<f64>, DMatrix<f64>) {
     let ss = lin.lateral();
     let idx = |name: &str| lin.state_names.iter().position(|n| *n == name);
     let x = &lin.trim.state;
-    let ground = crate::models::six_dof::rotation_from_euler(x.phi, x.theta, x.psi) * nalgebra::Vector3::new(x.u, x.v, x.w);
+    let ground =
+        crate::models::six_dof::rotation_from_euler(x.phi, x.theta, x.psi) * nalgebra::Vector3::new(x.u, x.v, x.w);
     let (vn, ve) = (ground.x, ground.y);
     let vg2 = (vn * vn + ve * ve).max(1e-6);
     let mut t = DMatrix::<f64>::identity(5, 5);
@@ -598,7 +671,10 @@ impl PidAutopilot {
         let gains = PidGainSet::design(af, &tf, &lin.trim, &design)?;
         let lateral = LateralLqr::design(lin, lateral, dt)?;
         let (book_lateral_eigenvalues, longitudinal) = Self::closed_loops_of(lin, &gains)?;
-        let closed = ClosedLoops { lateral: lateral.eigenvalues.clone(), longitudinal };
+        let closed = ClosedLoops {
+            lateral: lateral.eigenvalues.clone(),
+            longitudinal,
+        };
         let mk = |g: PidGains| Pid::new(g, dt).map(|p| p.with_anti_windup(design.anti_windup));
         Ok(PidAutopilot {
             design,
@@ -615,10 +691,11 @@ impl PidAutopilot {
     }
 
     /// The PID loops closed on the 5-state linear models (derivative from the measured
-    /// rates, continuous-time integrators): lateral (v, p, r, φ, ψ, ∫χ̃) with the roll and
-    /// course loops; longitudinal (u, w, q, θ, h, ∫h̃, ∫Ṽ) with pitch, altitude and
-    /// airspeed-throttle loops.
-    fn closed_loops_of(lin: &Linearization, g: &PidGainSet) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>)> {
+    /// rates, continuous-time integrators): the book's lateral design (v, p, r, φ, χ, ∫χ̃)
+    /// with the roll and course loops (returned, not required stable: it is not flown), and
+    /// the longitudinal loop (V, α, q, θ, h, ∫h̃, ∫Ṽ) with the pitch, altitude and
+    /// airspeed-throttle loops (required stable).
+    fn closed_loops_of(lin: &Linearization, g: &PidGainSet) -> Result<(Eigenvalues, Eigenvalues)> {
         // Lateral: χ = ψ + v/V. δa = k_pφ(k_pχ(−χ) + k_iχ I − φ) − k_dφ p; İ = −χ.
         let (a, b) = lateral_tracking(lin);
         let mut c = DMatrix::zeros(1, 5);
@@ -664,7 +741,8 @@ impl Autopilot for PidAutopilot {
         let e_h = c.altitude - f.h;
         self.altitude.gains.u_min = c.pitch_min - theta_ff;
         self.altitude.gains.u_max = c.pitch_max - theta_ff;
-        let theta_c = theta_ff + self.altitude.update(e_h, 0.0, e_h.abs() < 10.0);
+        let gate = self.design.anti_windup == AntiWindup::None;
+        let theta_c = theta_ff + self.altitude.update(e_h, 0.0, gate || e_h.abs() < 10.0);
         let de_lim = self.limits.delta_e;
         self.pitch.gains.u_min = -de_lim - delta_e_ff;
         self.pitch.gains.u_max = de_lim - delta_e_ff;
@@ -678,10 +756,14 @@ impl Autopilot for PidAutopilot {
             self.airspeed.gains.u_min = -sigma_ff;
             self.airspeed.gains.u_max = 1.0 - sigma_ff;
             let e_v = c.airspeed - f.va;
-            let sigma = sigma_ff + self.airspeed.update(e_v, 0.0, e_v.abs() < 5.0);
+            let sigma = sigma_ff + self.airspeed.update(e_v, 0.0, gate || e_v.abs() < 5.0);
             sigma.clamp(0.0, 1.0).sqrt()
         };
-        Controls { delta_e, delta_a, delta_t }
+        Controls {
+            delta_e,
+            delta_a,
+            delta_t,
+        }
     }
 
     fn reset(&mut self) {
@@ -729,7 +811,14 @@ impl Default for LqrDesign {
     /// δe 0.2 rad, σ 0.3. Integrators run within 20°, 10 m and 5 m/s.
     fn default() -> Self {
         LqrDesign {
-            lateral_max: [3.0, 1.0, 1.0, 30f64.to_radians(), 3f64.to_radians(), 100f64.to_radians()],
+            lateral_max: [
+                3.0,
+                1.0,
+                1.0,
+                30f64.to_radians(),
+                3f64.to_radians(),
+                100f64.to_radians(),
+            ],
             delta_a_max: 0.25,
             longitudinal_max: [1.0, 0.1, 1.0, 15f64.to_radians(), 1.5, 3.0, 5.0],
             longitudinal_input_max: [0.2, 0.3],
@@ -760,6 +849,8 @@ pub struct LateralLqr {
     trim_r: f64,
     trim_phi: f64,
     trim_delta_a: f64,
+    protect_kp: f64,
+    protect_kd: f64,
     integrator: f64,
 }
 
@@ -781,7 +872,9 @@ impl LateralLqr {
             *kj = sol.k[(0, j)];
         }
         if k[3].abs() < 1e-9 {
-            return Err(Error::Numerical("lateral LQR design has no roll feedback (K_phi = 0)".into()));
+            return Err(Error::Numerical(
+                "lateral LQR design has no roll feedback (K_phi = 0)".into(),
+            ));
         }
         let x = &lin.trim.state;
         Ok(LateralLqr {
@@ -797,6 +890,8 @@ impl LateralLqr {
             trim_r: x.r,
             trim_phi: lin.trim.phi,
             trim_delta_a: lin.trim.controls.delta_a,
+            protect_kp: design.delta_a_max / 15f64.to_radians(),
+            protect_kd: 0.1 * design.delta_a_max / 15f64.to_radians(),
             integrator: 0.0,
         })
     }
@@ -811,7 +906,9 @@ impl LateralLqr {
         self.integrator = 0.0;
     }
 
-    /// Aileron for one sample (allocation-free).
+    /// Aileron for one sample (allocation-free): the LQR law plus the roll-limit protection
+    /// δa_prot = −k_pφ (φ − sat φ) − 0.1 k_pφ p (k_pφ = δa_max/15°) when |φ| exceeds the
+    /// commanded roll limit.
     pub fn update(&mut self, f: &Flight, c: &Commands) -> f64 {
         let k = &self.k;
         let va = f.va.max(1.0);
@@ -826,12 +923,27 @@ impl LateralLqr {
         };
         let v_air = va * f.beta.sin();
         let roll_limit = c.roll_limit.max(0.0);
-        let phi_dem_raw = phi_ff - (k[4] * e_chi + k[5] * self.integrator) / k[3];
-        let phi_dem = phi_dem_raw.clamp(-roll_limit, roll_limit);
-        let da_unsat = da_ref - k[0] * (v_air - v_ref) - k[1] * (f.p - p_ref) - k[2] * (f.r - r_ref) - k[3] * (f.phi - phi_dem);
+        let da_lqr = da_ref
+            - k[0] * (v_air - v_ref)
+            - k[1] * (f.p - p_ref)
+            - k[2] * (f.r - r_ref)
+            - k[3] * (f.phi - phi_ff)
+            - k[4] * e_chi
+            - k[5] * self.integrator;
+        // Roll-limit protection: the LQR roll feedback K_φ is small and of either sign (for
+        // the Zagi it is positive feedback, see `PidAutopilot`), so the limit cannot be
+        // imposed as a clamped roll demand. Past the limit, a roll-attitude loop with the
+        // book's roll gains (k_pφ = δa_max/15°, rate damping) pushes the wing back.
+        let excess = f.phi - f.phi.clamp(-roll_limit, roll_limit);
+        let protect = if excess != 0.0 {
+            -self.protect_kp * excess - self.protect_kd * f.p
+        } else {
+            0.0
+        };
+        let da_unsat = da_lqr + protect;
         let delta_a = da_unsat.clamp(-self.delta_a_max, self.delta_a_max);
-        let free = !self.anti_windup || (phi_dem == phi_dem_raw && delta_a == da_unsat);
-        if e_chi.abs() < self.chi_integrate && free {
+        let free = !self.anti_windup || (excess == 0.0 && delta_a == da_unsat);
+        if (!self.anti_windup || e_chi.abs() < self.chi_integrate) && free {
             self.integrator += self.dt * e_chi;
         }
         delta_a
@@ -868,7 +980,10 @@ impl LqrAutopilot {
     pub fn from_linearization(lin: &Linearization, design: LqrDesign, dt: f64) -> Result<LqrAutopilot> {
         require_positive("dt", dt)?;
         if lin.trim.controls.delta_t < 0.02 {
-            return Err(Error::invalid("operating_point", "the trim throttle leaves no throttle authority"));
+            return Err(Error::invalid(
+                "operating_point",
+                "the trim throttle leaves no throttle authority",
+            ));
         }
         let lateral = LateralLqr::design(lin, &design, dt)?;
         // Longitudinal: İ_h = h̃, İ_V = Ṽ.
@@ -889,12 +1004,17 @@ impl LqrAutopilot {
             }
         }
         if k_longitudinal[0][3].abs() < 1e-9 {
-            return Err(Error::Numerical("LQR design has no pitch feedback (K_theta = 0)".into()));
+            return Err(Error::Numerical(
+                "LQR design has no pitch feedback (K_theta = 0)".into(),
+            ));
         }
         let af = &lin.airframe;
         Ok(LqrAutopilot {
             design,
-            closed: ClosedLoops { lateral: lateral.eigenvalues.clone(), longitudinal },
+            closed: ClosedLoops {
+                lateral: lateral.eigenvalues.clone(),
+                longitudinal,
+            },
             lateral,
             k_longitudinal,
             schedule: TrimSchedule::new(af, &lin.trim),
@@ -959,13 +1079,17 @@ impl Autopilot for LqrAutopilot {
             (sigma.sqrt(), sigma == sigma_unsat)
         };
         let elev_free = !d.anti_windup || (theta_dem == theta_dem_raw && delta_e == de_unsat);
-        if e_h.abs() < d.h_integrate && elev_free {
+        if (!d.anti_windup || e_h.abs() < d.h_integrate) && elev_free {
             self.int_h += self.dt * e_h;
         }
-        if !c.throttle_cut && e_v.abs() < d.v_integrate && (!d.anti_windup || thr_free) {
+        if !c.throttle_cut && (!d.anti_windup || (e_v.abs() < d.v_integrate && thr_free)) {
             self.int_v += self.dt * e_v;
         }
-        Controls { delta_e, delta_a, delta_t }
+        Controls {
+            delta_e,
+            delta_a,
+            delta_t,
+        }
     }
 
     fn reset(&mut self) {
@@ -984,6 +1108,8 @@ impl Autopilot for LqrAutopilot {
 }
 
 /// Either autopilot, built by kind.
+// Both variants are about 1 kB; boxing would add an indirection to every step for nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum AnyAutopilot {
     /// PID.
@@ -1045,3 +1171,186 @@ impl Autopilot for AnyAutopilot {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn targets() -> Vec<TrimTarget> {
+        vec![
+            TrimTarget::straight(12.0, 0.0),
+            TrimTarget::straight(13.0, -4f64.to_radians()),
+            TrimTarget::straight(15.0, 0.0),
+            TrimTarget {
+                va: 15.0,
+                gamma: 0.0,
+                radius: 100.0,
+            },
+            TrimTarget {
+                va: 15.0,
+                gamma: 0.1,
+                radius: 100.0,
+            },
+        ]
+    }
+
+    #[test]
+    fn every_designed_closed_loop_is_stable() {
+        let model = SixDof::new(Airframe::zagi());
+        for target in targets() {
+            let pid = PidAutopilot::new(&model, &target, PidDesign::default(), 0.01).unwrap();
+            let lqr = LqrAutopilot::new(&model, &target, LqrDesign::default(), 0.01).unwrap();
+            for (name, loops) in [("pid", pid.closed_loops()), ("lqr", lqr.closed_loops())] {
+                assert_eq!(loops.lateral.len(), 6, "{name}");
+                assert_eq!(loops.longitudinal.len(), 7, "{name}");
+                assert!(
+                    loops.max_real() < -1e-3,
+                    "{name} at {target:?}: max Re = {}",
+                    loops.max_real()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_books_lateral_loop_closure_is_unstable_on_the_zagi() {
+        // The reason the PID autopilot flies the lateral LQR law (see `PidAutopilot`).
+        let model = SixDof::new(Airframe::zagi());
+        for target in targets() {
+            let pid = PidAutopilot::new(&model, &target, PidDesign::default(), 0.01).unwrap();
+            let worst = pid
+                .book_lateral_eigenvalues
+                .iter()
+                .map(|e| e.0)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(worst > 0.1, "{target:?}: {worst}");
+        }
+    }
+
+    #[test]
+    fn pid_gains_follow_the_book_formulas() {
+        let model = SixDof::new(Airframe::zagi());
+        let lin = operating_point(&model, &TrimTarget::straight(13.0, -4f64.to_radians())).unwrap();
+        let tf = lin.transfer_functions();
+        let d = PidDesign::default();
+        let g = PidGainSet::design(&lin.airframe, &tf, &lin.trim, &d).unwrap();
+        let wn_phi = (tf.a_phi2 * d.delta_a_max / d.e_phi_max).sqrt();
+        assert!((g.omega_phi - wn_phi).abs() < 1e-12);
+        assert!((g.roll.kd - (2.0 * d.zeta_phi * wn_phi - tf.a_phi1) / tf.a_phi2).abs() < 1e-12);
+        // Nose-up needs negative elevator: k_pθ and k_dθ are negative, K_θDC in (0, 1).
+        assert!(g.pitch.kp < 0.0 && g.pitch.kd < 0.0);
+        assert!(g.k_theta_dc > 0.0 && g.k_theta_dc < 1.0);
+        assert!((g.omega_h - g.omega_theta / d.w_h).abs() < 1e-12);
+        assert!((g.altitude.ki - g.omega_h.powi(2) / (g.k_theta_dc * 13.0)).abs() < 1e-12);
+        assert!(g.airspeed_throttle.kp > 0.0 && g.airspeed_throttle.ki > 0.0);
+        assert!(g.airspeed_pitch.kp < 0.0 && g.airspeed_pitch.ki < 0.0);
+    }
+
+    #[test]
+    fn trim_schedule_reproduces_the_trim_and_moves_the_right_way() {
+        let model = SixDof::new(Airframe::zagi());
+        let lin = operating_point(&model, &TrimTarget::straight(13.0, 0.0)).unwrap();
+        let s = TrimSchedule::new(&lin.airframe, &lin.trim);
+        let (a, d) = s.at(13.0);
+        assert!((a - lin.trim.alpha).abs() < 1e-12 && (d - lin.trim.controls.delta_e).abs() < 1e-12);
+        // Against the 11 m/s trim: the schedule is within 0.02 rad of both.
+        let t11 = trim_six_dof(&model, &TrimTarget::straight(11.0, 0.0)).unwrap();
+        let (a, d) = s.at(11.0);
+        assert!((a - t11.alpha).abs() < 0.02, "{a} vs {}", t11.alpha);
+        assert!(
+            (d - t11.controls.delta_e).abs() < 0.02,
+            "{d} vs {}",
+            t11.controls.delta_e
+        );
+        assert!((s.sigma_for_climb(0.0, 13.0) - s.sigma).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_unflyable_operating_point_is_an_error() {
+        let model = SixDof::new(Airframe::zagi());
+        assert!(PidAutopilot::new(
+            &model,
+            &TrimTarget::straight(12.0, -6f64.to_radians()),
+            PidDesign::default(),
+            0.01
+        )
+        .is_err());
+        assert!(LqrAutopilot::new(&model, &TrimTarget::straight(5.0, 0.0), LqrDesign::default(), 0.01).is_err());
+        assert!(PidAutopilot::new(&model, &TrimTarget::straight(13.0, 0.0), PidDesign::default(), 0.0).is_err());
+    }
+
+    /// Prints the designed gains (for reports): `cargo test --release --lib
+    /// print_designs -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "report only"]
+    fn print_designs() {
+        let model = SixDof::new(Airframe::zagi());
+        println!(
+            "V_s = {:.3} m/s",
+            crate::guidance::touchdown::stall_speed(&model.airframe)
+        );
+        for target in [
+            TrimTarget::straight(12.0, 0.0),
+            TrimTarget::straight(13.0, -4f64.to_radians()),
+            TrimTarget::straight(15.0, 0.0),
+        ] {
+            let pid = PidAutopilot::new(&model, &target, PidDesign::default(), 0.01).unwrap();
+            let lqr = LqrAutopilot::new(&model, &target, LqrDesign::default(), 0.01).unwrap();
+            let g = &pid.gains;
+            println!("{target:?}");
+            println!(
+                "  roll kp {:.4} kd {:.4} wn {:.3}; course kp {:.4} ki {:.4} wn {:.3}",
+                g.roll.kp, g.roll.kd, g.omega_phi, g.course.kp, g.course.ki, g.omega_chi
+            );
+            println!(
+                "  pitch kp {:.4} kd {:.4} wn {:.3} K_dc {:.4}; alt kp {:.4} ki {:.4} wn {:.3}",
+                g.pitch.kp, g.pitch.kd, g.omega_theta, g.k_theta_dc, g.altitude.kp, g.altitude.ki, g.omega_h
+            );
+            println!(
+                "  V-throttle(sigma) kp {:.4} ki {:.4} a_vs {:.3}; V-pitch kp {:.4} ki {:.4}",
+                g.airspeed_throttle.kp, g.airspeed_throttle.ki, g.a_v_sigma, g.airspeed_pitch.kp, g.airspeed_pitch.ki
+            );
+            println!(
+                "  PID lon eig {:?}",
+                pid.closed_loops()
+                    .longitudinal
+                    .iter()
+                    .map(|e| format!("{:.3}{:+.3}i", e.0, e.1))
+                    .collect::<Vec<_>>()
+            );
+            println!(
+                "  book lateral eig {:?}",
+                pid.book_lateral_eigenvalues
+                    .iter()
+                    .map(|e| format!("{:.3}{:+.3}i", e.0, e.1))
+                    .collect::<Vec<_>>()
+            );
+            println!(
+                "  LQR K_lat {:?}",
+                lqr.lateral.k.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>()
+            );
+            println!(
+                "  LQR K_lon {:?}",
+                lqr.k_longitudinal
+                    .iter()
+                    .map(|r| r.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>())
+                    .collect::<Vec<_>>()
+            );
+            println!(
+                "  LQR lat eig {:?}",
+                lqr.closed_loops()
+                    .lateral
+                    .iter()
+                    .map(|e| format!("{:.3}{:+.3}i", e.0, e.1))
+                    .collect::<Vec<_>>()
+            );
+            println!(
+                "  LQR lon eig {:?}",
+                lqr.closed_loops()
+                    .longitudinal
+                    .iter()
+                    .map(|e| format!("{:.3}{:+.3}i", e.0, e.1))
+                    .collect::<Vec<_>>()
+            );
+        }
+    }
+}

@@ -13,8 +13,8 @@
 //! no knowledge of the wind beyond what airspeed and ground velocity together imply. A
 //! reference policy rebuilds it from an observation with [`Flight::from_values`].
 
-use crate::guidance::Runway;
 use crate::guidance::wrap_angle;
+use crate::guidance::Runway;
 use crate::models::six_dof::{AirData, State};
 
 /// Measured flight quantities (SI, radians, runway frame).
@@ -76,7 +76,11 @@ impl Flight {
             vy,
             h_dot: -v_ned.z,
             ground_speed,
-            course: if ground_speed > 1e-9 { crate::math::atan2(vy, vx) } else { 0.0 },
+            course: if ground_speed > 1e-9 {
+                crate::math::atan2(vy, vx)
+            } else {
+                0.0
+            },
             va: air.va,
             alpha: air.alpha,
             beta: air.beta,
@@ -91,8 +95,24 @@ impl Flight {
 
     /// Field names in [`Flight::to_values`] order.
     pub const NAMES: [&'static str; 18] = [
-        "time", "x", "y", "h", "vx", "vy", "h_dot", "ground_speed", "course", "va", "alpha", "beta", "phi",
-        "theta", "psi", "p", "q", "r",
+        "time",
+        "x",
+        "y",
+        "h",
+        "vx",
+        "vy",
+        "h_dot",
+        "ground_speed",
+        "course",
+        "va",
+        "alpha",
+        "beta",
+        "phi",
+        "theta",
+        "psi",
+        "p",
+        "q",
+        "r",
     ];
 
     /// The fields as a flat array in [`Flight::NAMES`] order.
@@ -173,8 +193,26 @@ mod tests {
         // 2 m right (south) of the centreline, flying east at 12 m/s, 1 m/s descent.
         let runway = Runway::new(100.0, 50.0, std::f64::consts::FRAC_PI_2).unwrap();
         let [e0, e1, e2, e3] = quaternion_from_euler(0.0, 0.0, std::f64::consts::FRAC_PI_2);
-        let state = State { pn: 98.0, pe: 20.0, pd: -10.0, u: 12.0, v: 0.0, w: 1.0, e0, e1, e2, e3, p: 0.1, q: 0.2, r: 0.3 };
-        let air = AirData { va: 12.0, alpha: 0.08, beta: 0.0 };
+        let state = State {
+            pn: 98.0,
+            pe: 20.0,
+            pd: -10.0,
+            u: 12.0,
+            v: 0.0,
+            w: 1.0,
+            e0,
+            e1,
+            e2,
+            e3,
+            p: 0.1,
+            q: 0.2,
+            r: 0.3,
+        };
+        let air = AirData {
+            va: 12.0,
+            alpha: 0.08,
+            beta: 0.0,
+        };
         let f = Flight::from_state(&state, &air, &runway, 1.5);
         assert_relative_eq!(f.x, -30.0, epsilon = 1e-12);
         assert_relative_eq!(f.y, 2.0, epsilon = 1e-12);

@@ -68,7 +68,10 @@ impl PidGains {
         if self.u_min.is_nan() || self.u_max.is_nan() || self.u_min > self.u_max {
             return Err(Error::invalid(
                 "u_min",
-                format!("limits must satisfy u_min <= u_max, got [{}, {}]", self.u_min, self.u_max),
+                format!(
+                    "limits must satisfy u_min <= u_max, got [{}, {}]",
+                    self.u_min, self.u_max
+                ),
             ));
         }
         Ok(())
@@ -193,7 +196,14 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn gains(kp: f64, ki: f64, kd: f64) -> PidGains {
-        PidGains { kp, ki, kd, tau: 0.05, u_min: -1e9, u_max: 1e9 }
+        PidGains {
+            kp,
+            ki,
+            kd,
+            tau: 0.05,
+            u_min: -1e9,
+            u_max: 1e9,
+        }
     }
 
     #[test]
@@ -246,7 +256,14 @@ mod tests {
 
     #[test]
     fn output_saturates_and_back_calculation_limits_the_integrator() {
-        let g = PidGains { kp: 1.0, ki: 2.0, kd: 0.0, tau: 0.05, u_min: -1.0, u_max: 1.0 };
+        let g = PidGains {
+            kp: 1.0,
+            ki: 2.0,
+            kd: 0.0,
+            tau: 0.05,
+            u_min: -1.0,
+            u_max: 1.0,
+        };
         let dt = 0.01;
         let mut plain = Pid::new(g, dt).unwrap().with_anti_windup(AntiWindup::None);
         let mut back = Pid::new(g, dt).unwrap();
@@ -286,8 +303,23 @@ mod tests {
 
     #[test]
     fn bad_gains_are_rejected() {
-        assert!(Pid::new(PidGains { tau: 0.0, ..gains(1.0, 0.0, 0.0) }, 0.01).is_err());
-        assert!(Pid::new(PidGains { u_min: 1.0, u_max: -1.0, ..gains(1.0, 0.0, 0.0) }, 0.01).is_err());
+        assert!(Pid::new(
+            PidGains {
+                tau: 0.0,
+                ..gains(1.0, 0.0, 0.0)
+            },
+            0.01
+        )
+        .is_err());
+        assert!(Pid::new(
+            PidGains {
+                u_min: 1.0,
+                u_max: -1.0,
+                ..gains(1.0, 0.0, 0.0)
+            },
+            0.01
+        )
+        .is_err());
         assert!(Pid::new(gains(f64::NAN, 0.0, 0.0), 0.01).is_err());
         assert!(Pid::new(gains(1.0, 0.0, 0.0), 0.0).is_err());
     }

@@ -119,7 +119,14 @@ impl LandingConfig {
                 format!("must be below the glide-slope sink rate {v:.3} m/s"),
             ));
         }
-        StraightLine { x: 0.0, y: 0.0, course: 0.0, chi_inf: self.chi_inf, k_path: self.k_path }.validated()?;
+        StraightLine {
+            x: 0.0,
+            y: 0.0,
+            course: 0.0,
+            chi_inf: self.chi_inf,
+            k_path: self.k_path,
+        }
+        .validated()?;
         Ok(())
     }
 
@@ -171,8 +178,19 @@ impl LandingGuidance {
     /// Guidance for a validated configuration.
     pub fn new(config: LandingConfig) -> Result<LandingGuidance> {
         config.validate()?;
-        let line = StraightLine { x: 0.0, y: 0.0, course: 0.0, chi_inf: config.chi_inf, k_path: config.k_path };
-        Ok(LandingGuidance { config, line, h_aim: config.glide_path_height(), flare: None })
+        let line = StraightLine {
+            x: 0.0,
+            y: 0.0,
+            course: 0.0,
+            chi_inf: config.chi_inf,
+            k_path: config.k_path,
+        };
+        Ok(LandingGuidance {
+            config,
+            line,
+            h_aim: config.glide_path_height(),
+            flare: None,
+        })
     }
 
     /// Back to the approach phase.
@@ -202,7 +220,13 @@ impl LandingGuidance {
         if self.flare.is_none() && f.h <= c.flare_height {
             let v = f.vx.max(1.0);
             let tau = c.flare_tau(v) * (f.h.max(0.05) / c.flare_height);
-            self.flare = Some(Flare { x_entry: f.x, h_entry: f.h, v_entry: v, tau, h0: tau * c.touchdown_sink });
+            self.flare = Some(Flare {
+                x_entry: f.x,
+                h_entry: f.h,
+                v_entry: v,
+                tau,
+                h0: tau * c.touchdown_sink,
+            });
         }
         let tan_gs = c.glide_slope.tan();
         match self.flare {
@@ -246,7 +270,11 @@ mod tests {
     #[test]
     fn flare_matches_landing_md_example() {
         // landing.md: 12 m/s, 5°, h_f = 2 m, 0.25 m/s: τ ≈ 2.5 s, ≈ 3.6 s and ≈ 43 m.
-        let c = LandingConfig { approach_speed: 12.0, glide_slope: 5f64.to_radians(), ..LandingConfig::default() };
+        let c = LandingConfig {
+            approach_speed: 12.0,
+            glide_slope: 5f64.to_radians(),
+            ..LandingConfig::default()
+        };
         let v = 12.0 * c.glide_slope.cos();
         let tau = c.flare_tau(v);
         assert!((tau - 2.5).abs() < 0.1, "tau {tau}");
@@ -260,11 +288,21 @@ mod tests {
         let c = g.config;
         let v = c.approach_speed * c.glide_slope.cos();
         let x_f = (g.glide_path_height() - c.flare_height) / c.glide_slope.tan();
-        let before = Flight { x: x_f - 0.01, h: c.flare_height + 0.001, vx: v, ..Flight::default() };
+        let before = Flight {
+            x: x_f - 0.01,
+            h: c.flare_height + 0.001,
+            vx: v,
+            ..Flight::default()
+        };
         let a = g.update(&before);
         assert_eq!(a.mode, FlightMode::Approach);
         assert_relative_eq!(a.climb_rate, -v * c.glide_slope.tan());
-        let at = Flight { x: x_f, h: c.flare_height, vx: v, ..Flight::default() };
+        let at = Flight {
+            x: x_f,
+            h: c.flare_height,
+            vx: v,
+            ..Flight::default()
+        };
         let b = g.update(&at);
         assert_eq!(b.mode, FlightMode::Flare);
         assert!(b.throttle_cut);
@@ -275,7 +313,12 @@ mod tests {
         let s_end = ((fl.h_entry + fl.h0) / fl.h0).ln();
         let x_end = fl.x_entry + s_end * fl.tau * fl.v_entry;
         assert_relative_eq!(x_end, c.touchdown_target, epsilon = 1e-6);
-        let end = g.update(&Flight { x: x_end, h: 0.01, vx: v, ..Flight::default() });
+        let end = g.update(&Flight {
+            x: x_end,
+            h: 0.01,
+            vx: v,
+            ..Flight::default()
+        });
         assert_relative_eq!(end.altitude, 0.0, epsilon = 1e-9);
         assert_relative_eq!(end.climb_rate, -c.touchdown_sink, epsilon = 1e-9);
     }

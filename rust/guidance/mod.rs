@@ -44,12 +44,20 @@ impl Runway {
         require_finite("runway.north", north)?;
         require_finite("runway.east", east)?;
         require_finite("runway.heading", heading)?;
-        Ok(Runway { north, east, heading: wrap_angle(heading) })
+        Ok(Runway {
+            north,
+            east,
+            heading: wrap_angle(heading),
+        })
     }
 
     /// The NED frame itself (aim point at the origin, heading north): x = north, y = east.
     pub fn ned() -> Runway {
-        Runway { north: 0.0, east: 0.0, heading: 0.0 }
+        Runway {
+            north: 0.0,
+            east: 0.0,
+            heading: 0.0,
+        }
     }
 
     /// Rotates a horizontal NED vector into runway axes (along, right).

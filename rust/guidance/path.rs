@@ -65,7 +65,14 @@ impl StraightLine {
 
     /// A line with the default field; errors name the bad field.
     pub fn new(x: f64, y: f64, course: f64) -> Result<StraightLine> {
-        StraightLine { x, y, course, chi_inf: Self::CHI_INF, k_path: Self::K_PATH }.validated()
+        StraightLine {
+            x,
+            y,
+            course,
+            chi_inf: Self::CHI_INF,
+            k_path: Self::K_PATH,
+        }
+        .validated()
     }
 
     /// Checks the fields.
@@ -75,7 +82,10 @@ impl StraightLine {
         require_finite("line.course", self.course)?;
         require_positive("line.k_path", self.k_path)?;
         if !(self.chi_inf > 0.0 && self.chi_inf <= FRAC_PI_2) {
-            return Err(Error::invalid("line.chi_inf", format!("must be in (0, pi/2], got {}", self.chi_inf)));
+            return Err(Error::invalid(
+                "line.chi_inf",
+                format!("must be in (0, pi/2], got {}", self.chi_inf),
+            ));
         }
         Ok(self)
     }
@@ -92,7 +102,11 @@ impl StraightLine {
     pub fn command(&self, x: f64, y: f64) -> CourseCommand {
         let e_y = self.cross_track(x, y);
         let course = self.course - self.chi_inf * (2.0 / std::f64::consts::PI) * (self.k_path * e_y).atan();
-        CourseCommand { course: wrap_angle(course), course_rate: 0.0, path_error: e_y }
+        CourseCommand {
+            course: wrap_angle(course),
+            course_rate: 0.0,
+            path_error: e_y,
+        }
     }
 }
 
@@ -121,7 +135,13 @@ impl Orbit {
         require_finite("orbit.center_x", center_x)?;
         require_finite("orbit.center_y", center_y)?;
         require_positive("orbit.radius", radius)?;
-        Ok(Orbit { center_x, center_y, radius, direction: if clockwise { 1.0 } else { -1.0 }, k_orbit: Self::K_ORBIT })
+        Ok(Orbit {
+            center_x,
+            center_y,
+            radius,
+            direction: if clockwise { 1.0 } else { -1.0 },
+            k_orbit: Self::K_ORBIT,
+        })
     }
 
     /// Distance from the centre, m.

@@ -27,15 +27,16 @@
 //! largest *trimmed* lift coefficient of the model — the maximum over attached-flow α ∈
 //! [0, α_stall] of C_L(α) + C_Lδe δe(α), where δe(α) = −(C_m0 + C_mα α)/C_mδe balances
 //! the pitching moment (rate terms are zero in steady flight). For the Zagi of Table E.1:
-//! α_stall = 0.415 rad (23.8°), C_L,max ≈ 1.32, V_s ≈ 8.4 m/s, 1.3 V_s ≈ 10.9 m/s. The
-//! level 6-DoF trim exists down to about 9.5 m/s, where the (braking) propeller, not the
-//! wing, runs out: δt → 0.
+//! α_stall = 0.415 rad (23.8°), C_L,max ≈ 1.26, V_s = 8.61 m/s, 1.3 V_s = 11.2 m/s. (The
+//! level 6-DoF trim exists down to about 9.5 m/s, where the braking propeller, not the
+//! wing, runs out: δt* → 0; trim_six_dof at 8.5 m/s reports `alpha_stall`.)
 //!
-//! Note on the "good" band: the Zagi flies at high α when slow (α* = 13.6° at 11 m/s, 9.4°
-//! at 13 m/s), so a touchdown at Va ≤ 1.3 V_s ≈ 10.9 m/s has θ ≈ α − 1° ≈ 13°, outside the
-//! good pitch band 0…10°. For this airframe the good-pitch and good-airspeed bands of
-//! landing.md (scaled from conventional aircraft) do not overlap; the reported
-//! good-landing rate is therefore zero by construction unless the criteria are rescaled.
+//! Note on the "good" band: the Zagi flies at high α when slow (α* = 13.6° at 11 m/s,
+//! 11.2° at 12 m/s, 9.4° at 13 m/s), so a touchdown at Va ≤ 1.3 V_s = 11.2 m/s has
+//! θ ≈ α − 1° ≈ 12°, outside the good pitch band 0…10°, and a touchdown with θ ≤ 10°
+//! needs Va ≳ 12 m/s, outside the good airspeed band. For this airframe the good-pitch and
+//! good-airspeed bands of landing.md (scaled from conventional aircraft) do not overlap:
+//! the good-landing rate is zero by construction unless the criteria are rescaled.
 
 use crate::control::Flight;
 use crate::guidance::wrap_angle;
@@ -244,7 +245,10 @@ impl Criteria {
     }
 }
 
-/// Judges a touchdown against the criteria (pure; see the module table).
+/// Judges a touchdown against the criteria (pure; see the module table). A NaN figure
+/// fails its criterion.
+// Negated comparisons on purpose: `!(x <= limit)` is true for NaN.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn judge(t: &Touchdown, c: &Criteria) -> Verdict {
     let within = |v: f64, (lo, hi): (f64, f64)| v >= lo && v <= hi;
     let reason = if !(t.sink_rate <= c.crash_sink) {
@@ -288,7 +292,11 @@ pub fn judge(t: &Touchdown, c: &Criteria) -> Verdict {
         (None, Some(_)) => Outcome::Success,
         (None, None) => Outcome::Good,
     };
-    Verdict { outcome, reason, not_good }
+    Verdict {
+        outcome,
+        reason,
+        not_good,
+    }
 }
 
 /// Largest trimmed lift coefficient of the attached-flow lift curve (see the module docs).
@@ -343,19 +351,85 @@ mod tests {
     fn verdict_table() {
         let c = Criteria::new(8.4);
         assert_eq!(judge(&nominal(), &c).outcome, Outcome::Good);
-        let v = judge(&Touchdown { sink_rate: 0.8, ..nominal() }, &c);
+        let v = judge(
+            &Touchdown {
+                sink_rate: 0.8,
+                ..nominal()
+            },
+            &c,
+        );
         assert_eq!((v.outcome, v.not_good), (Outcome::Success, Some("sink_rate")));
         let cases = [
-            (Touchdown { sink_rate: 1.2, ..nominal() }, FailReason::Hard),
-            (Touchdown { sink_rate: 2.5, ..nominal() }, FailReason::Crash),
-            (Touchdown { sink_rate: f64::NAN, ..nominal() }, FailReason::Crash),
-            (Touchdown { lateral: -2.5, ..nominal() }, FailReason::OffStrip),
-            (Touchdown { along_track: -11.0, ..nominal() }, FailReason::Short),
-            (Touchdown { along_track: 31.0, ..nominal() }, FailReason::Long),
-            (Touchdown { roll: -0.2, ..nominal() }, FailReason::WingtipStrike),
-            (Touchdown { pitch: -0.05, ..nominal() }, FailReason::NoseFirst),
-            (Touchdown { pitch: 0.3, ..nominal() }, FailReason::TailStrike),
-            (Touchdown { airspeed: 8.0, ..nominal() }, FailReason::Stall),
+            (
+                Touchdown {
+                    sink_rate: 1.2,
+                    ..nominal()
+                },
+                FailReason::Hard,
+            ),
+            (
+                Touchdown {
+                    sink_rate: 2.5,
+                    ..nominal()
+                },
+                FailReason::Crash,
+            ),
+            (
+                Touchdown {
+                    sink_rate: f64::NAN,
+                    ..nominal()
+                },
+                FailReason::Crash,
+            ),
+            (
+                Touchdown {
+                    lateral: -2.5,
+                    ..nominal()
+                },
+                FailReason::OffStrip,
+            ),
+            (
+                Touchdown {
+                    along_track: -11.0,
+                    ..nominal()
+                },
+                FailReason::Short,
+            ),
+            (
+                Touchdown {
+                    along_track: 31.0,
+                    ..nominal()
+                },
+                FailReason::Long,
+            ),
+            (
+                Touchdown {
+                    roll: -0.2,
+                    ..nominal()
+                },
+                FailReason::WingtipStrike,
+            ),
+            (
+                Touchdown {
+                    pitch: -0.05,
+                    ..nominal()
+                },
+                FailReason::NoseFirst,
+            ),
+            (
+                Touchdown {
+                    pitch: 0.3,
+                    ..nominal()
+                },
+                FailReason::TailStrike,
+            ),
+            (
+                Touchdown {
+                    airspeed: 8.0,
+                    ..nominal()
+                },
+                FailReason::Stall,
+            ),
         ];
         for (t, reason) in cases {
             let v = judge(&t, &c);
@@ -363,14 +437,32 @@ mod tests {
             assert_eq!(v.reason, Some(reason));
         }
         // Pitch 12° is acceptable, not good.
-        let v = judge(&Touchdown { pitch: 12f64.to_radians(), ..nominal() }, &c);
+        let v = judge(
+            &Touchdown {
+                pitch: 12f64.to_radians(),
+                ..nominal()
+            },
+            &c,
+        );
         assert_eq!((v.outcome, v.not_good), (Outcome::Success, Some("pitch")));
     }
 
     #[test]
     fn contact_is_interpolated() {
-        let a = Flight { time: 1.0, h: 0.1, h_dot: -0.4, x: 3.0, ..Flight::default() };
-        let b = Flight { time: 1.1, h: -0.3, h_dot: -0.2, x: 4.0, ..Flight::default() };
+        let a = Flight {
+            time: 1.0,
+            h: 0.1,
+            h_dot: -0.4,
+            x: 3.0,
+            ..Flight::default()
+        };
+        let b = Flight {
+            time: 1.1,
+            h: -0.3,
+            h_dot: -0.2,
+            x: 4.0,
+            ..Flight::default()
+        };
         let t = detect(&a, &b).unwrap();
         assert_relative_eq!(t.time, 1.025, epsilon = 1e-12);
         assert_relative_eq!(t.sink_rate, 0.35, epsilon = 1e-12);

@@ -1,0 +1,454 @@
+"""``ZagiLanding-v0``: land the Zagi flying wing on a runway in wind and turbulence.
+
+The numerics (initial conditions, observation, reward, touchdown and episode end) live in
+the Rust core (``rust/landing.rs``); this module is the Gymnasium face of it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+import numpy.typing as npt
+from gymnasium import spaces
+
+from zagi import _core
+
+__all__ = [
+    "DEFAULTS",
+    "MAX_EPISODE_STEPS",
+    "OBSERVATION_NAMES",
+    "ResetNeededError",
+    "ZagiLandingEnv",
+    "as_actions",
+    "draw_seed",
+    "make_task_config",
+]
+
+#: Steps of the registered time limit: 60 s at the default 50 Hz control rate.
+MAX_EPISODE_STEPS = 3000
+
+#: The keyword arguments of the task and their defaults (SI units, radians).
+DEFAULTS: dict[str, Any] = {
+    "turbulence": "light",
+    "gust_model": "mil-f-8785c",
+    "wind_speed": (0.0, 4.0),
+    "wind_direction": None,
+    "glide_slope": math.radians(4.0),
+    "approach_speed": 13.0,
+    "dispersion": 1.0,
+    "start_distance": 300.0,
+    "control_rate": 50.0,
+    "substeps": None,
+    "airframe": None,
+}
+
+#: Observation field names, in order (see ``zagi._core.OBSERVATION_FIELDS`` for scales).
+OBSERVATION_NAMES: tuple[str, ...] = tuple(f[0] for f in _core.OBSERVATION_FIELDS)
+
+
+class ResetNeededError(gym.error.ResetNeeded, RuntimeError):
+    """``step`` was called before ``reset`` or after the episode ended."""
+
+
+def _range(name: str, value: Any, full: tuple[float, float] | None = None) -> tuple[float, float]:
+    """A number (fixed value) or a (min, max) pair as floats; ``None`` gives ``full``."""
+    if value is None and full is not None:
+        return full
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a number or a (min, max) pair, got {value!r}")
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return float(value), float(value)
+    if isinstance(value, (Sequence, np.ndarray)) and not isinstance(value, str) and len(value) == 2:
+        try:
+            return float(value[0]), float(value[1])
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"{name} must hold two numbers, got {value!r}") from e
+    raise ValueError(f"{name} must be a number or a (min, max) pair, got {value!r}")
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    return float(value)
+
+
+def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
+    """The core's task settings from the env's keyword arguments (see ``DEFAULTS``).
+
+    Unknown names raise ``TypeError`` naming them; bad values raise ``ValueError`` naming
+    the argument (ranges are checked in the core, which also trims the approach).
+    """
+    unknown = sorted(set(kwargs) - set(DEFAULTS))
+    if unknown:
+        raise TypeError(
+            f"ZagiLanding-v0 got unexpected keyword argument(s) {', '.join(map(repr, unknown))}; "
+            f"expected {', '.join(sorted(DEFAULTS))} (and render_mode)"
+        )
+    a = {**DEFAULTS, **kwargs}
+    for name in ("turbulence", "gust_model"):
+        if not isinstance(a[name], str):
+            raise ValueError(f"{name} must be a string, got {a[name]!r}")
+    substeps = a["substeps"]
+    if substeps is not None and (isinstance(substeps, (bool, np.bool_)) or not isinstance(substeps, (int, np.integer)) or substeps < 1):
+        raise ValueError(f"substeps must be a positive integer or None, got {substeps!r}")
+    airframe = a["airframe"]
+    if airframe is not None and not isinstance(airframe, _core.Airframe):
+        raise ValueError(f"airframe must be a zagi.Airframe or None, got {type(airframe).__name__}")
+    return _core.LandingTaskConfig(
+        turbulence=a["turbulence"],
+        gust_model=a["gust_model"],
+        wind_speed=_range("wind_speed", a["wind_speed"]),
+        wind_direction=_range("wind_direction", a["wind_direction"], (-math.pi, math.pi)),
+        glide_slope=_number("glide_slope", a["glide_slope"]),
+        approach_speed=_number("approach_speed", a["approach_speed"]),
+        dispersion=_number("dispersion", a["dispersion"]),
+        start_distance=_number("start_distance", a["start_distance"]),
+        control_rate=_number("control_rate", a["control_rate"]),
+        substeps=None if substeps is None else int(substeps),
+        airframe=airframe,
+    )
+
+
+def draw_seed(generator: np.random.Generator) -> int:
+    """The u64 seed of the Rust RNG for one episode, drawn from Gymnasium's ``np_random``."""
+    return int(generator.integers(0, 2**64 - 1, dtype=np.uint64, endpoint=True))
+
+
+def as_actions(actions: Any, shape: tuple[int, ...], out: npt.NDArray[np.float64]) -> None:
+    """Checks shape and dtype of ``actions`` and casts them into ``out`` (float64).
+
+    Raises ``ValueError`` for a wrong shape or a dtype that cannot be cast to float
+    (strings, complex, dates, objects that are not numbers). Finiteness is checked in the
+    core, which names the component.
+    """
+    arr = np.asarray(actions)
+    if arr.shape != shape:
+        raise ValueError(f"action must have shape {shape}, got {arr.shape}")
+    kind = arr.dtype.kind
+    if kind not in "fiub":
+        if kind != "O":
+            raise ValueError(f"action of dtype {arr.dtype} cannot be cast to float32")
+        try:
+            arr = arr.astype(np.float64)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"action cannot be cast to float32: {e}") from e
+    out[...] = arr
+
+
+def wind_info(figures: Sequence[float], turbulence: str) -> dict[str, Any]:
+    info: dict[str, Any] = dict(zip(_core.WIND_FIGURES, figures))
+    info["turbulence"] = turbulence
+    return info
+
+
+class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
+    """Land the Zagi flying wing on the runway's aim point from a dispersed approach.
+
+    ## Description
+    The Zagi (Beard & McLain, Table E.1: a 1.56 kg, 1.42 m flying wing with two elevons and a
+    propeller) starts on approach a few hundred metres before the aim point, near a glide
+    slope, in a steady wind of random speed and direction plus Dryden turbulence. The agent
+    moves the virtual elevator, aileron and throttle at 50 Hz to follow the glide path and
+    centreline, flare and touch down softly inside the touchdown zone. The dynamics are the
+    6-DoF rigid-body model of the Rust core, integrated with RK4 at 100 Hz (two sub-steps
+    per action). The runway frame has its origin at the aim point, x along the runway, y to
+    the right, h up. The glide path is the reference landing guidance's:
+    ``h_gs(x) = h_aim - x tan(glide_slope)``, with ``h_aim`` (about -1.2 m by default) such
+    that a flare from 2 m lands 5 m past the aim point (``env.unwrapped.glide_path``).
+
+    ## Action Space
+    ``Box(-1, 1, (3,), float32)``: normalized ``[delta_e, delta_a, delta_t]``.
+    ``delta_e = a[0] * 2 * elevon_limit`` (+ nose down), ``delta_a = a[1] * 2 *
+    elevon_limit`` (+ right wing down), ``delta_t = (a[2] + 1) / 2``; elevon_limit is the
+    per-elevon throw (25 deg), so +-1 puts both elevons (elevator) or the two in opposition
+    (aileron) at the limit, and a combined command saturates each elevon. Values outside
+    [-1, 1] are clipped, then rounded to float32. NaN or infinite values raise
+    ``ValueError``, as do a shape other than (3,) and dtypes that cannot be cast to float.
+    ``env.unwrapped.trim_action`` is the action that flies the nominal descent.
+
+    ## Observation Space
+    ``Box(low, high, (23,), float32)``. Field i is ``(quantity - offset) / scale``, clipped
+    to [low, high] (the observation never leaves the box; a clipped field saturates):
+
+    | # | name | quantity | offset | scale | bound |
+    |---|---|---|---|---|---|
+    | 0 | x | along-track position from the aim point (m, < 0 before it) | 0 | 100 | +-10 |
+    | 1 | cross_track_error | y from the centreline (m, + right) | 0 | 10 | +-10 |
+    | 2 | h | height above the ground (m) | 0 | 10 | +-10 |
+    | 3 | height_error | h - h_gs(x), above the glide path (m) | 0 | 5 | +-10 |
+    | 4 | vx | ground velocity along the runway (m/s) | 12 | 5 | +-10 |
+    | 5 | vy | ground velocity to the right (m/s) | 0 | 5 | +-10 |
+    | 6 | h_dot | vertical speed (m/s, + up) | 0 | 2 | +-10 |
+    | 7 | ground_speed | horizontal ground speed (m/s) | 12 | 5 | +-10 |
+    | 8, 9 | sin_course, cos_course | course from the runway heading | 0 | 1 | +-1 |
+    | 10 | va | airspeed (m/s) | 12 | 5 | +-10 |
+    | 11 | alpha | angle of attack (rad) | 0 | 0.2 | +-10 |
+    | 12 | beta | sideslip (rad) | 0 | 0.2 | +-10 |
+    | 13 | phi | roll (rad) | 0 | 1 | +-4 |
+    | 14 | theta | pitch (rad) | 0 | 1 | +-4 |
+    | 15, 16 | sin_psi, cos_psi | heading from the runway heading | 0 | 1 | +-1 |
+    | 17-19 | p, q, r | body rates (rad/s) | 0 | 1 | +-10 |
+    | 20-22 | last_delta_e, last_delta_a, last_delta_t | previous clipped action | 0 | 1 | +-1 |
+
+    It holds every quantity the autopilots measure (``zagi.decode_observation`` rebuilds
+    them) and nothing about the wind beyond what airspeed and ground velocity imply. The
+    layout is ``zagi.OBSERVATION_FIELDS`` (name, offset, scale, low, high, description).
+
+    ## Rewards
+    ``r = (Phi(s') - Phi(s)) - 0.0025 * ||a - a_prev||^2 + terminal``. The potential
+    ``Phi = -(min(|h - h_gs|/5 m, 4) + min(|y|/10 m, 4) + 0.5 min(|Va - V_app|/3 m/s, 4)
+    + 0.5 min(|course|/0.5 rad, 4))`` shapes towards the glide path, centreline, approach
+    speed and runway track (per-step values of order 0.01; summed over an episode it is
+    Phi(end) - Phi(start), so it guides without changing which landing is best). Terminal:
+    -10 for a crash, leaving the corridor or diverging; for a touchdown
+    ``2 + 3 u(1 - sink/1 m/s) + u(1 - |y|/2 m) + u(1 - |x - 10 m|/20 m) + u(1 - |roll|/10 deg)``
+    with u clipping to [-1, 1], plus 5 for a success and 5 more for a good landing (from -4
+    for a poor touchdown to 18 for a perfect one).
+
+    ## Starting State
+    The 6-DoF trim of the straight descent at ``approach_speed`` on ``glide_slope``
+    (crabbed into the crosswind so the track follows the centreline), dispersed uniformly
+    within +- ``dispersion`` times: along-track 30 m about ``-start_distance``, cross-track
+    20 m, height 4 m about the glide path, heading 10 deg, airspeed 1 m/s, roll 5 deg, pitch
+    2 deg, body rates 0.05 rad/s. Wind: speed uniform in ``wind_speed``, from a direction
+    uniform in ``wind_direction``; turbulence of level ``turbulence``.
+
+    ## Episode End
+    Terminated (``info["outcome"]``, with ``info["reason"]``):
+    - touchdown, judged at the interpolated instant of ground contact against
+      ``reference/landing.md``: ``good``, ``success`` or ``fail`` (reason: hard,
+      off_strip, short, long, wingtip_strike, nose_first, tail_strike);
+    - ``crash``: touchdown sink above 2.1 m/s (reason sink) or below the stall speed
+      (stall), or |roll| > 60 deg (roll) or |pitch| > 45 deg (pitch) in the air;
+    - ``out_of_corridor``: x < -(start_distance + 200 m) (behind), x > 100 m airborne
+      (overshoot), |y| > 30 m + 0.3 |x| (lateral), h > h_gs(x) + 20 m + 0.1 |x| (high);
+    - ``diverged``: the state became non-finite (the observation is the last finite one).
+    Truncated: only by the time limit of the registration (``max_episode_steps=3000``,
+    60 s at 50 Hz); ``step`` itself always returns ``truncated=False``.
+
+    ``info`` at the end: outcome, reason, touchdown (bool), success, good_landing, time,
+    sink_rate, along_track, lateral, roll, pitch, airspeed, ground_speed, crab, course (at
+    touchdown, or at the final instant), and the episode's wind: wind_speed,
+    wind_direction (rad, from, clockwise from the runway heading), wind_north, wind_east,
+    headwind, crosswind (from the right), turbulence. ``reset`` returns the wind part.
+
+    ## Arguments
+    ``gym.make("ZagiLanding-v0", **kwargs)`` (SI units, radians):
+    - ``render_mode``: None, "rgb_array" (side view, top view and attitude as an RGB
+      array) or "human" (a matplotlib window).
+    - ``turbulence="light"``: "none", "light", "moderate" or "severe" (Dryden, MIL-F-8785C).
+    - ``gust_model="mil-f-8785c"``: or "beard" (Beard & McLain Table 4.1 intensities).
+    - ``wind_speed=(0.0, 4.0)``: a speed or a (min, max) range, m/s, at most 60 % of
+      the approach speed.
+    - ``wind_direction=None``: None (any direction), a direction or a (min, max) range,
+      rad, where the wind blows from, clockwise from the runway heading (0 headwind).
+    - ``glide_slope=math.radians(4)``: the glide-slope angle, rad, 1 to 10 deg, and one
+      that the airframe can fly in a steady descent at the approach speed (the Zagi's
+      steepest is about 3.2 deg at 12 m/s, 4.8 at 13, 6.8 at 14); otherwise ``ValueError``
+      naming glide_slope and the steepest feasible value.
+    - ``approach_speed=13.0``: m/s, 5 to 30, above the stall.
+    - ``dispersion=1.0``: scale of the start dispersion, 0 to 3 (0: on the trim, on the path).
+    - ``start_distance=300.0``: m before the aim point, 100 to 1000.
+    - ``control_rate=50.0``: Hz, 5 to 500.
+    - ``substeps=None``: RK4 sub-steps per action; None picks the fewest that integrate
+      at 100 Hz or finer (finer than 100 Hz is required).
+    - ``airframe=None``: a ``zagi.Airframe`` (default: the Zagi).
+    Unknown names raise ``TypeError``; bad values raise ``ValueError`` naming the argument.
+
+    ## Seeding
+    ``reset(seed=s)`` seeds ``self.np_random`` and draws from it the u64 seed of the Rust
+    RNG that draws everything random in the episode (start, wind, turbulence): the same
+    seed and actions give bit-identical observations, rewards and infos.
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.task_config = make_task_config(**kwargs)
+        self._task = _core.LandingTask(self.task_config)
+        settings = self.task_config.to_dict()
+        self._turbulence: str = settings["turbulence"]
+        self.metadata = {**self.metadata, "render_fps": settings["control_rate"]}
+        fields = _core.OBSERVATION_FIELDS
+        self.observation_space = spaces.Box(
+            low=np.array([f[3] for f in fields], dtype=np.float32),
+            high=np.array([f[4] for f in fields], dtype=np.float32),
+            dtype=np.float32,
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self._obs = np.zeros(len(fields), dtype=np.float32)
+        self._action = np.zeros(3, dtype=np.float64)
+        self._needs_reset = True
+        self._trajectory: list[list[float]] = []
+        self._figure: Any = None
+
+    # -- properties for policies and plots -------------------------------------------------
+    @property
+    def glide_path(self) -> tuple[float, float]:
+        """(h_aim, tan(glide_slope)): h_gs(x) = h_aim - x tan(glide_slope), m."""
+        return self._task.glide_path
+
+    @property
+    def stall_speed(self) -> float:
+        """V_s of the airframe, m/s (the touchdown criteria's)."""
+        return self._task.stall_speed
+
+    @property
+    def trim_action(self) -> tuple[float, float, float]:
+        """The normalized action of the trimmed approach descent."""
+        return self._task.trim_action
+
+    def flight(self) -> dict[str, float]:
+        """The current measured flight (``zagi.FLIGHT_NAMES``, SI units, radians)."""
+        return dict(zip(_core.FLIGHT_NAMES, self._task.flight()))
+
+    # -- the Gymnasium API ------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
+        super().reset(seed=seed)
+        if options:
+            raise ValueError(f"ZagiLanding-v0 takes no reset options, got {sorted(options)}")
+        self._task.reset(draw_seed(self.np_random), self._obs)
+        self._needs_reset = False
+        self._trajectory.clear()
+        if self.render_mode is not None:
+            self._trajectory.append(self._task.flight())
+        if self.render_mode == "human":
+            self.render()
+        return self._obs.copy(), wind_info(self._task.wind_figures(), self._turbulence)
+
+    def step(
+        self, action: Any
+    ) -> tuple[npt.NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
+        if self._needs_reset:
+            raise ResetNeededError("call reset() before step() (the episode has not started or has ended)")
+        as_actions(action, (3,), self._action)
+        reward, terminated = self._task.step(self._action, self._obs)
+        info: dict[str, Any] = {}
+        if terminated:
+            self._needs_reset = True
+            info = self._end_info()
+        if self.render_mode is not None:
+            self._trajectory.append(self._task.flight())
+        if self.render_mode == "human":
+            self.render()
+        # truncated is always False: the time limit is not part of the task but of the
+        # registration (register(max_episode_steps=...) adds gymnasium's TimeLimit).
+        return self._obs.copy(), reward, terminated, False, info
+
+    def _end_info(self) -> dict[str, Any]:
+        record = self._task.end_record()
+        assert record is not None
+        outcome, reason, touched_down, success, good, figures, wind = record
+        info: dict[str, Any] = {
+            "outcome": outcome,
+            "reason": reason,
+            "touchdown": touched_down,
+            "success": success,
+            "good_landing": good,
+        }
+        info.update(zip(_core.END_FIGURES, figures))
+        info.update(wind_info(wind, self._turbulence))
+        return info
+
+    def render(self) -> npt.NDArray[np.uint8] | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._figure is None:
+            self._figure = _make_figure(interactive=self.render_mode == "human")
+        _draw(self._figure, self._trajectory, self.glide_path)
+        if self.render_mode == "human":
+            import matplotlib.pyplot as plt
+
+            self._figure.canvas.draw_idle()
+            plt.pause(1.0 / float(self.metadata["render_fps"]))
+            return None
+        self._figure.canvas.draw()
+        rgba = np.asarray(self._figure.canvas.buffer_rgba())
+        return np.ascontiguousarray(rgba[..., :3])
+
+    def close(self) -> None:
+        if self._figure is not None and self.render_mode == "human":
+            import matplotlib.pyplot as plt
+
+            plt.close(self._figure)
+        self._figure = None
+
+
+# -- rendering ------------------------------------------------------------------------------
+_F = {name: i for i, name in enumerate(_core.FLIGHT_NAMES)}
+
+
+def _make_figure(interactive: bool) -> Any:
+    """A 640 x 480 figure: side view on top, top view and attitude below."""
+    if interactive:
+        import matplotlib.pyplot as plt
+
+        plt.ion()
+        fig = plt.figure(figsize=(8, 6), dpi=80)
+    else:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(8, 6), dpi=80)
+        FigureCanvasAgg(fig)
+    grid = fig.add_gridspec(2, 3, height_ratios=(1, 1))
+    fig.add_subplot(grid[0, :])
+    fig.add_subplot(grid[1, :2])
+    fig.add_subplot(grid[1, 2])
+    return fig
+
+
+def _draw(fig: Any, trajectory: list[list[float]], glide_path: tuple[float, float]) -> None:
+    side, top, attitude = fig.axes
+    for ax in fig.axes:
+        ax.clear()
+    if not trajectory:
+        return
+    t = np.asarray(trajectory)
+    x, y, h = t[:, _F["x"]], t[:, _F["y"]], t[:, _F["h"]]
+    now = t[-1]
+    h_aim, tan_gs = glide_path
+    x_lo = min(float(x.min()), -50.0) - 10.0
+    xs = np.array([x_lo, 60.0])
+    side.plot(xs, np.maximum(h_aim - xs * tan_gs, 0.0), "--", color="tab:green", lw=1, label="glide path")
+    side.axhline(0.0, color="saddlebrown", lw=2)
+    side.plot(x, h, color="tab:blue", lw=1.5, label="flight")
+    side.plot(now[_F["x"]], now[_F["h"]], "o", color="tab:red")
+    side.set(xlim=(x_lo, 60.0), ylim=(-1.0, max(float(h.max()), 5.0) + 3.0), xlabel="x (m)", ylabel="h (m)")
+    side.set_title(f"t = {now[_F['time']]:.2f} s   Va = {now[_F['va']]:.1f} m/s   h_dot = {now[_F['h_dot']]:.2f} m/s", fontsize=9)
+    side.legend(loc="upper right", fontsize=8)
+    top.axhspan(-2.0, 2.0, xmin=0.0, xmax=1.0, color="0.85")
+    top.axhline(0.0, color="0.4", lw=1, ls="--")
+    top.axvspan(-10.0, 30.0, color="tab:green", alpha=0.15)
+    top.plot(x, y, color="tab:blue", lw=1.5)
+    top.plot(now[_F["x"]], now[_F["y"]], "o", color="tab:red")
+    y_span = max(float(np.abs(y).max()), 5.0) + 3.0
+    top.set(xlim=(x_lo, 60.0), ylim=(y_span, -y_span), xlabel="x (m)", ylabel="y (m, right)")
+    phi, theta, psi = now[_F["phi"]], now[_F["theta"]], now[_F["psi"]]
+    # Artificial horizon: the horizon line tilts with roll and moves with pitch.
+    angle = np.linspace(0.0, 2.0 * np.pi, 100)
+    attitude.plot(np.cos(angle), np.sin(angle), color="0.3")
+    offset = -np.degrees(theta) / 30.0
+    c, s = np.cos(-phi), np.sin(-phi)
+    line = np.array([[-1.5, 1.5], [offset, offset]])
+    rotated = np.array([[c, -s], [s, c]]) @ line
+    attitude.plot(rotated[0], rotated[1], color="tab:blue", lw=2)
+    attitude.plot([-0.5, -0.1, 0.1, 0.5], [0, 0, 0, 0], color="tab:orange", lw=3)
+    attitude.set(xlim=(-1.2, 1.2), ylim=(-1.2, 1.2), aspect="equal", xticks=[], yticks=[])
+    attitude.set_title(
+        f"roll {np.degrees(phi):.1f}  pitch {np.degrees(theta):.1f}  yaw {np.degrees(psi):.1f} deg", fontsize=8
+    )
+    fig.tight_layout()

@@ -1,0 +1,375 @@
+"""The native vector env of ``ZagiLanding-v0`` and a stable-baselines3 ``VecEnv`` adapter.
+
+Both step all N landings in one call into the Rust core (``rust/batch.rs``), which writes
+into numpy buffers allocated once here, with the GIL released and threads across envs
+where N is large enough for them to pay.
+
+- :class:`ZagiLandingVectorEnv`: a ``gymnasium.vector.VectorEnv`` with next-step
+  autoreset (``metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP``), made by
+  ``gym.make_vec("ZagiLanding-v0", num_envs=N, vectorization_mode="vector_entry_point")``.
+- :func:`sb3_vec_env` / ``ZagiSB3VecEnv``: the same batch behind stable-baselines3's
+  ``VecEnv`` API (same-step autoreset, ``terminal_observation`` and
+  ``TimeLimit.truncated`` in the infos), so PPO trains on it. stable-baselines3 is imported
+  only when the adapter is asked for.
+
+Seeding: env i has its own ``np.random.Generator`` (seeded with ``seed + i``, as
+``SyncVectorEnv`` seeds its sub-envs) from which every episode's Rust seed is drawn, in the
+same order as a single ``ZagiLandingEnv`` draws them: N single envs seeded s ... s+N-1 and
+given the same actions produce bit-identical observations, rewards and flags.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import numpy.typing as npt
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from zagi import _core
+from zagi.env import MAX_EPISODE_STEPS, ResetNeededError, as_actions, draw_seed, make_task_config
+
+__all__ = ["ZagiLandingVectorEnv", "ZagiSB3VecEnv", "sb3_vec_env"]
+
+_OUTCOMES = np.array(list(_core.OUTCOMES) + ["truncated"], dtype=object)
+_REASONS = np.array(list(_core.REASONS) + ["time_limit"], dtype=object)
+
+
+def _names(table: npt.NDArray[np.object_], codes: npt.NDArray[np.uint8]) -> npt.NDArray[np.object_]:
+    # Code 255 (truncated in the air) maps to the last entry.
+    return table[np.minimum(codes, len(table) - 1)]
+
+
+class _NativeBatch:
+    """The Rust batch, its buffers (allocated once) and each env's seed generator."""
+
+    def __init__(self, num_envs: int, max_episode_steps: int | None, autoreset: str, threads: int, env_kwargs: dict[str, Any]):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if max_episode_steps is not None and (
+            isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1
+        ):
+            raise ValueError(f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}")
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
+            raise ValueError(f"threads must be a non-negative integer (0: all cores), got {threads!r}")
+        self.config = make_task_config(**env_kwargs)
+        self.turbulence: str = self.config.to_dict()["turbulence"]
+        n = int(num_envs)
+        self.n = n
+        self.core = _core.LandingBatch(
+            self.config, n, None if max_episode_steps is None else int(max_episode_steps), autoreset, int(threads)
+        )
+        d, w = len(_core.OBSERVATION_FIELDS), len(_core.WIND_FIGURES)
+        self.actions = np.zeros((n, 3), dtype=np.float64)
+        self.seeds = np.zeros(n, dtype=np.uint64)
+        self.obs = np.zeros((n, d), dtype=np.float32)
+        self.rewards = np.zeros(n, dtype=np.float64)
+        self.terminated = np.zeros(n, dtype=np.bool_)
+        self.truncated = np.zeros(n, dtype=np.bool_)
+        self.reset_mask = np.zeros(n, dtype=np.bool_)
+        self.final_obs = np.zeros((n, d), dtype=np.float32)
+        self.codes = np.zeros((n, 2), dtype=np.uint8)
+        self.info = np.zeros((n, len(_core.END_FIGURES) + w), dtype=np.float64)
+        self.wind = np.zeros((n, w), dtype=np.float64)
+        self.reset_wind = np.zeros((n, w), dtype=np.float64)
+        self.generators: list[np.random.Generator | None] = [None] * n
+        self.started = False
+
+    def seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
+        if seed is None:
+            return [None] * self.n
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            return [int(seed) + i for i in range(self.n)]
+        seeds = list(seed)
+        if len(seeds) != self.n:
+            raise ValueError(f"expected {self.n} seeds, got {len(seeds)}")
+        return seeds
+
+    def reset(self, seeds: list[int | None], mask: npt.NDArray[np.bool_] | None) -> None:
+        """Resets the envs in ``mask`` (all when None); a None seed continues the env's stream."""
+        for i in range(self.n) if mask is None else np.flatnonzero(mask):
+            if seeds[i] is not None or self.generators[i] is None:
+                self.generators[i] = seeding.np_random(seeds[i])[0]
+            self.seeds[i] = draw_seed(self._generator(i))
+        self.core.reset(self.seeds, self.obs, self.wind, mask)
+        # Pre-draw the seed of each env's next (automatic) reset.
+        for i in range(self.n) if mask is None else np.flatnonzero(mask):
+            self.seeds[i] = draw_seed(self._generator(i))
+        self.started = True
+
+    def _generator(self, i: int) -> np.random.Generator:
+        g = self.generators[i]
+        assert g is not None
+        return g
+
+    def step(self, actions: Any) -> None:
+        if not self.started:
+            raise ResetNeededError("call reset() before step()")
+        as_actions(actions, (self.n, 3), self.actions)
+        self.core.step(
+            self.actions,
+            self.seeds,
+            self.obs,
+            self.rewards,
+            self.terminated,
+            self.truncated,
+            self.reset_mask,
+            self.final_obs,
+            self.codes,
+            self.info,
+            self.reset_wind,
+        )
+        if self.reset_mask.any():
+            for i in np.flatnonzero(self.reset_mask):
+                self.seeds[i] = draw_seed(self._generator(i))
+
+    def end_columns(self, idx: npt.NDArray[np.intp]) -> dict[str, npt.NDArray[Any]]:
+        """The end records of envs ``idx`` as columns (one value per env in ``idx``)."""
+        codes = self.codes[idx]
+        outcome, reason = _names(_OUTCOMES, codes[:, 0]), _names(_REASONS, codes[:, 1])
+        columns: dict[str, npt.NDArray[Any]] = {
+            "outcome": outcome,
+            "reason": reason,
+            # A crash by sink rate or stall is a touchdown too.
+            "touchdown": np.isin(outcome, ("good", "success", "fail")) | np.isin(reason, ("sink", "stall")),
+            "success": np.isin(outcome, ("good", "success")),
+            "good_landing": outcome == "good",
+        }
+        names = list(_core.END_FIGURES) + list(_core.WIND_FIGURES)
+        for k, name in enumerate(names):
+            columns[name] = self.info[idx, k]
+        columns["turbulence"] = np.full(len(idx), self.turbulence, dtype=object)
+        return columns
+
+    def wind_columns(self, idx: npt.NDArray[np.intp], wind: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[Any]]:
+        columns: dict[str, npt.NDArray[Any]] = {name: wind[idx, k] for k, name in enumerate(_core.WIND_FIGURES)}
+        columns["turbulence"] = np.full(len(idx), self.turbulence, dtype=object)
+        return columns
+
+
+def _merge_info(info: dict[str, Any], columns: dict[str, npt.NDArray[Any]], idx: npt.NDArray[np.intp], n: int) -> None:
+    """Adds per-env columns for envs ``idx`` in Gymnasium's dict-of-arrays form (with the
+    ``_name`` masks)."""
+    for name, values in columns.items():
+        if name not in info:
+            dtype = values.dtype if values.dtype != object else object
+            info[name] = np.full(n, None, dtype=object) if dtype is object else np.zeros(n, dtype=dtype)
+            info[f"_{name}"] = np.zeros(n, dtype=np.bool_)
+        info[name][idx] = values
+        info[f"_{name}"][idx] = True
+
+
+class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[Any]]):
+    """N ``ZagiLanding-v0`` landings stepped in one Rust call, with next-step autoreset.
+
+    Keyword arguments: ``num_envs``; ``max_episode_steps`` (truncation, 3000 by default as
+    in the registration; None for none); ``copy`` (True: return copies of the buffers;
+    False: return the buffers themselves, overwritten by the next call); ``threads`` (0: as
+    many as the machine has, used only when each gets at least 64 envs); and every keyword
+    argument of :class:`zagi.env.ZagiLandingEnv` except ``render_mode`` (None only).
+
+    Autoreset (Gymnasium's next-step mode): after an env ends (terminated or truncated),
+    the next ``step`` resets it, ignoring its action, and reports its reset observation,
+    reward 0, both flags false. ``info`` holds, per key, an array over the envs and a mask
+    ``info["_key"]``: the end record of ``ZagiLandingEnv`` (outcome, reason, touchdown,
+    success, good_landing, figures, wind) for envs that ended in this step; the wind of the
+    new episode for envs reset in this step. An episode truncated in the air has outcome
+    ``"truncated"`` (reason ``"time_limit"``) and the figures of its final instant.
+    ``reset(options={"reset_mask": mask})`` resets only the masked envs.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        max_episode_steps: int | None = MAX_EPISODE_STEPS,
+        render_mode: str | None = None,
+        copy: bool = True,
+        threads: int = 0,
+        **env_kwargs: Any,
+    ) -> None:
+        if render_mode is not None:
+            raise ValueError(f"the vector env does not render; render_mode must be None, got {render_mode!r}")
+        self._batch = _NativeBatch(num_envs, max_episode_steps, "next_step", threads, env_kwargs)
+        self.num_envs = self._batch.n
+        self.render_mode = None
+        self.copy = bool(copy)
+        self.max_episode_steps = max_episode_steps
+        fields = _core.OBSERVATION_FIELDS
+        self.single_observation_space = spaces.Box(
+            low=np.array([f[3] for f in fields], dtype=np.float32),
+            high=np.array([f[4] for f in fields], dtype=np.float32),
+            dtype=np.float32,
+        )
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.task_config = self._batch.config
+
+    @property
+    def threads(self) -> int:
+        """Threads a step uses."""
+        return int(self._batch.core.threads)
+
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
+        b = self._batch
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)} (only reset_mask)")
+        if mask is not None:
+            mask = np.asarray(mask, dtype=np.bool_)
+            if mask.shape != (self.num_envs,):
+                raise ValueError(f"reset_mask must have shape ({self.num_envs},), got {mask.shape}")
+        seeds = b.seed_list(seed)
+        if seed is not None:
+            self._np_random, self._np_random_seed = seeding.np_random(seeds[0] if isinstance(seeds[0], int) else None)
+        b.reset(seeds, mask)
+        idx = np.arange(self.num_envs) if mask is None else np.flatnonzero(mask)
+        info: dict[str, Any] = {}
+        _merge_info(info, b.wind_columns(idx, b.wind), idx, self.num_envs)
+        return (b.obs.copy() if self.copy else b.obs), info
+
+    def step(
+        self, actions: Any
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_], dict[str, Any]]:
+        b = self._batch
+        b.step(actions)
+        info: dict[str, Any] = {}
+        ended = b.terminated | b.truncated
+        if ended.any():
+            idx = np.flatnonzero(ended)
+            _merge_info(info, b.end_columns(idx), idx, self.num_envs)
+        if b.reset_mask.any():
+            idx = np.flatnonzero(b.reset_mask)
+            _merge_info(info, b.wind_columns(idx, b.reset_wind), idx, self.num_envs)
+        if self.copy:
+            return b.obs.copy(), b.rewards.copy(), b.terminated.copy(), b.truncated.copy(), info
+        return b.obs, b.rewards, b.terminated, b.truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        pass
+
+
+_SB3_CLASS: type | None = None
+
+
+def _sb3_class() -> type:
+    """Builds ``ZagiSB3VecEnv`` on first use (stable-baselines3 is imported only then)."""
+    global _SB3_CLASS
+    if _SB3_CLASS is not None:
+        return _SB3_CLASS
+    from stable_baselines3.common.vec_env import VecEnv as Sb3VecEnv
+
+    class ZagiSB3VecEnv(Sb3VecEnv):  # type: ignore[misc, valid-type]
+        """``ZagiLanding-v0`` as a stable-baselines3 ``VecEnv`` over the native batch.
+
+        Same-step autoreset as SB3 expects: an env that ends is reset in the same step, its
+        last observation goes to ``infos[i]["terminal_observation"]``, and
+        ``infos[i]["TimeLimit.truncated"]`` tells a truncation from a termination; the end
+        record of ``ZagiLandingEnv`` (outcome, figures, wind) is in ``infos[i]`` too.
+        ``seed(s)`` seeds env i with ``s + i`` at the next ``reset()``.
+        """
+
+        def __init__(
+            self,
+            num_envs: int = 8,
+            *,
+            max_episode_steps: int | None = MAX_EPISODE_STEPS,
+            threads: int = 0,
+            **env_kwargs: Any,
+        ) -> None:
+            self._batch = _NativeBatch(num_envs, max_episode_steps, "same_step", threads, env_kwargs)
+            self.render_mode = None
+            fields = _core.OBSERVATION_FIELDS
+            observation_space = spaces.Box(
+                low=np.array([f[3] for f in fields], dtype=np.float32),
+                high=np.array([f[4] for f in fields], dtype=np.float32),
+                dtype=np.float32,
+            )
+            action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+            super().__init__(self._batch.n, observation_space, action_space)
+            self._pending: Any = None
+
+        def reset(self) -> npt.NDArray[np.float32]:
+            b = self._batch
+            b.reset(list(self._seeds), None)
+            idx = np.arange(self.num_envs)
+            columns = b.wind_columns(idx, b.wind)
+            self.reset_infos = [{k: v[i] for k, v in columns.items()} for i in range(self.num_envs)]
+            self._reset_seeds()
+            self._reset_options()
+            return b.obs.copy()
+
+        def step_async(self, actions: np.ndarray) -> None:
+            self._pending = actions
+
+        def step_wait(self) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.bool_], list[dict[str, Any]]]:
+            b = self._batch
+            b.step(np.reshape(np.asarray(self._pending), (self.num_envs, 3)))
+            dones = b.terminated | b.truncated
+            infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+            if dones.any():
+                idx = np.flatnonzero(dones)
+                columns = b.end_columns(idx)
+                for k, i in enumerate(idx):
+                    info = infos[i]
+                    for name, values in columns.items():
+                        info[name] = values[k]
+                    info["terminal_observation"] = b.final_obs[i].copy()
+                    info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
+                reset_columns = b.wind_columns(idx, b.reset_wind)
+                for k, i in enumerate(idx):
+                    self.reset_infos[i] = {name: values[k] for name, values in reset_columns.items()}
+            return b.obs.copy(), b.rewards.astype(np.float32), dones, infos
+
+        def close(self) -> None:
+            pass
+
+        def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+            return [getattr(self, attr_name) for _ in self._get_indices(indices)]
+
+        def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+            setattr(self, attr_name, value)
+
+        def env_method(self, method_name: str, *method_args: Any, indices: Any = None, **method_kwargs: Any) -> list[Any]:
+            method = getattr(self, method_name)
+            return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+
+        def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: Any = None) -> list[bool]:
+            return [False for _ in self._get_indices(indices)]
+
+        def get_images(self) -> Sequence[np.ndarray | None]:
+            return [None for _ in range(self.num_envs)]
+
+        def _get_indices(self, indices: Any) -> Iterable[int]:
+            if indices is None:
+                return range(self.num_envs)
+            if isinstance(indices, (int, np.integer)):
+                return [int(indices)]
+            return indices
+
+    _SB3_CLASS = ZagiSB3VecEnv
+    return ZagiSB3VecEnv
+
+
+def sb3_vec_env(num_envs: int = 8, **kwargs: Any) -> Any:
+    """A ``ZagiSB3VecEnv`` (stable-baselines3 ``VecEnv``) of ``num_envs`` landings; keyword
+    arguments as for :class:`ZagiLandingVectorEnv` (less ``copy``). Raises ``ImportError``
+    when stable-baselines3 is not installed."""
+    return _sb3_class()(num_envs, **kwargs)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "ZagiSB3VecEnv":
+        return _sb3_class()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
