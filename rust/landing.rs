@@ -1388,3 +1388,43 @@ mod tests {
         assert!(e.figures.time > 0.0 && e.figures.time < steps as f64 * 0.02 + 0.02);
     }
 }
+#[cfg(test)]
+mod perf {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn cost_breakdown() {
+        let mut t = LandingTask::new(TaskConfig { dispersion: 0.0, ..TaskConfig::default() }).unwrap();
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        t.reset(0, &mut obs).unwrap();
+        let a = controls_to_action(&t.trim().controls, &t.config().airframe);
+        let n = 1000;
+        let start = std::time::Instant::now();
+        for _ in 0..n {
+            if t.step(&a, &mut obs).unwrap().terminated {
+                t.reset(0, &mut obs).unwrap();
+            }
+        }
+        let per_step = start.elapsed().as_secs_f64() / n as f64;
+        let mut sim = t.sim.clone().unwrap();
+        let u = t.trim().controls;
+        let start = std::time::Instant::now();
+        for _ in 0..2 * n {
+            sim.step(&u).unwrap();
+        }
+        let per_sim = start.elapsed().as_secs_f64() / (2 * n) as f64;
+        let start = std::time::Instant::now();
+        let mut acc = 0.0;
+        for _ in 0..n {
+            let f = t.measure();
+            acc += f.x;
+        }
+        let per_measure = start.elapsed().as_secs_f64() / n as f64;
+        let start = std::time::Instant::now();
+        for _ in 0..n {
+            t.reset(3, &mut obs).unwrap();
+        }
+        let per_reset = start.elapsed().as_secs_f64() / n as f64;
+        println!("task step {:.0} ns, sim step {:.0} ns, measure {:.0} ns, reset {:.0} ns {acc}", per_step * 1e9, per_sim * 1e9, per_measure * 1e9, per_reset * 1e9);
+    }
+}

@@ -448,6 +448,56 @@ fn solve_dare<'py>(
     Ok(matrix(py, &x))
 }
 
+/// Runs one of the thesis' scenarios with the PID or LQR autopilot: time-series columns,
+/// flight modes, metrics and (landing) the touchdown figures with their verdict.
+#[pyfunction]
+#[pyo3(signature = (scenario, controller, turbulence="none", crosswind=0.0, seed=1))]
+fn run_scenario<'py>(
+    py: Python<'py>,
+    scenario: &str,
+    controller: &str,
+    turbulence: &str,
+    crosswind: f64,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut config = crate::scenario::ScenarioConfig::new(scenario.parse()?, controller.parse()?);
+    config.turbulence = turbulence.parse()?;
+    config.crosswind = crate::error::require_finite("crosswind", crosswind)?;
+    config.seed = seed;
+    let run = py.detach(|| crate::scenario::run(&config))?;
+    let columns = PyDict::new(py);
+    for (i, name) in crate::scenario::Sample::NAMES.iter().enumerate() {
+        let column: Vec<f64> = run.samples.iter().map(|s| s.values()[i]).collect();
+        columns.set_item(*name, column.into_pyarray(py))?;
+    }
+    let modes: Vec<&'static str> = run.samples.iter().map(|s| s.mode.name()).collect();
+    let result = PyDict::new(py);
+    result.set_item("columns", columns)?;
+    result.set_item("modes", modes)?;
+    result.set_item("metrics", to_dict(py, &run.metrics.to_pairs())?)?;
+    match run.landing {
+        Some(landing) => {
+            let verdict = PyDict::new(py);
+            let outcome = match landing.verdict.outcome {
+                crate::guidance::touchdown::Outcome::Good => "good",
+                crate::guidance::touchdown::Outcome::Success => "success",
+                crate::guidance::touchdown::Outcome::Fail => "fail",
+            };
+            verdict.set_item("outcome", outcome)?;
+            verdict.set_item("success", landing.verdict.is_success())?;
+            verdict.set_item("good", landing.verdict.is_good())?;
+            verdict.set_item("reason", landing.verdict.reason.map(|r| r.name()))?;
+            verdict.set_item("not_good", landing.verdict.not_good)?;
+            let out = PyDict::new(py);
+            out.set_item("touchdown", to_dict(py, &landing.touchdown.to_pairs())?)?;
+            out.set_item("verdict", verdict)?;
+            result.set_item("landing", out)?;
+        }
+        None => result.set_item("landing", py.None())?,
+    }
+    Ok(result)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ZagiError", m.py().get_type::<ZagiError>())?;
@@ -463,6 +513,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(linearize_trim, m)?)?;
     m.add_function(wrap_pyfunction!(solve_care, m)?)?;
     m.add_function(wrap_pyfunction!(solve_dare, m)?)?;
+    m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
     register_landing(m)?;
     Ok(())
 }

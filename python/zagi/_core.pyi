@@ -4,7 +4,7 @@ Frames: NED inertial (altitude h = -pd), body forward-right-down. Units: SI, rad
 """
 
 from os import PathLike
-from typing import Mapping, final
+from typing import Any, Mapping, final
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +21,7 @@ __all__ = [
     "dryden_gusts",
     "dryden_parameters",
     "linearize",
+    "run_scenario",
     "solve_care",
     "solve_dare",
     "trim",
@@ -372,3 +373,15 @@ def controls_to_action(
 
 def steepest_glide_slope(va: float, airframe: Airframe | None = None) -> float | None:
     """The steepest glide slope (rad) with a steady trimmed descent at ``va`` m/s."""
+
+def run_scenario(
+    scenario: str,
+    controller: str,
+    turbulence: str = "none",
+    crosswind: float = 0.0,
+    seed: int = 1,
+) -> dict[str, Any]:
+    """Runs "straight", "turn", "climbing_turn" or "landing" with the "pid" or "lqr"
+    autopilot. Returns ``columns`` (name -> float64 array; SI, radians, runway frame),
+    ``modes`` (flight mode per sample), ``metrics`` (RMS tracking errors, control effort
+    and variation) and ``landing`` (None, or ``touchdown`` figures and ``verdict``)."""
