@@ -28,9 +28,11 @@ use crate::landing::{LandingTask, TaskConfig, ACTION_SIZE, END_FIGURES, OBSERVAT
 /// Values per env in the `info` buffer: [`END_FIGURES`] then [`WIND_FIGURES`].
 pub const INFO_SIZE: usize = END_FIGURES.len() + WIND_FIGURES.len();
 
-/// Fewest envs per thread: below it, the thread start costs more than it saves. Measured
-/// with `benchmarks/env_throughput.py` on 2 cores: at 64 envs a control step of one chunk
-/// takes ~0.1 ms against ~0.02 ms to start a scoped thread.
+/// Fewest envs per thread: below it, starting a scoped thread (~20 µs) costs about what
+/// it saves (an env step is ~1.6 µs). Measured with `cargo test --release --lib
+/// batch::tests::throughput -- --ignored --nocapture` on the shared 2-core machine: with
+/// 32 envs per thread the second thread gained 0–13 %, from 128 envs on 15–55 % (the
+/// spread is the other jobs on the cores); below 32 envs per thread it lost.
 pub const MIN_ENVS_PER_THREAD: usize = 64;
 
 /// When ended envs are reset (see the module docs).
@@ -108,7 +110,10 @@ impl<'a> StepBuffers<'a> {
         ];
         for (name, len, width) in rows {
             if len != n * width {
-                return Err(Error::invalid(name, format!("expected {n} x {width} values, got {len}")));
+                return Err(Error::invalid(
+                    name,
+                    format!("expected {n} x {width} values, got {len}"),
+                ));
             }
         }
         Ok(())
@@ -180,7 +185,13 @@ impl Batch {
     /// `n` ≥ 1 landings of `config`; `max_steps` (≥ 1) truncates; `threads` = 0 picks the
     /// machine's parallelism (still only used when each thread gets
     /// [`MIN_ENVS_PER_THREAD`] envs).
-    pub fn new(config: TaskConfig, n: usize, max_steps: Option<u64>, autoreset: AutoReset, threads: usize) -> Result<Batch> {
+    pub fn new(
+        config: TaskConfig,
+        n: usize,
+        max_steps: Option<u64>,
+        autoreset: AutoReset,
+        threads: usize,
+    ) -> Result<Batch> {
         if n == 0 {
             return Err(Error::invalid("num_envs", "must be at least 1"));
         }
@@ -188,8 +199,18 @@ impl Batch {
             return Err(Error::invalid("max_episode_steps", "must be at least 1 (or None)"));
         }
         let task = LandingTask::new(config)?;
-        let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |p| p.get()) } else { threads };
-        Ok(Batch { tasks: vec![task; n], lanes: vec![Lane::default(); n], max_steps, autoreset, threads })
+        let threads = if threads == 0 {
+            std::thread::available_parallelism().map_or(1, |p| p.get())
+        } else {
+            threads
+        };
+        Ok(Batch {
+            tasks: vec![task; n],
+            lanes: vec![Lane::default(); n],
+            max_steps,
+            autoreset,
+            threads,
+        })
     }
 
     /// Number of envs.
@@ -220,7 +241,13 @@ impl Batch {
 
     /// Resets the envs selected by `mask` (all when None) from `seeds[i]`, writing their
     /// observations and winds.
-    pub fn reset(&mut self, seeds: &[u64], mask: Option<&[bool]>, observations: &mut [f32], wind: &mut [f64]) -> Result<()> {
+    pub fn reset(
+        &mut self,
+        seeds: &[u64],
+        mask: Option<&[bool]>,
+        observations: &mut [f32],
+        wind: &mut [f64],
+    ) -> Result<()> {
         let n = self.len();
         let w = WIND_FIGURES.len();
         if seeds.len() != n || observations.len() != n * OBSERVATION_SIZE || wind.len() != n * w {
@@ -231,7 +258,10 @@ impl Batch {
         }
         for i in 0..n {
             if mask.is_none_or(|m| m[i]) {
-                self.tasks[i].reset(seeds[i], &mut observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE])?;
+                self.tasks[i].reset(
+                    seeds[i],
+                    &mut observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE],
+                )?;
                 wind[i * w..(i + 1) * w].copy_from_slice(&self.tasks[i].wind_figures());
                 self.lanes[i] = Lane::default();
             }
@@ -253,11 +283,16 @@ impl Batch {
                 return Err(Error::invalid("reset", "call reset() before step()"));
             }
             if lane.done {
-                return Err(Error::invalid("reset", format!("env {i} has ended: reset it (autoreset is disabled)")));
+                return Err(Error::invalid(
+                    "reset",
+                    format!("env {i} has ended: reset it (autoreset is disabled)"),
+                ));
             }
             let a = &buffers.actions[i * ACTION_SIZE..(i + 1) * ACTION_SIZE];
             LandingTask::check_action(a).map_err(|e| match e {
-                Error::InvalidInput { field, reason } => Error::invalid(format!("actions[{i}].{}", field.trim_start_matches("action.")), reason),
+                Error::InvalidInput { field, reason } => {
+                    Error::invalid(format!("actions[{i}].{}", field.trim_start_matches("action.")), reason)
+                }
                 other => other,
             })?;
         }
@@ -339,7 +374,18 @@ fn step_chunk(
                 b.codes[2 * i] = TRUNCATED_CODE;
                 b.codes[2 * i + 1] = TRUNCATED_CODE;
                 let t = crate::guidance::touchdown::Touchdown::from_flight(task.flight());
-                let figures = [t.time, t.sink_rate, t.along_track, t.lateral, t.roll, t.pitch, t.airspeed, t.ground_speed, t.crab, t.course];
+                let figures = [
+                    t.time,
+                    t.sink_rate,
+                    t.along_track,
+                    t.lateral,
+                    t.roll,
+                    t.pitch,
+                    t.airspeed,
+                    t.ground_speed,
+                    t.crab,
+                    t.course,
+                ];
                 info[..END_FIGURES.len()].copy_from_slice(&figures);
             }
         }
@@ -411,7 +457,11 @@ mod tests {
     }
 
     fn action(rng: &mut ChaCha8Rng) -> [f64; 3] {
-        [rng.random_range(-0.4..0.0), rng.random_range(-0.2..0.2), rng.random_range(-1.0..1.0)]
+        [
+            rng.random_range(-0.4..0.0),
+            rng.random_range(-0.2..0.2),
+            rng.random_range(-1.0..1.0),
+        ]
     }
 
     /// Runs `n` envs for `steps` steps with per-env action streams; returns a bitwise trace
@@ -423,7 +473,9 @@ mod tests {
         let mut wind = vec![0.0; n * WIND_FIGURES.len()];
         batch.reset(&b.seeds.clone(), None, &mut b.obs, &mut wind).unwrap();
         let mut rngs: Vec<ChaCha8Rng> = (0..n as u64).map(ChaCha8Rng::seed_from_u64).collect();
-        let mut traces: Vec<Vec<u64>> = (0..n).map(|i| b.obs[i * D..(i + 1) * D].iter().map(|v| v.to_bits() as u64).collect()).collect();
+        let mut traces: Vec<Vec<u64>> = (0..n)
+            .map(|i| b.obs[i * D..(i + 1) * D].iter().map(|v| v.to_bits() as u64).collect())
+            .collect();
         for _ in 0..steps {
             for (i, rng) in rngs.iter_mut().enumerate() {
                 b.actions[i * 3..(i + 1) * 3].copy_from_slice(&action(rng));
@@ -432,7 +484,12 @@ mod tests {
             batch.step(b.buffers()).unwrap();
             for (i, trace) in traces.iter_mut().enumerate() {
                 trace.extend(b.obs[i * D..(i + 1) * D].iter().map(|v| v.to_bits() as u64));
-                trace.extend([b.rewards[i].to_bits(), b.terminated[i] as u64, b.truncated[i] as u64, b.reset[i] as u64]);
+                trace.extend([
+                    b.rewards[i].to_bits(),
+                    b.terminated[i] as u64,
+                    b.truncated[i] as u64,
+                    b.reset[i] as u64,
+                ]);
             }
         }
         traces
@@ -521,7 +578,9 @@ mod tests {
         // Masked reset: only env 1 restarts.
         b.actions[4] = 0.0;
         batch.step(b.buffers()).unwrap();
-        batch.reset(&[7, 8], Some(&[false, true]), &mut b.obs, &mut wind).unwrap();
+        batch
+            .reset(&[7, 8], Some(&[false, true]), &mut b.obs, &mut wind)
+            .unwrap();
         let steps: Vec<u64> = batch.episode_steps().collect();
         assert_eq!(steps, vec![1, 0]);
     }
@@ -547,7 +606,10 @@ mod tests {
                     batch.step(b.buffers()).unwrap();
                 }
                 let rate = (steps * n) as f64 / start.elapsed().as_secs_f64();
-                println!("n = {n:5} threads = {threads} ({} used): {rate:10.0} env-steps/s", batch.threads_used());
+                println!(
+                    "n = {n:5} threads = {threads} ({} used): {rate:10.0} env-steps/s",
+                    batch.threads_used()
+                );
             }
         }
     }

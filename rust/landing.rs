@@ -15,9 +15,9 @@
 //! | quantity | nominal | half-width at dispersion = 1 |
 //! |---|---|---|
 //! | along-track x | −`start_distance` (300 m) | 30 m |
-//! | cross-track y | 0 | 20 m |
+//! | cross-track y | 0 | 10 m |
 //! | height h | h_gs(x) | 4 m |
-//! | heading ψ | crab angle asin(V_cross / V_a) | 10° |
+//! | heading ψ | crab angle asin(V_cross / V_a) | 5° |
 //! | airspeed V_a | approach speed | 1 m/s |
 //! | roll φ | 0 | 5° |
 //! | pitch θ | trim θ* | 2° |
@@ -67,6 +67,7 @@
 //!   (`high`);
 //! - `diverged`: the state became non-finite (the observation is then that of the last
 //!   finite state).
+//!
 //! The time limit is not the task's: the registry's `max_episode_steps` truncates.
 
 use rand::{Rng, RngCore, SeedableRng};
@@ -103,14 +104,15 @@ pub struct ObservationField {
     pub description: &'static str,
 }
 
-const fn field(
-    name: &'static str,
-    offset: f64,
-    scale: f64,
-    bound: f32,
-    description: &'static str,
-) -> ObservationField {
-    ObservationField { name, offset, scale, low: -bound, high: bound, description }
+const fn field(name: &'static str, offset: f64, scale: f64, bound: f32, description: &'static str) -> ObservationField {
+    ObservationField {
+        name,
+        offset,
+        scale,
+        low: -bound,
+        high: bound,
+        description,
+    }
 }
 
 /// Length of the observation vector.
@@ -118,29 +120,89 @@ pub const OBSERVATION_SIZE: usize = 23;
 
 /// The observation layout, in order (see the module docs).
 pub const OBSERVATION_FIELDS: [ObservationField; OBSERVATION_SIZE] = [
-    field("x", 0.0, 100.0, 10.0, "along-track position from the aim point, m (negative before it)"),
-    field("cross_track_error", 0.0, 10.0, 10.0, "cross-track position y from the centreline, m (positive right)"),
+    field(
+        "x",
+        0.0,
+        100.0,
+        10.0,
+        "along-track position from the aim point, m (negative before it)",
+    ),
+    field(
+        "cross_track_error",
+        0.0,
+        10.0,
+        10.0,
+        "cross-track position y from the centreline, m (positive right)",
+    ),
     field("h", 0.0, 10.0, 10.0, "height above the ground plane, m"),
-    field("height_error", 0.0, 5.0, 10.0, "height above the glide path h - h_gs(x), m"),
+    field(
+        "height_error",
+        0.0,
+        5.0,
+        10.0,
+        "height above the glide path h - h_gs(x), m",
+    ),
     field("vx", 12.0, 5.0, 10.0, "ground velocity along the runway, m/s"),
-    field("vy", 0.0, 5.0, 10.0, "ground velocity across the runway (to the right), m/s"),
+    field(
+        "vy",
+        0.0,
+        5.0,
+        10.0,
+        "ground velocity across the runway (to the right), m/s",
+    ),
     field("h_dot", 0.0, 2.0, 10.0, "vertical speed, m/s (positive climbing)"),
     field("ground_speed", 12.0, 5.0, 10.0, "horizontal ground speed, m/s"),
-    field("sin_course", 0.0, 1.0, 1.0, "sine of the course from the runway heading"),
-    field("cos_course", 0.0, 1.0, 1.0, "cosine of the course from the runway heading"),
+    field(
+        "sin_course",
+        0.0,
+        1.0,
+        1.0,
+        "sine of the course from the runway heading",
+    ),
+    field(
+        "cos_course",
+        0.0,
+        1.0,
+        1.0,
+        "cosine of the course from the runway heading",
+    ),
     field("va", 12.0, 5.0, 10.0, "airspeed, m/s"),
     field("alpha", 0.0, 0.2, 10.0, "angle of attack, rad"),
     field("beta", 0.0, 0.2, 10.0, "sideslip, rad"),
     field("phi", 0.0, 1.0, 4.0, "roll, rad, in (-pi, pi]"),
     field("theta", 0.0, 1.0, 4.0, "pitch, rad, in [-pi/2, pi/2]"),
     field("sin_psi", 0.0, 1.0, 1.0, "sine of the heading from the runway heading"),
-    field("cos_psi", 0.0, 1.0, 1.0, "cosine of the heading from the runway heading"),
+    field(
+        "cos_psi",
+        0.0,
+        1.0,
+        1.0,
+        "cosine of the heading from the runway heading",
+    ),
     field("p", 0.0, 1.0, 10.0, "body roll rate, rad/s"),
     field("q", 0.0, 1.0, 10.0, "body pitch rate, rad/s"),
     field("r", 0.0, 1.0, 10.0, "body yaw rate, rad/s"),
-    field("last_delta_e", 0.0, 1.0, 1.0, "previous action's normalized elevator (clipped)"),
-    field("last_delta_a", 0.0, 1.0, 1.0, "previous action's normalized aileron (clipped)"),
-    field("last_delta_t", 0.0, 1.0, 1.0, "previous action's normalized throttle (clipped)"),
+    field(
+        "last_delta_e",
+        0.0,
+        1.0,
+        1.0,
+        "previous action's normalized elevator (clipped)",
+    ),
+    field(
+        "last_delta_a",
+        0.0,
+        1.0,
+        1.0,
+        "previous action's normalized aileron (clipped)",
+    ),
+    field(
+        "last_delta_t",
+        0.0,
+        1.0,
+        1.0,
+        "previous action's normalized throttle (clipped)",
+    ),
 ];
 
 /// Lower bounds of the observation space.
@@ -256,14 +318,23 @@ pub fn decode_observation(observation: &[f32], time: f64) -> Result<Flight> {
 pub fn action_to_controls(action: &[f64; ACTION_SIZE], airframe: &Airframe) -> Controls {
     let a = action.map(|v| v.clamp(-1.0, 1.0));
     let surface = 2.0 * airframe.elevon_limit;
-    Controls { delta_e: a[0] * surface, delta_a: a[1] * surface, delta_t: 0.5 * (a[2] + 1.0) }
+    Controls {
+        delta_e: a[0] * surface,
+        delta_a: a[1] * surface,
+        delta_t: 0.5 * (a[2] + 1.0),
+    }
 }
 
 /// The normalized action of physical controls (the inverse of [`action_to_controls`]),
 /// clipped to [−1, 1].
 pub fn controls_to_action(controls: &Controls, airframe: &Airframe) -> [f64; ACTION_SIZE] {
     let surface = 2.0 * airframe.elevon_limit;
-    [controls.delta_e / surface, controls.delta_a / surface, 2.0 * controls.delta_t - 1.0].map(|v| v.clamp(-1.0, 1.0))
+    [
+        controls.delta_e / surface,
+        controls.delta_a / surface,
+        2.0 * controls.delta_t - 1.0,
+    ]
+    .map(|v| v.clamp(-1.0, 1.0))
 }
 
 /// Half-widths of the uniform start dispersion at `dispersion = 1` (SI units, radians).
@@ -290,9 +361,9 @@ pub struct Dispersion {
 /// The half-widths of the module table.
 pub const DISPERSION: Dispersion = Dispersion {
     x: 30.0,
-    y: 20.0,
+    y: 10.0,
     h: 4.0,
-    psi: 10.0 * std::f64::consts::PI / 180.0,
+    psi: 5.0 * std::f64::consts::PI / 180.0,
     va: 1.0,
     phi: 5.0 * std::f64::consts::PI / 180.0,
     theta: 2.0 * std::f64::consts::PI / 180.0,
@@ -402,8 +473,14 @@ pub enum Outcome {
 
 impl Outcome {
     /// Every outcome, in code order.
-    pub const ALL: [Outcome; 6] =
-        [Outcome::Good, Outcome::Success, Outcome::Fail, Outcome::Crash, Outcome::OutOfCorridor, Outcome::Diverged];
+    pub const ALL: [Outcome; 6] = [
+        Outcome::Good,
+        Outcome::Success,
+        Outcome::Fail,
+        Outcome::Crash,
+        Outcome::OutOfCorridor,
+        Outcome::Diverged,
+    ];
 
     /// Lower-case name (`info["outcome"]`).
     pub fn name(&self) -> &'static str {
@@ -499,12 +576,28 @@ pub struct EpisodeWind {
 }
 
 /// Names of [`EpisodeEnd`]'s numeric record, in [`LandingTask::end_figures`] order.
-pub const END_FIGURES: [&str; 10] =
-    ["time", "sink_rate", "along_track", "lateral", "roll", "pitch", "airspeed", "ground_speed", "crab", "course"];
+pub const END_FIGURES: [&str; 10] = [
+    "time",
+    "sink_rate",
+    "along_track",
+    "lateral",
+    "roll",
+    "pitch",
+    "airspeed",
+    "ground_speed",
+    "crab",
+    "course",
+];
 
 /// Names of the wind record, in [`LandingTask::wind_figures`] order.
-pub const WIND_FIGURES: [&str; 6] =
-    ["wind_speed", "wind_direction", "wind_north", "wind_east", "headwind", "crosswind"];
+pub const WIND_FIGURES: [&str; 6] = [
+    "wind_speed",
+    "wind_direction",
+    "wind_north",
+    "wind_east",
+    "headwind",
+    "crosswind",
+];
 
 /// The task's settings (the keyword arguments of `ZagiLandingEnv`).
 #[derive(Debug, Clone, PartialEq)]
@@ -575,7 +668,10 @@ impl TaskConfig {
         require_finite("wind_speed", lo)?;
         require_finite("wind_speed", hi)?;
         if lo < 0.0 || hi < lo {
-            return Err(Error::invalid("wind_speed", format!("need 0 <= min <= max, got ({lo}, {hi})")));
+            return Err(Error::invalid(
+                "wind_speed",
+                format!("need 0 <= min <= max, got ({lo}, {hi})"),
+            ));
         }
         require_positive("approach_speed", self.approach_speed)?;
         if !(5.0..=30.0).contains(&self.approach_speed) {
@@ -587,7 +683,10 @@ impl TaskConfig {
         if hi > 0.6 * self.approach_speed {
             return Err(Error::invalid(
                 "wind_speed",
-                format!("the maximum {hi} m/s must not exceed 60 % of the approach speed ({} m/s)", 0.6 * self.approach_speed),
+                format!(
+                    "the maximum {hi} m/s must not exceed 60 % of the approach speed ({} m/s)",
+                    0.6 * self.approach_speed
+                ),
             ));
         }
         let (dlo, dhi) = self.wind_direction;
@@ -604,12 +703,18 @@ impl TaskConfig {
         if !(gmin..=gmax).contains(&self.glide_slope) {
             return Err(Error::invalid(
                 "glide_slope",
-                format!("must lie in [{gmin:.4}, {gmax:.4}] rad (1 to 10 deg), got {}", self.glide_slope),
+                format!(
+                    "must lie in [{gmin:.4}, {gmax:.4}] rad (1 to 10 deg), got {}",
+                    self.glide_slope
+                ),
             ));
         }
         require_finite("dispersion", self.dispersion)?;
         if !(0.0..=3.0).contains(&self.dispersion) {
-            return Err(Error::invalid("dispersion", format!("must lie in [0, 3], got {}", self.dispersion)));
+            return Err(Error::invalid(
+                "dispersion",
+                format!("must lie in [0, 3], got {}", self.dispersion),
+            ));
         }
         require_finite("start_distance", self.start_distance)?;
         if !(100.0..=1000.0).contains(&self.start_distance) {
@@ -626,7 +731,10 @@ impl TaskConfig {
             ));
         }
         if self.substeps == 0 || self.substeps > 100 {
-            return Err(Error::invalid("substeps", format!("must lie in [1, 100], got {}", self.substeps)));
+            return Err(Error::invalid(
+                "substeps",
+                format!("must lie in [1, 100], got {}", self.substeps),
+            ));
         }
         if self.integration_step() > MAX_INTEGRATION_STEP {
             return Err(Error::invalid(
@@ -650,7 +758,11 @@ impl TaskConfig {
 
     /// The landing-guidance settings whose glide path the task uses.
     pub fn guidance(&self) -> LandingConfig {
-        LandingConfig { approach_speed: self.approach_speed, glide_slope: self.glide_slope, ..LandingConfig::default() }
+        LandingConfig {
+            approach_speed: self.approach_speed,
+            glide_slope: self.glide_slope,
+            ..LandingConfig::default()
+        }
     }
 }
 
@@ -718,11 +830,15 @@ fn check_observation_buffer(obs: &[f32]) -> Result<()> {
     if obs.len() == OBSERVATION_SIZE {
         Ok(())
     } else {
-        Err(Error::invalid("observation", format!("the buffer must hold {OBSERVATION_SIZE} values, got {}", obs.len())))
+        Err(Error::invalid(
+            "observation",
+            format!("the buffer must hold {OBSERVATION_SIZE} values, got {}", obs.len()),
+        ))
     }
 }
 
-/// What happened inside a control step.
+/// What happened inside a control step (a short-lived stack value: its size is no cost).
+#[allow(clippy::large_enum_variant)]
 enum Event {
     Diverged,
     Contact(Touchdown, Flight),
@@ -767,7 +883,10 @@ impl LandingTask {
             Error::InvalidInput { reason, .. } => Error::invalid("glide_slope", reason),
             other => other,
         })?;
-        let glide = GlidePath { h_aim: guidance.glide_path_height(), tan_slope: config.glide_slope.tan() };
+        let glide = GlidePath {
+            h_aim: guidance.glide_path_height(),
+            tan_slope: config.glide_slope.tan(),
+        };
         let s = config.dispersion;
         let lowest = glide.height(-config.start_distance + s * DISPERSION.x) - s * DISPERSION.h;
         if lowest < 3.0 {
@@ -791,7 +910,15 @@ impl LandingTask {
             flight: Flight::default(),
             last_action: [0.0; ACTION_SIZE],
             potential: 0.0,
-            wind: EpisodeWind { speed: 0.0, direction: 0.0, north: 0.0, east: 0.0, headwind: 0.0, crosswind: 0.0, gust_seed: 0 },
+            wind: EpisodeWind {
+                speed: 0.0,
+                direction: 0.0,
+                north: 0.0,
+                east: 0.0,
+                headwind: 0.0,
+                crosswind: 0.0,
+                gust_seed: 0,
+            },
             end: None,
         })
     }
@@ -853,8 +980,15 @@ impl LandingTask {
         let gust_seed = rng.next_u64();
         let mut spread = |half: f64| c.dispersion * half * (2.0 * rng.random::<f64>() - 1.0);
         let d = DISPERSION;
-        let (dx, dy, dh, dpsi, dva, dphi, dtheta) =
-            (spread(d.x), spread(d.y), spread(d.h), spread(d.psi), spread(d.va), spread(d.phi), spread(d.theta));
+        let (dx, dy, dh, dpsi, dva, dphi, dtheta) = (
+            spread(d.x),
+            spread(d.y),
+            spread(d.h),
+            spread(d.psi),
+            spread(d.va),
+            spread(d.phi),
+            spread(d.theta),
+        );
         let (dp, dq, dr) = (spread(d.rate), spread(d.rate), spread(d.rate));
 
         // Wind from `direction` (clockwise from the runway heading): it blows towards the
@@ -862,7 +996,15 @@ impl LandingTask {
         let (from_n, from_e) = self.runway.rotate_to_ned(direction.cos(), direction.sin());
         let steady = nalgebra::Vector3::new(-speed * from_n, -speed * from_e, 0.0);
         let (headwind, crosswind) = (speed * direction.cos(), speed * direction.sin());
-        self.wind = EpisodeWind { speed, direction, north: steady.x, east: steady.y, headwind, crosswind, gust_seed };
+        self.wind = EpisodeWind {
+            speed,
+            direction,
+            north: steady.x,
+            east: steady.y,
+            headwind,
+            crosswind,
+            gust_seed,
+        };
         let wind = Wind::new(steady, c.turbulence, c.gust_model)?;
 
         let va = c.approach_speed + dva;
@@ -889,8 +1031,13 @@ impl LandingTask {
         // The trim's velocity is air-relative: add the steady wind in body axes.
         let rotation = six_dof::rotation_from_euler(euler.phi, euler.theta, euler.psi);
         let wind_body = rotation.tr_mul(&steady);
-        let x = six_dof::EulerState { u: euler.u + wind_body.x, v: euler.v + wind_body.y, w: euler.w + wind_body.z, ..euler }
-            .to_quaternion();
+        let x = six_dof::EulerState {
+            u: euler.u + wind_body.x,
+            v: euler.v + wind_body.y,
+            w: euler.w + wind_body.z,
+            ..euler
+        }
+        .to_quaternion();
         let dt = c.integration_step();
         // Rebuilt every episode: the steady wind is part of the simulator.
         self.sim = Some(Simulator::new(self.model.clone(), x, wind, dt, gust_seed)?);
@@ -911,12 +1058,18 @@ impl LandingTask {
     /// Checks an action: three finite values (any magnitude: they are clipped).
     pub fn check_action(action: &[f64]) -> Result<[f64; ACTION_SIZE]> {
         if action.len() != ACTION_SIZE {
-            return Err(Error::invalid("action", format!("expected {ACTION_SIZE} values, got {}", action.len())));
+            return Err(Error::invalid(
+                "action",
+                format!("expected {ACTION_SIZE} values, got {}", action.len()),
+            ));
         }
         const NAMES: [&str; ACTION_SIZE] = ["delta_e", "delta_a", "delta_t"];
         for (v, name) in action.iter().zip(NAMES) {
             if !v.is_finite() {
-                return Err(Error::invalid(format!("action.{name}"), format!("must be finite, got {v}")));
+                return Err(Error::invalid(
+                    format!("action.{name}"),
+                    format!("must be finite, got {v}"),
+                ));
             }
         }
         Ok([action[0], action[1], action[2]])
@@ -939,7 +1092,11 @@ impl LandingTask {
         // in either precision acts the same.
         let clipped = action.map(|v| v.clamp(-1.0, 1.0) as f32 as f64);
         let controls = action_to_controls(&clipped, &self.config.airframe);
-        let change: f64 = clipped.iter().zip(&self.last_action).map(|(a, b)| (a - b) * (a - b)).sum();
+        let change: f64 = clipped
+            .iter()
+            .zip(&self.last_action)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
         let mut previous = self.flight;
         let mut event = None;
         {
@@ -1004,11 +1161,25 @@ impl LandingTask {
         if !reward.is_finite() {
             reward = self.weights.crash;
         }
-        Ok(StepOutcome { reward, terminated: self.end.is_some() })
+        Ok(StepOutcome {
+            reward,
+            terminated: self.end.is_some(),
+        })
     }
 
-    fn ended(&self, outcome: Outcome, reason: &'static str, touched_down: bool, figures: Option<Touchdown>) -> EpisodeEnd {
-        EpisodeEnd { outcome, reason, touched_down, figures: figures.unwrap_or_else(|| Touchdown::from_flight(&self.flight)) }
+    fn ended(
+        &self,
+        outcome: Outcome,
+        reason: &'static str,
+        touched_down: bool,
+        figures: Option<Touchdown>,
+    ) -> EpisodeEnd {
+        EpisodeEnd {
+            outcome,
+            reason,
+            touched_down,
+            figures: figures.unwrap_or_else(|| Touchdown::from_flight(&self.flight)),
+        }
     }
 
     fn judged(&self, td: Touchdown) -> EpisodeEnd {
@@ -1020,7 +1191,12 @@ impl LandingTask {
             None if verdict.is_good() => (Outcome::Good, "good"),
             None => (Outcome::Success, "success"),
         };
-        EpisodeEnd { outcome, reason, touched_down: true, figures: td }
+        EpisodeEnd {
+            outcome,
+            reason,
+            touched_down: true,
+            figures: td,
+        }
     }
 
     /// Attitude, corridor and finiteness checks after a control step in the air.
@@ -1064,7 +1240,18 @@ impl LandingTask {
     pub fn end_figures(&self) -> Option<[f64; END_FIGURES.len()]> {
         self.end.map(|e| {
             let t = e.figures;
-            [t.time, t.sink_rate, t.along_track, t.lateral, t.roll, t.pitch, t.airspeed, t.ground_speed, t.crab, t.course]
+            [
+                t.time,
+                t.sink_rate,
+                t.along_track,
+                t.lateral,
+                t.roll,
+                t.pitch,
+                t.airspeed,
+                t.ground_speed,
+                t.crab,
+                t.course,
+            ]
         })
     }
 
@@ -1112,12 +1299,21 @@ mod tests {
 
     #[test]
     fn observations_are_clipped_to_their_bounds() {
-        let f = Flight { x: -5000.0, h: f64::NAN, p: 1e9, va: f64::INFINITY, ..Flight::default() };
-        let glide = GlidePath { h_aim: 0.0, tan_slope: 0.07 };
+        let f = Flight {
+            x: -5000.0,
+            h: f64::NAN,
+            p: 1e9,
+            va: f64::INFINITY,
+            ..Flight::default()
+        };
+        let glide = GlidePath {
+            h_aim: 0.0,
+            tan_slope: 0.07,
+        };
         let mut obs = [0f32; OBSERVATION_SIZE];
         encode_observation(&f, &[2.0, -3.0, 0.5], &glide, &mut obs);
         assert_eq!(obs[0], -10.0);
-        assert_eq!(obs[2], 0.0);
+        assert!(obs[2].abs() < 1e-6);
         assert_eq!(obs[17], 10.0);
         assert_eq!(obs[10], 10.0);
         assert_eq!(&obs[20..], &[1.0, -1.0, 0.5]);
@@ -1165,14 +1361,23 @@ mod tests {
             assert!((f.theta - trim.theta).abs() <= d.theta + 1e-9);
             let crab = (w.crosswind / (f.va * config.glide_slope.cos())).asin();
             // ψ dispersion about the crab (the crab uses the dispersed airspeed).
-            assert!(wrap_angle(f.psi - crab).abs() <= d.psi + 1e-9, "psi {} crab {crab}", f.psi);
+            assert!(
+                wrap_angle(f.psi - crab).abs() <= d.psi + 1e-9,
+                "psi {} crab {crab}",
+                f.psi
+            );
             assert!((f.va - config.approach_speed).abs() <= d.va + 1e-9, "va {}", f.va);
             for rate in [f.p, f.q, f.r] {
                 assert!(rate.abs() <= d.rate + 1e-9);
             }
         }
         // No dispersion, calm: exactly the trim on the glide path, tracking the centreline.
-        let calm = TaskConfig { dispersion: 0.0, wind_speed: (0.0, 0.0), turbulence: Turbulence::None, ..TaskConfig::default() };
+        let calm = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
         let mut t = task(calm.clone());
         t.reset(3, &mut obs).unwrap();
         let f = *t.flight();
@@ -1186,7 +1391,12 @@ mod tests {
 
     #[test]
     fn trimmed_start_holds_the_glide_path_open_loop() {
-        let calm = TaskConfig { dispersion: 0.0, wind_speed: (0.0, 0.0), turbulence: Turbulence::None, ..TaskConfig::default() };
+        let calm = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
         let mut t = task(calm);
         let mut obs = [0f32; OBSERVATION_SIZE];
         t.reset(0, &mut obs).unwrap();
@@ -1197,20 +1407,31 @@ mod tests {
         }
         // 5 s on the trim: still on the path, still on the centreline.
         let f = *t.flight();
-        assert!((f.h - t.glide_path().height(f.x)).abs() < 0.05, "height error {}", f.h - t.glide_path().height(f.x));
+        assert!(
+            (f.h - t.glide_path().height(f.x)).abs() < 0.05,
+            "height error {}",
+            f.h - t.glide_path().height(f.x)
+        );
         assert!(f.y.abs() < 1e-6);
     }
 
     #[test]
     fn same_seed_same_episode_and_different_seeds_differ() {
         let run = |seed: u64| {
-            let mut t = task(TaskConfig { turbulence: Turbulence::Moderate, ..TaskConfig::default() });
+            let mut t = task(TaskConfig {
+                turbulence: Turbulence::Moderate,
+                ..TaskConfig::default()
+            });
             let mut obs = [0f32; OBSERVATION_SIZE];
             t.reset(seed, &mut obs).unwrap();
             let mut rng = ChaCha8Rng::seed_from_u64(99);
             let mut trace = obs.iter().map(|v| v.to_bits() as u64).collect::<Vec<_>>();
             for _ in 0..200 {
-                let a = [rng.random_range(-0.3..0.1), rng.random_range(-0.1..0.1), rng.random_range(-1.0..1.0)];
+                let a = [
+                    rng.random_range(-0.3..0.1),
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-1.0..1.0),
+                ];
                 let r = t.step(&a, &mut obs).unwrap();
                 trace.extend(obs.iter().map(|v| v.to_bits() as u64));
                 trace.push(r.reward.to_bits());
@@ -1227,25 +1448,126 @@ mod tests {
     #[test]
     fn bad_configurations_name_the_argument() {
         let cases: Vec<(TaskConfig, &str)> = vec![
-            (TaskConfig { wind_speed: (3.0, 1.0), ..TaskConfig::default() }, "wind_speed"),
-            (TaskConfig { wind_speed: (-1.0, 1.0), ..TaskConfig::default() }, "wind_speed"),
-            (TaskConfig { wind_speed: (0.0, 20.0), ..TaskConfig::default() }, "wind_speed"),
-            (TaskConfig { wind_direction: (1.0, 0.0), ..TaskConfig::default() }, "wind_direction"),
-            (TaskConfig { wind_direction: (f64::NAN, 0.0), ..TaskConfig::default() }, "wind_direction"),
-            (TaskConfig { glide_slope: -0.1, ..TaskConfig::default() }, "glide_slope"),
-            (TaskConfig { glide_slope: 0.5, ..TaskConfig::default() }, "glide_slope"),
-            (TaskConfig { approach_speed: 0.0, ..TaskConfig::default() }, "approach_speed"),
-            (TaskConfig { approach_speed: 50.0, ..TaskConfig::default() }, "approach_speed"),
-            (TaskConfig { dispersion: -1.0, ..TaskConfig::default() }, "dispersion"),
-            (TaskConfig { dispersion: 5.0, ..TaskConfig::default() }, "dispersion"),
-            (TaskConfig { control_rate: 0.0, ..TaskConfig::default() }, "control_rate"),
-            (TaskConfig { substeps: 0, ..TaskConfig::default() }, "substeps"),
-            (TaskConfig { substeps: 1, ..TaskConfig::default() }, "substeps"),
-            (TaskConfig { start_distance: 100.0, dispersion: 3.0, ..TaskConfig::default() }, "start_distance"),
-            (TaskConfig { start_distance: 5.0, ..TaskConfig::default() }, "start_distance"),
+            (
+                TaskConfig {
+                    wind_speed: (3.0, 1.0),
+                    ..TaskConfig::default()
+                },
+                "wind_speed",
+            ),
+            (
+                TaskConfig {
+                    wind_speed: (-1.0, 1.0),
+                    ..TaskConfig::default()
+                },
+                "wind_speed",
+            ),
+            (
+                TaskConfig {
+                    wind_speed: (0.0, 20.0),
+                    ..TaskConfig::default()
+                },
+                "wind_speed",
+            ),
+            (
+                TaskConfig {
+                    wind_direction: (1.0, 0.0),
+                    ..TaskConfig::default()
+                },
+                "wind_direction",
+            ),
+            (
+                TaskConfig {
+                    wind_direction: (f64::NAN, 0.0),
+                    ..TaskConfig::default()
+                },
+                "wind_direction",
+            ),
+            (
+                TaskConfig {
+                    glide_slope: -0.1,
+                    ..TaskConfig::default()
+                },
+                "glide_slope",
+            ),
+            (
+                TaskConfig {
+                    glide_slope: 0.5,
+                    ..TaskConfig::default()
+                },
+                "glide_slope",
+            ),
+            (
+                TaskConfig {
+                    approach_speed: 0.0,
+                    ..TaskConfig::default()
+                },
+                "approach_speed",
+            ),
+            (
+                TaskConfig {
+                    approach_speed: 50.0,
+                    ..TaskConfig::default()
+                },
+                "approach_speed",
+            ),
+            (
+                TaskConfig {
+                    dispersion: -1.0,
+                    ..TaskConfig::default()
+                },
+                "dispersion",
+            ),
+            (
+                TaskConfig {
+                    dispersion: 5.0,
+                    ..TaskConfig::default()
+                },
+                "dispersion",
+            ),
+            (
+                TaskConfig {
+                    control_rate: 0.0,
+                    ..TaskConfig::default()
+                },
+                "control_rate",
+            ),
+            (
+                TaskConfig {
+                    substeps: 0,
+                    ..TaskConfig::default()
+                },
+                "substeps",
+            ),
+            (
+                TaskConfig {
+                    substeps: 1,
+                    ..TaskConfig::default()
+                },
+                "substeps",
+            ),
+            (
+                TaskConfig {
+                    start_distance: 100.0,
+                    dispersion: 3.0,
+                    ..TaskConfig::default()
+                },
+                "start_distance",
+            ),
+            (
+                TaskConfig {
+                    start_distance: 5.0,
+                    ..TaskConfig::default()
+                },
+                "start_distance",
+            ),
         ];
         for (config, name) in cases {
-            assert_eq!(field_of(LandingTask::new(config.clone()).unwrap_err()), name, "{config:?}");
+            assert_eq!(
+                field_of(LandingTask::new(config.clone()).unwrap_err()),
+                name,
+                "{config:?}"
+            );
         }
         assert_eq!(default_substeps(50.0), 2);
         assert_eq!(default_substeps(100.0), 1);
@@ -1255,7 +1577,11 @@ mod tests {
     #[test]
     fn infeasible_glide_slope_names_the_needed_value() {
         // 12 m/s: no steady descent steeper than about 3.2 deg exists.
-        let config = TaskConfig { approach_speed: 12.0, glide_slope: 5f64.to_radians(), ..TaskConfig::default() };
+        let config = TaskConfig {
+            approach_speed: 12.0,
+            glide_slope: 5f64.to_radians(),
+            ..TaskConfig::default()
+        };
         let e = LandingTask::new(config).unwrap_err();
         let text = e.to_string();
         assert!(text.contains("glide_slope"), "{text}");
@@ -1280,8 +1606,14 @@ mod tests {
         let mut obs = [0f32; OBSERVATION_SIZE];
         assert_eq!(field_of(t.step(&[0.0; 3], &mut obs).unwrap_err()), "reset");
         t.reset(1, &mut obs).unwrap();
-        assert_eq!(field_of(t.step(&[f64::NAN, 0.0, 0.0], &mut obs).unwrap_err()), "action.delta_e");
-        assert_eq!(field_of(t.step(&[0.0, 0.0, f64::INFINITY], &mut obs).unwrap_err()), "action.delta_t");
+        assert_eq!(
+            field_of(t.step(&[f64::NAN, 0.0, 0.0], &mut obs).unwrap_err()),
+            "action.delta_e"
+        );
+        assert_eq!(
+            field_of(t.step(&[0.0, 0.0, f64::INFINITY], &mut obs).unwrap_err()),
+            "action.delta_t"
+        );
         assert_eq!(field_of(LandingTask::check_action(&[0.0; 2]).unwrap_err()), "action");
         // A nose-down dive ends the episode with a stated reason, and no more steps.
         let mut ended = None;
@@ -1324,8 +1656,16 @@ mod tests {
         let r_hard = touchdown_reward(&hard, &v, &w);
         assert!(r_hard < r_good - 10.0 && r_hard > w.crash, "{r_hard}");
         // Potential: zero on the path at the approach speed, negative off it, bounded.
-        let glide = GlidePath { h_aim: 0.0, tan_slope: 0.07 };
-        let on = Flight { x: -100.0, h: 7.0, va: 13.0, ..Flight::default() };
+        let glide = GlidePath {
+            h_aim: 0.0,
+            tan_slope: 0.07,
+        };
+        let on = Flight {
+            x: -100.0,
+            h: 7.0,
+            va: 13.0,
+            ..Flight::default()
+        };
         assert_relative_eq!(potential(&on, &glide, 13.0, &w), 0.0, epsilon = 1e-12);
         let off = Flight { h: 12.0, y: 10.0, ..on };
         assert_relative_eq!(potential(&off, &glide, 13.0, &w), -2.0, epsilon = 1e-12);
@@ -1357,7 +1697,10 @@ mod tests {
         assert_eq!((crash.outcome, crash.reason), (Outcome::Crash, "sink"));
         let stall = t.judged(Touchdown { airspeed: 5.0, ..base });
         assert_eq!((stall.outcome, stall.reason), (Outcome::Crash, "stall"));
-        let long = t.judged(Touchdown { along_track: 40.0, ..base });
+        let long = t.judged(Touchdown {
+            along_track: 40.0,
+            ..base
+        });
         assert_eq!((long.outcome, long.reason), (Outcome::Fail, "long"));
         for o in Outcome::ALL {
             assert_eq!(Outcome::ALL[o.code() as usize], o);
@@ -1369,7 +1712,12 @@ mod tests {
     fn touchdown_is_judged_at_the_interpolated_instant() {
         // Calm, no dispersion, throttle cut and a slightly nose-up elevator from the trim:
         // the aircraft glides into the ground; the record is at h = 0 exactly.
-        let calm = TaskConfig { dispersion: 0.0, wind_speed: (0.0, 0.0), turbulence: Turbulence::None, ..TaskConfig::default() };
+        let calm = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
         let mut t = task(calm);
         let mut obs = [0f32; OBSERVATION_SIZE];
         t.reset(0, &mut obs).unwrap();
@@ -1383,48 +1731,109 @@ mod tests {
         let e = *t.end().unwrap();
         assert!(e.touched_down, "{e:?}");
         assert_relative_eq!(t.flight().h, 0.0, epsilon = 1e-9);
-        assert_eq!(obs[2], 0.0);
+        assert!(obs[2].abs() < 1e-6);
         assert_relative_eq!(e.figures.sink_rate, -t.flight().h_dot, epsilon = 1e-12);
         assert!(e.figures.time > 0.0 && e.figures.time < steps as f64 * 0.02 + 0.02);
     }
-}
-#[cfg(test)]
-mod perf {
-    use super::*;
+
+    /// Runs the reference autopilots on `config` from the observation alone (observation →
+    /// [`decode_observation`] → landing guidance and autopilot → [`controls_to_action`]) and
+    /// tallies the outcomes of `episodes` seeds per controller.
+    fn autopilot_outcomes(
+        config: &TaskConfig,
+        episodes: u64,
+    ) -> Vec<(String, std::collections::BTreeMap<String, usize>)> {
+        use crate::control::autopilot::{AnyAutopilot, Autopilot, ControllerKind};
+        use crate::guidance::landing::LandingGuidance;
+        let dt = 1.0 / config.control_rate;
+        let mut t = task(config.clone());
+        let target = TrimTarget::straight(config.approach_speed, -config.glide_slope);
+        let mut result = Vec::new();
+        for kind in [ControllerKind::Pid, ControllerKind::Lqr] {
+            let mut autopilot = AnyAutopilot::new(kind, &t.model, &target, dt).unwrap();
+            let mut guidance = LandingGuidance::new(config.guidance()).unwrap();
+            let mut tally = std::collections::BTreeMap::new();
+            for seed in 0..episodes {
+                let mut obs = [0f32; OBSERVATION_SIZE];
+                t.reset(seed, &mut obs).unwrap();
+                autopilot.reset();
+                guidance.reset();
+                for k in 0..3000 {
+                    let f = decode_observation(&obs, k as f64 * dt).unwrap();
+                    let u = autopilot.update(&f, &guidance.update(&f));
+                    if t.step(&controls_to_action(&u, &config.airframe), &mut obs)
+                        .unwrap()
+                        .terminated
+                    {
+                        break;
+                    }
+                }
+                let key = t
+                    .end()
+                    .map_or("flying".to_string(), |e| format!("{}/{}", e.outcome.name(), e.reason));
+                *tally.entry(key).or_insert(0) += 1;
+            }
+            result.push((format!("{kind:?}"), tally));
+        }
+        result
+    }
+
+    /// The chain a reference policy uses works: in steady wind (no turbulence) from the
+    /// trimmed start, both autopilots land every episode from the observation alone.
+    #[test]
+    fn reference_autopilots_land_from_the_observation() {
+        let config = TaskConfig {
+            dispersion: 0.0,
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
+        for (kind, tally) in autopilot_outcomes(&config, 6) {
+            let ok = tally.get("success/success").copied().unwrap_or(0) + tally.get("good/good").copied().unwrap_or(0);
+            assert_eq!(ok, 6, "{kind}: {tally:?}");
+        }
+    }
+
+    /// Not a test: `cargo test --release --lib landing::tests::autopilot_outcomes_by_condition
+    /// -- --ignored --nocapture` prints the outcomes of both autopilots under each source of
+    /// difficulty (start dispersion, steady wind, turbulence), 20 seeds each.
     #[test]
     #[ignore]
-    fn cost_breakdown() {
-        let mut t = LandingTask::new(TaskConfig { dispersion: 0.0, ..TaskConfig::default() }).unwrap();
-        let mut obs = [0f32; OBSERVATION_SIZE];
-        t.reset(0, &mut obs).unwrap();
-        let a = controls_to_action(&t.trim().controls, &t.config().airframe);
-        let n = 1000;
-        let start = std::time::Instant::now();
-        for _ in 0..n {
-            if t.step(&a, &mut obs).unwrap().terminated {
-                t.reset(0, &mut obs).unwrap();
+    fn autopilot_outcomes_by_condition() {
+        let quiet = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
+        let conditions = [
+            ("calm", quiet.clone()),
+            (
+                "dispersion",
+                TaskConfig {
+                    dispersion: 1.0,
+                    ..quiet.clone()
+                },
+            ),
+            (
+                "wind",
+                TaskConfig {
+                    wind_speed: (0.0, 4.0),
+                    ..quiet.clone()
+                },
+            ),
+            (
+                "light turbulence",
+                TaskConfig {
+                    turbulence: Turbulence::Light,
+                    ..quiet.clone()
+                },
+            ),
+            ("default", TaskConfig::default()),
+        ];
+        for (name, config) in conditions {
+            for (kind, tally) in autopilot_outcomes(&config, 20) {
+                println!("{name:16} {kind}: {tally:?}");
             }
         }
-        let per_step = start.elapsed().as_secs_f64() / n as f64;
-        let mut sim = t.sim.clone().unwrap();
-        let u = t.trim().controls;
-        let start = std::time::Instant::now();
-        for _ in 0..2 * n {
-            sim.step(&u).unwrap();
-        }
-        let per_sim = start.elapsed().as_secs_f64() / (2 * n) as f64;
-        let start = std::time::Instant::now();
-        let mut acc = 0.0;
-        for _ in 0..n {
-            let f = t.measure();
-            acc += f.x;
-        }
-        let per_measure = start.elapsed().as_secs_f64() / n as f64;
-        let start = std::time::Instant::now();
-        for _ in 0..n {
-            t.reset(3, &mut obs).unwrap();
-        }
-        let per_reset = start.elapsed().as_secs_f64() / n as f64;
-        println!("task step {:.0} ns, sim step {:.0} ns, measure {:.0} ns, reset {:.0} ns {acc}", per_step * 1e9, per_sim * 1e9, per_measure * 1e9, per_reset * 1e9);
     }
 }

@@ -558,7 +558,10 @@ impl PyLandingTaskConfig {
         let d = TaskConfig::default();
         let control_rate = control_rate.unwrap_or(d.control_rate);
         let gust_model = gust_model
-            .map(|g| g.parse::<GustModel>().map_err(|e| Error::invalid("gust_model", e.to_string())))
+            .map(|g| {
+                g.parse::<GustModel>()
+                    .map_err(|e| Error::invalid("gust_model", e.to_string()))
+            })
             .transpose()?;
         let inner = TaskConfig {
             airframe: airframe.map_or(d.airframe, |a| a.inner),
@@ -594,7 +597,12 @@ impl PyLandingTaskConfig {
         dict.set_item("wind_speed", c.wind_speed)?;
         dict.set_item("wind_direction", c.wind_direction)?;
         dict.set_item("substeps", c.substeps)?;
-        dict.set_item("airframe", PyAirframe { inner: c.airframe.clone() })?;
+        dict.set_item(
+            "airframe",
+            PyAirframe {
+                inner: c.airframe.clone(),
+            },
+        )?;
         Ok(dict)
     }
 }
@@ -605,7 +613,15 @@ type EndRecord = (&'static str, &'static str, bool, bool, bool, Vec<f64>, Vec<f6
 fn end_record(task: &LandingTask) -> Option<EndRecord> {
     let (end, figures) = (task.end()?, task.end_figures()?);
     let (o, r) = (end.outcome.name(), end.reason);
-    Some((o, r, end.touched_down, end.is_success(), end.is_good(), figures.to_vec(), task.wind_figures().to_vec()))
+    Some((
+        o,
+        r,
+        end.touched_down,
+        end.is_success(),
+        end.is_good(),
+        figures.to_vec(),
+        task.wind_figures().to_vec(),
+    ))
 }
 
 /// One landing (``zagi.env.ZagiLandingEnv`` wraps it).
@@ -619,7 +635,9 @@ impl PyLandingTask {
     #[new]
     fn new(py: Python<'_>, config: &PyLandingTaskConfig) -> PyResult<Self> {
         let config = config.inner.clone();
-        Ok(PyLandingTask { inner: py.detach(|| LandingTask::new(config))? })
+        Ok(PyLandingTask {
+            inner: py.detach(|| LandingTask::new(config))?,
+        })
     }
 
     /// Starts an episode from `seed`, writing the first observation into `observation`.
@@ -628,10 +646,16 @@ impl PyLandingTask {
     }
 
     /// One control step (no GIL release: it takes about as long as a thread switch).
-    fn step(&mut self, action: PyReadonlyArray1<'_, f64>, mut observation: PyReadwriteArray1<'_, f32>) -> PyResult<(f64, bool)> {
+    fn step(
+        &mut self,
+        action: PyReadonlyArray1<'_, f64>,
+        mut observation: PyReadwriteArray1<'_, f32>,
+    ) -> PyResult<(f64, bool)> {
         let action = LandingTask::check_action(action.as_slice()?)?;
         if !self.inner.is_ready() || self.inner.end().is_some() {
-            return Err(PyRuntimeError::new_err("the episode has not started or has ended: call reset() before step()"));
+            return Err(PyRuntimeError::new_err(
+                "the episode has not started or has ended: call reset() before step()",
+            ));
         }
         let r = self.inner.step(&action, observation.as_slice_mut()?)?;
         Ok((r.reward, r.terminated))
@@ -667,7 +691,9 @@ impl PyLandingTask {
 
     #[getter]
     fn config(&self) -> PyLandingTaskConfig {
-        PyLandingTaskConfig { inner: self.inner.config().clone() }
+        PyLandingTaskConfig {
+            inner: self.inner.config().clone(),
+        }
     }
 }
 
@@ -690,7 +716,9 @@ impl PyLandingBatch {
         threads: usize,
     ) -> PyResult<Self> {
         let (config, mode) = (config.inner.clone(), autoreset.parse::<AutoReset>()?);
-        Ok(PyLandingBatch { inner: py.detach(|| Batch::new(config, num_envs, max_episode_steps, mode, threads))? })
+        Ok(PyLandingBatch {
+            inner: py.detach(|| Batch::new(config, num_envs, max_episode_steps, mode, threads))?,
+        })
     }
 
     #[pyo3(signature = (seeds, observations, wind, mask=None))]
@@ -744,7 +772,11 @@ impl PyLandingBatch {
     }
 
     fn end_record(&self, index: usize) -> PyResult<Option<EndRecord>> {
-        let task = self.inner.tasks().get(index).ok_or_else(|| Error::invalid("index", "out of range"))?;
+        let task = self
+            .inner
+            .tasks()
+            .get(index)
+            .ok_or_else(|| Error::invalid("index", "out of range"))?;
         Ok(end_record(task))
     }
 
@@ -762,9 +794,17 @@ impl PyLandingBatch {
 /// The measured flight (``FLIGHT_NAMES``) that an observation encodes.
 #[pyfunction]
 #[pyo3(signature = (observation, time=0.0))]
-fn decode_observation<'py>(py: Python<'py>, observation: PyReadonlyArray1<'py, f32>, time: f64) -> PyResult<Bound<'py, PyDict>> {
+fn decode_observation<'py>(
+    py: Python<'py>,
+    observation: PyReadonlyArray1<'py, f32>,
+    time: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let f = landing::decode_observation(observation.as_slice()?, time)?;
-    let pairs: Vec<(&str, f64)> = crate::control::Flight::NAMES.iter().copied().zip(f.to_values()).collect();
+    let pairs: Vec<(&str, f64)> = crate::control::Flight::NAMES
+        .iter()
+        .copied()
+        .zip(f.to_values())
+        .collect();
     to_dict(py, &pairs)
 }
 
@@ -782,7 +822,11 @@ fn action_to_controls(action: (f64, f64, f64), airframe: Option<PyAirframe>) -> 
 #[pyo3(signature = (controls, airframe=None))]
 fn controls_to_action(controls: (f64, f64, f64), airframe: Option<PyAirframe>) -> (f64, f64, f64) {
     let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
-    let u = crate::models::six_dof::Controls { delta_e: controls.0, delta_a: controls.1, delta_t: controls.2 };
+    let u = crate::models::six_dof::Controls {
+        delta_e: controls.0,
+        delta_a: controls.1,
+        delta_t: controls.2,
+    };
     let a = landing::controls_to_action(&u, &af);
     (a[0], a[1], a[2])
 }
@@ -805,15 +849,26 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(action_to_controls, m)?)?;
     m.add_function(wrap_pyfunction!(controls_to_action, m)?)?;
     m.add_function(wrap_pyfunction!(steepest_glide_slope, m)?)?;
-    let fields: Vec<_> =
-        landing::OBSERVATION_FIELDS.iter().map(|f| (f.name, f.offset, f.scale, f.low, f.high, f.description)).collect();
+    let fields: Vec<_> = landing::OBSERVATION_FIELDS
+        .iter()
+        .map(|f| (f.name, f.offset, f.scale, f.low, f.high, f.description))
+        .collect();
     m.add("OBSERVATION_FIELDS", pyo3::types::PyTuple::new(m.py(), fields)?)?;
     m.add("ACTION_NAMES", ("delta_e", "delta_a", "delta_t"))?;
-    m.add("FLIGHT_NAMES", pyo3::types::PyTuple::new(m.py(), crate::control::Flight::NAMES)?)?;
-    m.add("OUTCOMES", pyo3::types::PyTuple::new(m.py(), landing::Outcome::ALL.map(|o| o.name()))?)?;
+    m.add(
+        "FLIGHT_NAMES",
+        pyo3::types::PyTuple::new(m.py(), crate::control::Flight::NAMES)?,
+    )?;
+    m.add(
+        "OUTCOMES",
+        pyo3::types::PyTuple::new(m.py(), landing::Outcome::ALL.map(|o| o.name()))?,
+    )?;
     m.add("REASONS", pyo3::types::PyTuple::new(m.py(), landing::REASONS)?)?;
     m.add("END_FIGURES", pyo3::types::PyTuple::new(m.py(), landing::END_FIGURES)?)?;
-    m.add("WIND_FIGURES", pyo3::types::PyTuple::new(m.py(), landing::WIND_FIGURES)?)?;
+    m.add(
+        "WIND_FIGURES",
+        pyo3::types::PyTuple::new(m.py(), landing::WIND_FIGURES)?,
+    )?;
     m.add("TRUNCATED_CODE", crate::batch::TRUNCATED_CODE)?;
     Ok(())
 }

@@ -114,8 +114,9 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
 
 
 def draw_seed(generator: np.random.Generator) -> int:
-    """The u64 seed of the Rust RNG for one episode, drawn from Gymnasium's ``np_random``."""
-    return int(generator.integers(0, 2**64 - 1, dtype=np.uint64, endpoint=True))
+    """The u64 seed of the Rust RNG for one episode: the next 64 raw bits of Gymnasium's
+    ``np_random`` (its bit generator's output, a few times cheaper than ``integers``)."""
+    return int(generator.bit_generator.random_raw())
 
 
 def as_actions(actions: Any, shape: tuple[int, ...], out: npt.NDArray[np.float64]) -> None:
@@ -213,7 +214,7 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     The 6-DoF trim of the straight descent at ``approach_speed`` on ``glide_slope``
     (crabbed into the crosswind so the track follows the centreline), dispersed uniformly
     within +- ``dispersion`` times: along-track 30 m about ``-start_distance``, cross-track
-    20 m, height 4 m about the glide path, heading 10 deg, airspeed 1 m/s, roll 5 deg, pitch
+    10 m, height 4 m about the glide path, heading 5 deg, airspeed 1 m/s, roll 5 deg, pitch
     2 deg, body rates 0.05 rad/s. Wind: speed uniform in ``wind_speed``, from a direction
     uniform in ``wind_direction``; turbulence of level ``turbulence``.
 
@@ -276,9 +277,9 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         self.render_mode = render_mode
         self.task_config = make_task_config(**kwargs)
         self._task = _core.LandingTask(self.task_config)
-        settings = self.task_config.to_dict()
-        self._turbulence: str = settings["turbulence"]
-        self.metadata = {**self.metadata, "render_fps": settings["control_rate"]}
+        settings: dict[str, Any] = self.task_config.to_dict()
+        self._turbulence = str(settings["turbulence"])
+        self.metadata = {**self.metadata, "render_fps": float(settings["control_rate"])}
         fields = _core.OBSERVATION_FIELDS
         self.observation_space = spaces.Box(
             low=np.array([f[3] for f in fields], dtype=np.float32),

@@ -40,6 +40,12 @@ _OUTCOMES = np.array(list(_core.OUTCOMES) + ["truncated"], dtype=object)
 _REASONS = np.array(list(_core.REASONS) + ["time_limit"], dtype=object)
 
 
+_NONE = np.array(None, dtype=object)
+_GOOD_CODE, _SUCCESS_CODE, _FAIL_CODE = (_core.OUTCOMES.index(o) for o in ("good", "success", "fail"))
+# Crashes judged at a touchdown (the others happen in the air).
+_TOUCHDOWN_CRASH_REASONS = [_core.REASONS.index(r) for r in ("sink", "stall")]
+
+
 def _names(table: npt.NDArray[np.object_], codes: npt.NDArray[np.uint8]) -> npt.NDArray[np.object_]:
     # Code 255 (truncated in the air) maps to the last entry.
     return table[np.minimum(codes, len(table) - 1)]
@@ -58,7 +64,7 @@ class _NativeBatch:
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
             raise ValueError(f"threads must be a non-negative integer (0: all cores), got {threads!r}")
         self.config = make_task_config(**env_kwargs)
-        self.turbulence: str = self.config.to_dict()["turbulence"]
+        self.turbulence = str(self.config.to_dict()["turbulence"])
         n = int(num_envs)
         self.n = n
         self.core = _core.LandingBatch(
@@ -83,24 +89,27 @@ class _NativeBatch:
     def seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         if seed is None:
             return [None] * self.n
-        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        if isinstance(seed, (int, np.integer)):
             return [int(seed) + i for i in range(self.n)]
-        seeds = list(seed)
+        seeds = [None if s is None else int(s) for s in seed]
         if len(seeds) != self.n:
             raise ValueError(f"expected {self.n} seeds, got {len(seeds)}")
         return seeds
 
     def reset(self, seeds: list[int | None], mask: npt.NDArray[np.bool_] | None) -> None:
         """Resets the envs in ``mask`` (all when None); a None seed continues the env's stream."""
-        for i in range(self.n) if mask is None else np.flatnonzero(mask):
+        for i in self._indices(mask):
             if seeds[i] is not None or self.generators[i] is None:
                 self.generators[i] = seeding.np_random(seeds[i])[0]
             self.seeds[i] = draw_seed(self._generator(i))
         self.core.reset(self.seeds, self.obs, self.wind, mask)
         # Pre-draw the seed of each env's next (automatic) reset.
-        for i in range(self.n) if mask is None else np.flatnonzero(mask):
+        for i in self._indices(mask):
             self.seeds[i] = draw_seed(self._generator(i))
         self.started = True
+
+    def _indices(self, mask: npt.NDArray[np.bool_] | None) -> list[int]:
+        return list(range(self.n)) if mask is None else [int(i) for i in np.flatnonzero(mask)]
 
     def _generator(self, i: int) -> np.random.Generator:
         g = self.generators[i]
@@ -125,8 +134,47 @@ class _NativeBatch:
             self.reset_wind,
         )
         if self.reset_mask.any():
-            for i in np.flatnonzero(self.reset_mask):
+            for i in self._indices(self.reset_mask):
                 self.seeds[i] = draw_seed(self._generator(i))
+
+    def step_info(self) -> dict[str, Any]:
+        """Gymnasium's dict-of-arrays info of the last step: the end record for envs that
+        ended, the new episode's wind for envs that were reset (masks ``_name``). A few
+        whole-array operations, whatever N is; empty when nothing ended or reset."""
+        ended = self.terminated | self.truncated
+        reset = self.reset_mask.copy()
+        any_end, any_reset = bool(ended.any()), bool(reset.any())
+        info: dict[str, Any] = {}
+        if not (any_end or any_reset):
+            return info
+        n_end = len(_core.END_FIGURES)
+        if any_end:
+            outcome_codes, reason_codes = self.codes[:, 0], self.codes[:, 1]
+            outcome = np.where(ended, _names(_OUTCOMES, outcome_codes), _NONE)
+            reason = np.where(ended, _names(_REASONS, reason_codes), _NONE)
+            sink, stall = _TOUCHDOWN_CRASH_REASONS
+            landed = (outcome_codes <= _FAIL_CODE) | (reason_codes == sink) | (reason_codes == stall)
+            info.update(
+                outcome=outcome,
+                reason=reason,
+                touchdown=ended & landed,
+                success=ended & (outcome_codes <= _SUCCESS_CODE),
+                good_landing=ended & (outcome_codes == _GOOD_CODE),
+            )
+            figures = np.where(ended[:, None], self.info[:, :n_end], 0.0)
+            for k, name in enumerate(_core.END_FIGURES):
+                info[name] = figures[:, k]
+            for name in ("outcome", "reason", "touchdown", "success", "good_landing", *_core.END_FIGURES):
+                info[f"_{name}"] = ended
+        # An env either ended or was reset in one step: its wind is its episode's.
+        wind = np.where(ended[:, None], self.info[:, n_end:], np.where(reset[:, None], self.reset_wind, 0.0))
+        has_wind = ended | reset
+        for k, name in enumerate(_core.WIND_FIGURES):
+            info[name] = wind[:, k]
+            info[f"_{name}"] = has_wind
+        info["turbulence"] = np.where(has_wind, np.array(self.turbulence, dtype=object), _NONE)
+        info["_turbulence"] = has_wind
+        return info
 
     def end_columns(self, idx: npt.NDArray[np.intp]) -> dict[str, npt.NDArray[Any]]:
         """The end records of envs ``idx`` as columns (one value per env in ``idx``)."""
@@ -244,14 +292,7 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
     ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_], dict[str, Any]]:
         b = self._batch
         b.step(actions)
-        info: dict[str, Any] = {}
-        ended = b.terminated | b.truncated
-        if ended.any():
-            idx = np.flatnonzero(ended)
-            _merge_info(info, b.end_columns(idx), idx, self.num_envs)
-        if b.reset_mask.any():
-            idx = np.flatnonzero(b.reset_mask)
-            _merge_info(info, b.wind_columns(idx, b.reset_wind), idx, self.num_envs)
+        info = b.step_info()
         if self.copy:
             return b.obs.copy(), b.rewards.copy(), b.terminated.copy(), b.truncated.copy(), info
         return b.obs, b.rewards, b.terminated, b.truncated, info
@@ -268,7 +309,7 @@ def _sb3_class() -> type:
     global _SB3_CLASS
     if _SB3_CLASS is not None:
         return _SB3_CLASS
-    from stable_baselines3.common.vec_env import VecEnv as Sb3VecEnv
+    from stable_baselines3.common.vec_env import VecEnv as Sb3VecEnv  # type: ignore[import-not-found, unused-ignore]
 
     class ZagiSB3VecEnv(Sb3VecEnv):  # type: ignore[misc, valid-type]
         """``ZagiLanding-v0`` as a stable-baselines3 ``VecEnv`` over the native batch.
