@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test build bench clean
+.PHONY: demo test lint build bench clean
 
 # A virtual environment with every dependency; the editable install builds the extension.
 $(STAMP): pyproject.toml Cargo.toml
@@ -20,13 +20,18 @@ build: $(STAMP)
 demo: build
 	$(BIN)/zagi demo --out out/demo
 
-test: build
+test: build lint
 	cargo test --release
 	$(BIN)/python -m pytest -q
+
+lint:
+	cargo fmt --check
+	PYO3_PYTHON=$(abspath $(BIN)/python) cargo clippy --all-targets --features python -- -D warnings
 
 bench: build
 	cargo bench --bench flight_core
 	$(BIN)/python benchmarks/simulator_steps.py
+	$(BIN)/python benchmarks/env_throughput.py
 
 clean:
 	rm -rf $(VENV) target out

@@ -66,17 +66,23 @@ impl PyAirframe {
             };
             overrides.push((name, value));
         }
-        Ok(PyAirframe { inner: Airframe::zagi().with_overrides(overrides)? })
+        Ok(PyAirframe {
+            inner: Airframe::zagi().with_overrides(overrides)?,
+        })
     }
 
     #[staticmethod]
     fn zagi() -> Self {
-        PyAirframe { inner: Airframe::zagi() }
+        PyAirframe {
+            inner: Airframe::zagi(),
+        }
     }
 
     #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Self> {
-        Ok(PyAirframe { inner: Airframe::from_toml_file(&path)? })
+        Ok(PyAirframe {
+            inner: Airframe::from_toml_file(&path)?,
+        })
     }
 
     fn to_toml(&self, path: PathBuf) -> PyResult<()> {
@@ -118,7 +124,9 @@ impl PyWind {
     #[pyo3(signature = (steady_ned=(0.0, 0.0, 0.0), turbulence="none", model="mil-f-8785c"))]
     fn new(steady_ned: (f64, f64, f64), turbulence: &str, model: &str) -> PyResult<Self> {
         let steady = Vector3::new(steady_ned.0, steady_ned.1, steady_ned.2);
-        Ok(PyWind { inner: Wind::new(steady, turbulence.parse()?, model.parse()?)? })
+        Ok(PyWind {
+            inner: Wind::new(steady, turbulence.parse()?, model.parse()?)?,
+        })
     }
 
     #[getter]
@@ -171,7 +179,9 @@ impl PySimulator {
         let airframe = airframe.map_or_else(Airframe::zagi, |a| a.inner);
         let wind = wind.map_or_else(Wind::calm, |w| w.inner);
         let seed = seed.unwrap_or_else(rand::random);
-        Ok(PySimulator { inner: AnySimulator::new(kind, airframe, wind, dt, seed)? })
+        Ok(PySimulator {
+            inner: AnySimulator::new(kind, airframe, wind, dt, seed)?,
+        })
     }
 
     #[pyo3(signature = (state, seed=None))]
@@ -210,6 +220,8 @@ impl PySimulator {
 }
 
 /// Dryden gust series (u, v, w) in body axes, m/s, shape (n, 3).
+// The keyword arguments are the documented Python API; a struct would only hide them.
+#[allow(clippy::too_many_arguments)]
 #[pyfunction]
 #[pyo3(signature = (turbulence, va, altitude, duration, dt=0.01, seed=0, model="mil-f-8785c"))]
 fn dryden_gusts<'py>(
@@ -233,11 +245,27 @@ fn dryden_gusts<'py>(
 /// The σ (m/s) and scale lengths (m) of the Dryden model at an altitude.
 #[pyfunction]
 #[pyo3(signature = (turbulence, altitude, model="mil-f-8785c"))]
-fn dryden_parameters<'py>(py: Python<'py>, turbulence: &str, altitude: f64, model: &str) -> PyResult<Bound<'py, PyDict>> {
-    let p = wind::gust_params(turbulence.parse()?, model.parse()?, crate::error::require_finite("altitude", altitude)?);
+fn dryden_parameters<'py>(
+    py: Python<'py>,
+    turbulence: &str,
+    altitude: f64,
+    model: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = wind::gust_params(
+        turbulence.parse()?,
+        model.parse()?,
+        crate::error::require_finite("altitude", altitude)?,
+    );
     to_dict(
         py,
-        &[("sigma_u", p.sigma_u), ("sigma_v", p.sigma_v), ("sigma_w", p.sigma_w), ("l_u", p.l_u), ("l_v", p.l_v), ("l_w", p.l_w)],
+        &[
+            ("sigma_u", p.sigma_u),
+            ("sigma_v", p.sigma_v),
+            ("sigma_w", p.sigma_w),
+            ("l_u", p.l_u),
+            ("l_v", p.l_v),
+            ("l_w", p.l_w),
+        ],
     )
 }
 
@@ -293,14 +321,24 @@ impl PyTrim {
         (self.target.va, self.target.gamma, self.target.radius)
     }
     fn __repr__(&self) -> String {
-        format!("Trim(model={:?}, va={}, gamma={}, radius={})", self.model, self.target.va, self.target.gamma, self.target.radius)
+        format!(
+            "Trim(model={:?}, va={}, gamma={}, radius={})",
+            self.model, self.target.va, self.target.gamma, self.target.radius
+        )
     }
 }
 
 /// Trims a model for airspeed `va` (m/s), flight-path angle `gamma` (rad) and turn radius.
 #[pyfunction(name = "trim")]
 #[pyo3(signature = (va, gamma=0.0, radius=f64::INFINITY, model="six_dof", airframe=None))]
-fn trim_py(py: Python<'_>, va: f64, gamma: f64, radius: f64, model: &str, airframe: Option<PyAirframe>) -> PyResult<PyTrim> {
+fn trim_py(
+    py: Python<'_>,
+    va: f64,
+    gamma: f64,
+    radius: f64,
+    model: &str,
+    airframe: Option<PyAirframe>,
+) -> PyResult<PyTrim> {
     let kind: ModelKind = model.parse()?;
     let airframe = airframe.map_or_else(Airframe::zagi, |a| a.inner);
     let target = TrimTarget { va, gamma, radius };
@@ -311,7 +349,12 @@ fn trim_py(py: Python<'_>, va: f64, gamma: f64, radius: f64, model: &str, airfra
         ModelKind::Coordinated2d => "coordinated_2d",
         ModelKind::PointMass2d => "point_mass_2d",
     };
-    Ok(PyTrim { inner, airframe, target, model })
+    Ok(PyTrim {
+        inner,
+        airframe,
+        target,
+        model,
+    })
 }
 
 /// A linear state-space subsystem ẋ = A x + B u.
@@ -365,10 +408,14 @@ impl PyLinearization {
         self.inner.input_names.clone()
     }
     fn longitudinal(&self) -> PyStateSpace {
-        PyStateSpace { inner: self.inner.longitudinal() }
+        PyStateSpace {
+            inner: self.inner.longitudinal(),
+        }
     }
     fn lateral(&self) -> PyStateSpace {
-        PyStateSpace { inner: self.inner.lateral() }
+        PyStateSpace {
+            inner: self.inner.lateral(),
+        }
     }
     fn transfer_functions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let t = self.inner.transfer_functions();
@@ -387,7 +434,10 @@ impl PyLinearization {
     fn modes<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let mut out = Vec::new();
         for m in self.inner.modes()? {
-            let d = to_dict(py, &[("real", m.real), ("imag", m.imag), ("wn", m.wn), ("zeta", m.zeta)])?;
+            let d = to_dict(
+                py,
+                &[("real", m.real), ("imag", m.imag), ("wn", m.wn), ("zeta", m.zeta)],
+            )?;
             d.set_item("name", m.name)?;
             d.set_item("subsystem", m.subsystem)?;
             d.set_item("time_constant", m.time_constant)?;
@@ -403,7 +453,9 @@ fn linearize_trim(trim: &PyTrim) -> PyResult<PyLinearization> {
     match &trim.inner {
         ModelTrim::SixDof(t) => {
             let model = SixDof::new(trim.airframe.clone());
-            Ok(PyLinearization { inner: crate::linearize::linearize(&model, t) })
+            Ok(PyLinearization {
+                inner: crate::linearize::linearize(&model, t),
+            })
         }
         _ => Err(Error::invalid("trim", format!("linearize needs a six_dof trim, got {}", trim.model)).into()),
     }
@@ -428,7 +480,12 @@ fn solve_care<'py>(
     q: PyReadonlyArray2<'py, f64>,
     r: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (a, b, q, r) = (to_dmatrix("a", &a)?, to_dmatrix("b", &b)?, to_dmatrix("q", &q)?, to_dmatrix("r", &r)?);
+    let (a, b, q, r) = (
+        to_dmatrix("a", &a)?,
+        to_dmatrix("b", &b)?,
+        to_dmatrix("q", &q)?,
+        to_dmatrix("r", &r)?,
+    );
     let x = py.detach(|| crate::control::lqr::solve_care(&a, &b, &q, &r))?;
     Ok(matrix(py, &x))
 }
@@ -443,7 +500,12 @@ fn solve_dare<'py>(
     q: PyReadonlyArray2<'py, f64>,
     r: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (a, b, q, r) = (to_dmatrix("a", &a)?, to_dmatrix("b", &b)?, to_dmatrix("q", &q)?, to_dmatrix("r", &r)?);
+    let (a, b, q, r) = (
+        to_dmatrix("a", &a)?,
+        to_dmatrix("b", &b)?,
+        to_dmatrix("q", &q)?,
+        to_dmatrix("r", &r)?,
+    );
     let x = py.detach(|| crate::control::lqr::solve_dare(&a, &b, &q, &r))?;
     Ok(matrix(py, &x))
 }

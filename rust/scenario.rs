@@ -232,11 +232,59 @@ pub struct Sample {
 
 impl Sample {
     /// Names of the numeric fields, in [`Sample::values`] order (the mode is separate).
-    pub const NAMES: [&'static str; 23] = ["t", "x", "y", "h", "h_ref", "h_dot", "h_dot_ref", "va", "va_ref", "course", "course_ref", "path_error", "phi", "theta", "psi", "alpha", "beta", "p", "q", "r", "delta_e", "delta_a", "delta_t"];
+    pub const NAMES: [&'static str; 23] = [
+        "t",
+        "x",
+        "y",
+        "h",
+        "h_ref",
+        "h_dot",
+        "h_dot_ref",
+        "va",
+        "va_ref",
+        "course",
+        "course_ref",
+        "path_error",
+        "phi",
+        "theta",
+        "psi",
+        "alpha",
+        "beta",
+        "p",
+        "q",
+        "r",
+        "delta_e",
+        "delta_a",
+        "delta_t",
+    ];
 
     /// The numeric fields in [`Sample::NAMES`] order.
     pub fn values(&self) -> [f64; 23] {
-        [self.t, self.x, self.y, self.h, self.h_ref, self.h_dot, self.h_dot_ref, self.va, self.va_ref, self.course, self.course_ref, self.path_error, self.phi, self.theta, self.psi, self.alpha, self.beta, self.p, self.q, self.r, self.delta_e, self.delta_a, self.delta_t]
+        [
+            self.t,
+            self.x,
+            self.y,
+            self.h,
+            self.h_ref,
+            self.h_dot,
+            self.h_dot_ref,
+            self.va,
+            self.va_ref,
+            self.course,
+            self.course_ref,
+            self.path_error,
+            self.phi,
+            self.theta,
+            self.psi,
+            self.alpha,
+            self.beta,
+            self.p,
+            self.q,
+            self.r,
+            self.delta_e,
+            self.delta_a,
+            self.delta_t,
+        ]
     }
 }
 
