@@ -1,7 +1,9 @@
-"""The demo flight: the Zagi released from its level trim into light Dryden turbulence.
+"""The demo: the Zagi released from its level trim into light Dryden turbulence, then
+the PID and LQR autolands compared on the same seeds.
 
-Open loop (trim controls held), 60 s at 100 Hz, so the summary shows how much the gusts
-alone disturb the airframe: airspeed, attitude and altitude excursions.
+The first part is open loop (trim controls held), 60 s at 100 Hz, so the summary shows how
+much the gusts alone disturb the airframe. The second lands with each autopilot in calm
+air and in light turbulence with a 4 m/s crosswind and prints the touchdown figures.
 """
 
 from __future__ import annotations
@@ -71,6 +73,26 @@ def plot(data: np.ndarray, names: list[str], path: Path) -> None:
     plt.close(fig)
 
 
+def landing_table(seeds: range) -> None:
+    from zagi import simulate
+
+    print(f"\nAutoland, {len(seeds)} seeds per row (touchdown means; success per landing.md):")
+    print(f"  {'controller':<10} {'conditions':<30} {'success':>8} {'sink m/s':>9} {'x m':>7} {'|y| m':>7} {'|roll| deg':>11}")
+    for controller in simulate.CONTROLLERS:
+        for turbulence, crosswind in (("none", 0.0), ("light", 4.0)):
+            tds, ok = [], 0
+            for s in seeds:
+                landing = simulate.run("landing", controller, turbulence=turbulence, crosswind=crosswind, seed=s)["landing"]
+                if landing is not None:
+                    tds.append(landing["touchdown"])
+                    ok += landing["verdict"]["success"]
+            def mean(key, f=lambda v: v):
+                return float(np.mean([f(t[key]) for t in tds])) if tds else math.nan
+            cond = f"turbulence {turbulence}, crosswind {crosswind:g}"
+            print(f"  {controller:<10} {cond:<30} {ok / len(seeds):>8.0%} {mean('sink_rate'):>9.2f} "
+                  f"{mean('along_track'):>7.1f} {mean('lateral', abs):>7.2f} {mean('roll', lambda v: abs(math.degrees(v))):>11.1f}")
+
+
 def run_demo(out: Path, seed: int = 1) -> None:
     out.mkdir(parents=True, exist_ok=True)
     meta, data, names = fly(seed)
@@ -87,3 +109,4 @@ def run_demo(out: Path, seed: int = 1) -> None:
         writer.writerows(data.tolist())
     plot(data, names, out / "flight.png")
     print(f"wrote {out / 'flight.csv'} and {out / 'flight.png'}")
+    landing_table(range(seed, seed + 10))
