@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::create_exception;
@@ -269,7 +269,7 @@ fn dryden_parameters<'py>(
     )
 }
 
-fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
 }
 
@@ -461,13 +461,27 @@ fn linearize_trim(trim: &PyTrim) -> PyResult<PyLinearization> {
     }
 }
 
-fn to_dmatrix(name: &str, array: &PyReadonlyArray2<'_, f64>) -> Result<nalgebra::DMatrix<f64>, Error> {
+fn to_dmatrix(name: &str, array: &PyReadonlyArray2<'_, f64>) -> Result<DMatrix<f64>, Error> {
     let view = array.as_array();
     let (rows, cols) = view.dim();
     if rows == 0 || cols == 0 {
         return Err(Error::invalid(name, "must be a non-empty 2-D array"));
     }
-    Ok(nalgebra::DMatrix::from_fn(rows, cols, |i, j| view[(i, j)]))
+    Ok(DMatrix::from_fn(rows, cols, |i, j| view[(i, j)]))
+}
+
+type RiccatiSolver =
+    fn(&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>) -> crate::error::Result<DMatrix<f64>>;
+
+fn riccati<'py>(
+    py: Python<'py>,
+    solver: RiccatiSolver,
+    matrices: [(&str, PyReadonlyArray2<'py, f64>); 4],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let [a, b, q, r] = matrices.map(|(name, m)| to_dmatrix(name, &m));
+    let (a, b, q, r) = (a?, b?, q?, r?);
+    let x = py.detach(|| solver(&a, &b, &q, &r))?;
+    Ok(matrix(py, &x))
 }
 
 /// Stabilizing solution X of the continuous algebraic Riccati equation
@@ -480,14 +494,11 @@ fn solve_care<'py>(
     q: PyReadonlyArray2<'py, f64>,
     r: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (a, b, q, r) = (
-        to_dmatrix("a", &a)?,
-        to_dmatrix("b", &b)?,
-        to_dmatrix("q", &q)?,
-        to_dmatrix("r", &r)?,
-    );
-    let x = py.detach(|| crate::control::lqr::solve_care(&a, &b, &q, &r))?;
-    Ok(matrix(py, &x))
+    riccati(
+        py,
+        crate::control::lqr::solve_care,
+        [("a", a), ("b", b), ("q", q), ("r", r)],
+    )
 }
 
 /// Stabilizing solution X of the discrete algebraic Riccati equation
@@ -500,14 +511,11 @@ fn solve_dare<'py>(
     q: PyReadonlyArray2<'py, f64>,
     r: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (a, b, q, r) = (
-        to_dmatrix("a", &a)?,
-        to_dmatrix("b", &b)?,
-        to_dmatrix("q", &q)?,
-        to_dmatrix("r", &r)?,
-    );
-    let x = py.detach(|| crate::control::lqr::solve_dare(&a, &b, &q, &r))?;
-    Ok(matrix(py, &x))
+    riccati(
+        py,
+        crate::control::lqr::solve_dare,
+        [("a", a), ("b", b), ("q", q), ("r", r)],
+    )
 }
 
 /// Runs one of the thesis' scenarios with the PID or LQR autopilot: time-series columns,
