@@ -28,6 +28,7 @@ pub mod math;
 pub mod model_trim;
 pub mod models;
 pub mod params;
+pub mod policy;
 pub mod scenario;
 pub mod simulator;
 pub mod trim;

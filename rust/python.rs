@@ -568,6 +568,37 @@ fn run_scenario<'py>(
     Ok(result)
 }
 
+/// The PID or LQR autopilot with landing guidance, acting on `ZagiLanding-v0` observations.
+#[pyclass(name = "ReferencePolicy", module = "zagi._core")]
+pub struct PyReferencePolicy {
+    inner: crate::policy::ReferencePolicy,
+}
+
+#[pymethods]
+impl PyReferencePolicy {
+    #[new]
+    fn new(controller: &str, config: &PyLandingTaskConfig) -> PyResult<Self> {
+        let inner = crate::policy::ReferencePolicy::new(controller.parse()?, &config.inner)?;
+        Ok(PyReferencePolicy { inner })
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    fn act<'py>(
+        &mut self,
+        py: Python<'py>,
+        observation: numpy::PyReadonlyArray1<'py, f32>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f32>>> {
+        let obs = observation
+            .as_slice()
+            .map_err(|_| Error::invalid("observation", "must be contiguous"))?;
+        let action = self.inner.act(obs)?;
+        Ok(action.map(|a| a as f32).to_vec().into_pyarray(py))
+    }
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ZagiError", m.py().get_type::<ZagiError>())?;
@@ -584,6 +615,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_care, m)?)?;
     m.add_function(wrap_pyfunction!(solve_dare, m)?)?;
     m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
+    m.add_class::<PyReferencePolicy>()?;
     register_landing(m)?;
     Ok(())
 }

@@ -21,6 +21,7 @@ __all__ = [
     "dryden_gusts",
     "dryden_parameters",
     "linearize",
+    "ReferencePolicy",
     "run_scenario",
     "solve_care",
     "solve_dare",
@@ -385,3 +386,14 @@ def run_scenario(
     autopilot. Returns ``columns`` (name -> float64 array; SI, radians, runway frame),
     ``modes`` (flight mode per sample), ``metrics`` (RMS tracking errors, control effort
     and variation) and ``landing`` (None, or ``touchdown`` figures and ``verdict``)."""
+
+@final
+class ReferencePolicy:
+    """The "pid" or "lqr" autopilot with the landing guidance, acting on one env's
+    ZagiLanding-v0 observations (see zagi.policies)."""
+
+    def __new__(cls, controller: str, config: LandingTaskConfig) -> Self: ...
+    def reset(self) -> None:
+        """Clears the controller state at an episode start."""
+    def act(self, observation: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        """The normalized action (3,) for one observation (23,)."""
