@@ -63,3 +63,6 @@ if "ZagiLanding-v0" not in _gymnasium.registry:
         vector_entry_point="zagi.vector:ZagiLandingVectorEnv",
         max_episode_steps=3000,
     )
+
+# The reference policies (zagi.policies.PidPolicy, zagi.policies.LqrPolicy).
+from zagi import policies  # noqa: E402
