@@ -373,19 +373,7 @@ fn step_chunk(
                 // Truncated in the air: the figures of the final instant.
                 b.codes[2 * i] = TRUNCATED_CODE;
                 b.codes[2 * i + 1] = TRUNCATED_CODE;
-                let t = crate::guidance::touchdown::Touchdown::from_flight(task.flight());
-                let figures = [
-                    t.time,
-                    t.sink_rate,
-                    t.along_track,
-                    t.lateral,
-                    t.roll,
-                    t.pitch,
-                    t.airspeed,
-                    t.ground_speed,
-                    t.crab,
-                    t.course,
-                ];
+                let figures = crate::guidance::touchdown::Touchdown::from_flight(task.flight()).values();
                 info[..END_FIGURES.len()].copy_from_slice(&figures);
             }
         }

@@ -576,18 +576,7 @@ pub struct EpisodeWind {
 }
 
 /// Names of [`EpisodeEnd`]'s numeric record, in [`LandingTask::end_figures`] order.
-pub const END_FIGURES: [&str; 10] = [
-    "time",
-    "sink_rate",
-    "along_track",
-    "lateral",
-    "roll",
-    "pitch",
-    "airspeed",
-    "ground_speed",
-    "crab",
-    "course",
-];
+pub const END_FIGURES: [&str; 10] = Touchdown::NAMES;
 
 /// Names of the wind record, in [`LandingTask::wind_figures`] order.
 pub const WIND_FIGURES: [&str; 6] = [
@@ -1238,21 +1227,7 @@ impl LandingTask {
 
     /// The end record's numbers in [`END_FIGURES`] order (None while the episode runs).
     pub fn end_figures(&self) -> Option<[f64; END_FIGURES.len()]> {
-        self.end.map(|e| {
-            let t = e.figures;
-            [
-                t.time,
-                t.sink_rate,
-                t.along_track,
-                t.lateral,
-                t.roll,
-                t.pitch,
-                t.airspeed,
-                t.ground_speed,
-                t.crab,
-                t.course,
-            ]
-        })
+        self.end.map(|e| e.figures.values())
     }
 
     /// The wind record in [`WIND_FIGURES`] order.

@@ -84,20 +84,39 @@ impl Touchdown {
         }
     }
 
+    /// Field names, in [`Touchdown::values`] order.
+    pub const NAMES: [&'static str; 10] = [
+        "time",
+        "sink_rate",
+        "along_track",
+        "lateral",
+        "roll",
+        "pitch",
+        "airspeed",
+        "ground_speed",
+        "crab",
+        "course",
+    ];
+
+    /// The figures in [`Touchdown::NAMES`] order (SI units, radians).
+    pub fn values(&self) -> [f64; 10] {
+        [
+            self.time,
+            self.sink_rate,
+            self.along_track,
+            self.lateral,
+            self.roll,
+            self.pitch,
+            self.airspeed,
+            self.ground_speed,
+            self.crab,
+            self.course,
+        ]
+    }
+
     /// Name–value pairs (SI units, radians).
     pub fn to_pairs(&self) -> Vec<(&'static str, f64)> {
-        vec![
-            ("time", self.time),
-            ("sink_rate", self.sink_rate),
-            ("along_track", self.along_track),
-            ("lateral", self.lateral),
-            ("roll", self.roll),
-            ("pitch", self.pitch),
-            ("airspeed", self.airspeed),
-            ("ground_speed", self.ground_speed),
-            ("crab", self.crab),
-            ("course", self.course),
-        ]
+        Self::NAMES.into_iter().zip(self.values()).collect()
     }
 }
 
