@@ -1104,9 +1104,8 @@ impl LandingTask {
                 let h_after = -sim.state().pd;
                 if h_before > 0.0 && h_after <= 0.0 {
                     let next = measure(sim);
-                    if let Some(td) = touchdown::detect(&previous, &next) {
-                        let s = previous.h / (previous.h - next.h);
-                        event = Some(Event::Contact(td, previous.lerp(&next, s)));
+                    if let Some(at_contact) = touchdown::contact(&previous, &next) {
+                        event = Some(Event::Contact(Touchdown::from_flight(&at_contact), at_contact));
                         break;
                     }
                 }

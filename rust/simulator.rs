@@ -71,8 +71,7 @@ impl<M: Model> Simulator<M> {
         }
         self.state = self.model.normalize(&state);
         self.time = 0.0;
-        let va = self.model.airspeed(&self.state, &self.air);
-        self.air.gust_body = self.gusts.gust(va, self.model.altitude(&self.state));
+        self.air.gust_body = self.gusts.gust(self.model.altitude(&self.state));
         Ok(())
     }
 

@@ -476,8 +476,8 @@ impl DrydenGusts {
     /// The current body-axis gust (u, v, w) in m/s at `altitude`, without advancing.
     ///
     /// The states are normalized, so the output depends on the altitude (through σ) but not
-    /// on the airspeed; `_va` is accepted so the call mirrors [`DrydenGusts::step`].
-    pub fn gust(&self, _va: f64, altitude: f64) -> Vector3<f64> {
+    /// on the airspeed (which only sets the filters' time constants in [`DrydenGusts::step`]).
+    pub fn gust(&self, altitude: f64) -> Vector3<f64> {
         if self.turbulence == Turbulence::None {
             return Vector3::zeros();
         }
@@ -798,7 +798,7 @@ mod tests {
             for _ in 0..100 {
                 assert_eq!(g.step(20.0, 30.0, 0.01), Vector3::zeros());
             }
-            assert_eq!(g.gust(20.0, 30.0), Vector3::zeros());
+            assert_eq!(g.gust(30.0), Vector3::zeros());
             // No random numbers were drawn.
             let mut after = g.rng.clone();
             let mut before = before;

@@ -120,15 +120,20 @@ impl Touchdown {
     }
 }
 
-/// Contact between two consecutive samples: `Some` when h crosses from above zero to zero
-/// or below, with the figures interpolated at the crossing.
-pub fn detect(previous: &Flight, current: &Flight) -> Option<Touchdown> {
+/// The flight at the instant of ground contact between two consecutive samples: `Some`
+/// when h crosses from above zero to zero or below, linearly interpolated at the crossing.
+pub fn contact(previous: &Flight, current: &Flight) -> Option<Flight> {
     if previous.h > 0.0 && current.h <= 0.0 {
         let s = previous.h / (previous.h - current.h);
-        Some(Touchdown::from_flight(&previous.lerp(current, s)))
+        Some(previous.lerp(current, s))
     } else {
         None
     }
+}
+
+/// The touchdown figures of a [`contact`] between two consecutive samples.
+pub fn detect(previous: &Flight, current: &Flight) -> Option<Touchdown> {
+    contact(previous, current).map(|f| Touchdown::from_flight(&f))
 }
 
 /// Quality class of a touchdown.
