@@ -60,11 +60,16 @@ def test_episode_start_resets_the_controller(policy_cls):
 
 @pytest.mark.parametrize("policy_cls", POLICIES)
 def test_policies_land_in_steady_wind_from_the_observation(policy_cls):
-    # Steady wind of random speed (0-4 m/s) and direction, trimmed start, no turbulence.
-    assert success_rate(policy_cls, 20, turbulence="none", dispersion=0.0) >= 0.9
+    # Steady wind of random speed (0-4 m/s) and direction, the default start dispersion
+    # (position, heading, airspeed, attitude), no turbulence.
+    assert success_rate(policy_cls, 30, turbulence="none") >= 0.9
 
 
-@pytest.mark.xfail(strict=True, reason="the autopilots do not yet handle light turbulence near the ground (see issue notes): 0 of 20 land")
+@pytest.mark.xfail(
+    strict=True,
+    reason="light MIL-F-8785C turbulence is beyond this airframe's lateral authority (see "
+    "test_lateral_gust_limits.py): 2-6 % land",
+)
 @pytest.mark.parametrize("policy_cls", POLICIES)
 def test_policies_land_in_the_default_env(policy_cls):
     assert success_rate(policy_cls, 50) >= 0.9

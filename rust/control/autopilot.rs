@@ -49,8 +49,17 @@
 //!
 //! ## LQR with integral action (autopilot.md "LQR"; book §6 supplement)
 //! The linear models are brought to tracking coordinates:
-//! - lateral z = (v, p, r, φ, χ̃, ∫χ̃) with χ ≈ ψ + v/V_a* (calm-air course of the linear
-//!   model), χ̃ = χ − χ_c, input δa;
+//! - lateral, course tracking: z = (v, p, r, φ, χ̃, ∫χ̃) with χ ≈ ψ + v/V_a* (calm-air
+//!   course of the linear model), χ̃ = χ − χ_c, input δa (orbits, straight cruise);
+//! - lateral, path tracking: z = (v, p, r, φ, χ̃, e_y, ∫e_y) with χ̃ = χ − χ_q from the
+//!   path's course and ė_y = V_g* χ̃, used whenever guidance hands over a straight path
+//!   ([`Commands::path`], the landing centreline). Regulating e_y itself lets the Riccati
+//!   solution place the slow course and path dynamics together: with the vector field on
+//!   top of the course law, the path loop (≈ 0.26 1/s) sat on a course loop of ≈ 0.46 1/s
+//!   and captured the centreline in a lightly damped 16 s oscillation — 68–72 % of the
+//!   dispersed calm-air approaches landed on the strip, against 100 % of 100 with this law;
+//!   e_y is clamped to ±[`LqrDesign::path_capture`] so far from the path the law holds a
+//!   bounded intercept;
 //! - longitudinal z = (Ṽ_a, α̃, q, θ̃, h̃, ∫h̃, ∫Ṽ_a), with (V_a, α) from (u, w) by the linear
 //!   map δV = cos α* δu + sin α* δw, δα = (−sin α* δu + cos α* δw)/V*, inputs (δe, σ).
 //!
@@ -63,7 +72,10 @@
 //! feedback K_φ is weak and *positive* for the Zagi, so the roll limit is imposed instead by
 //! a protection term: past the limit, a roll-attitude loop with the book's roll gains
 //! pushes the wing back ([`LateralLqr::update`]). Integrators run only while their error is
-//! small and the output is unsaturated (conditional integration).
+//! small and the output is unsaturated (conditional integration). The lateral laws feed
+//! back the sideslip velocity against a low-passed wind estimate
+//! ([`crate::control::wind_estimate`]), not the raw air data, whose gust content drove the
+//! aileron bang-bang (±14°, 0.5 Hz) in light turbulence.
 //!
 //! Every designed closed loop (the PID loops closed on the 5-state linear models with
 //! their integrators, and both LQR loops) is checked for stability at construction
@@ -73,6 +85,7 @@ use nalgebra::DMatrix;
 
 use crate::control::lqr::{bryson, lqr};
 use crate::control::pid::{AntiWindup, Pid, PidGains};
+use crate::control::wind_estimate::WindEstimate;
 use crate::control::Flight;
 use crate::error::{require_positive, Error, Result};
 use crate::guidance::wrap_angle;
@@ -131,6 +144,18 @@ pub struct Commands {
     pub pitch_max: f64,
     /// Flight phase.
     pub mode: FlightMode,
+    /// A straight path to hold by its cross-track error (the lateral law then regulates
+    /// the error itself; without it, the law tracks `course`).
+    pub path: Option<PathTrack>,
+}
+
+/// A straight path as the lateral law sees it.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PathTrack {
+    /// Course of the path χ_q (runway frame), rad.
+    pub course: f64,
+    /// Cross-track error e_y (positive right of the path), m.
+    pub cross_track: f64,
 }
 
 impl Commands {
@@ -148,6 +173,7 @@ impl Commands {
             pitch_min: -15f64.to_radians(),
             pitch_max: 20f64.to_radians(),
             mode: FlightMode::Cruise,
+            path: None,
         }
     }
 }
@@ -785,8 +811,15 @@ impl Autopilot for PidAutopilot {
 /// Bryson's maximum deviations of the LQR designs.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct LqrDesign {
-    /// Lateral: v (m/s), p (rad/s), r (rad/s), φ (rad), χ̃ (rad), ∫χ̃ (rad s).
+    /// Lateral, course tracking: v (m/s), p (rad/s), r (rad/s), φ (rad), χ̃ (rad), ∫χ̃ (rad s).
     pub lateral_max: [f64; 6],
+    /// Lateral, path tracking: v (m/s), p (rad/s), r (rad/s), φ (rad), χ̃ (rad) from the
+    /// path's course, e_y (m), ∫e_y (m s).
+    pub path_max: [f64; 7],
+    /// Cross-track error beyond which the path law holds an intercept (e_y is clamped), m.
+    pub path_capture: f64,
+    /// Cross-track error beyond which ∫e_y is frozen, m.
+    pub path_integrate: f64,
     /// Aileron δa, rad.
     pub delta_a_max: f64,
     /// Longitudinal: Ṽ (m/s), α̃ (rad), q (rad/s), θ̃ (rad), h̃ (m), ∫h̃ (m s), ∫Ṽ (m).
@@ -801,12 +834,19 @@ pub struct LqrDesign {
     pub v_integrate: f64,
     /// Whether integrators are frozen in saturation (false only to show windup in tests).
     pub anti_windup: bool,
+    /// Time constant τ_w of the wind estimate, s: the laws feed back the motion relative
+    /// to the wind low-passed with τ_w ([`WindEstimate`]); 0 feeds back the raw air data.
+    pub wind_time_constant: f64,
 }
 
 impl Default for LqrDesign {
     /// Lateral: v 3 m/s, p 1 rad/s, r 1 rad/s, φ 30°, χ̃ 3°, ∫χ̃ 100° s; δa 0.25 rad (a
     /// tighter course weight than 3° or a heavier integral weight than 100° s gave slow
-    /// limit cycles in the orbit; looser ones a radius error of 4–9 m).
+    /// limit cycles in the orbit; looser ones a radius error of 4–9 m). Path: v 3 m/s,
+    /// p 1 rad/s, r 1 rad/s, φ 30°, χ̃ 10°, e_y 10 m, ∫e_y 1000 m s, e_y clamped at 15 m,
+    /// integrated within 5 m (on 100 dispersed calm-air approaches with wind up to 4 m/s,
+    /// e_y weights of 1–3 m rolled the aircraft past 45° in the capture and 5–7 m left
+    /// 3–30 % off the strip; 10–20 m landed 97–100 %). Wind estimate τ_w = 2 s.
     /// Longitudinal: Ṽ 1 m/s, α̃ 0.1 rad, q 1 rad/s, θ̃ 15°, h̃ 1.5 m, ∫h̃ 3 m s, ∫Ṽ 5 m;
     /// δe 0.2 rad, σ 0.3. Integrators run within 20°, 10 m and 5 m/s.
     fn default() -> Self {
@@ -819,6 +859,9 @@ impl Default for LqrDesign {
                 3f64.to_radians(),
                 100f64.to_radians(),
             ],
+            path_max: [3.0, 1.0, 1.0, 30f64.to_radians(), 10f64.to_radians(), 10.0, 1000.0],
+            path_capture: 15.0,
+            path_integrate: 5.0,
             delta_a_max: 0.25,
             longitudinal_max: [1.0, 0.1, 1.0, 15f64.to_radians(), 1.5, 3.0, 5.0],
             longitudinal_input_max: [0.2, 0.3],
@@ -826,6 +869,7 @@ impl Default for LqrDesign {
             h_integrate: 10.0,
             v_integrate: 5.0,
             anti_windup: true,
+            wind_time_constant: 2.0,
         }
     }
 }
@@ -835,10 +879,17 @@ impl Default for LqrDesign {
 /// (see [`PidAutopilot`]).
 #[derive(Debug, Clone)]
 pub struct LateralLqr {
-    /// Gain row K (1×6) on (v, p, r, φ, χ̃, ∫χ̃).
+    /// Gain row K (1×6) on (v, p, r, φ, χ̃, ∫χ̃): course tracking.
     pub k: [f64; 6],
-    /// Closed-loop eigenvalues (re, im).
+    /// Gain row K (1×7) on (v, p, r, φ, χ̃, e_y, ∫e_y): path tracking.
+    pub k_path: [f64; 7],
+    /// Closed-loop eigenvalues (re, im) of the course law.
     pub eigenvalues: Vec<(f64, f64)>,
+    /// Closed-loop eigenvalues (re, im) of the path law.
+    pub path_eigenvalues: Vec<(f64, f64)>,
+    path_capture: f64,
+    path_integrate: f64,
+    path_integrator: f64,
     delta_a_max: f64,
     chi_integrate: f64,
     anti_windup: bool,
@@ -852,6 +903,7 @@ pub struct LateralLqr {
     protect_kp: f64,
     protect_kd: f64,
     integrator: f64,
+    wind: Option<WindEstimate>,
 }
 
 impl LateralLqr {
@@ -865,8 +917,8 @@ impl LateralLqr {
         let q = bryson(&design.lateral_max)?;
         let r = bryson(&[design.delta_a_max])?;
         let sol = lqr(&aa, &bb, &q, &r)?;
-        let eigenvalues = eigenvalues(&(&aa - &bb * &sol.k));
-        require_stable("LQR lateral", &eigenvalues)?;
+        let course_eigenvalues = eigenvalues(&(&aa - &bb * &sol.k));
+        require_stable("LQR lateral", &course_eigenvalues)?;
         let mut k = [0.0; 6];
         for (j, kj) in k.iter_mut().enumerate() {
             *kj = sol.k[(0, j)];
@@ -876,10 +928,32 @@ impl LateralLqr {
                 "lateral LQR design has no roll feedback (K_phi = 0)".into(),
             ));
         }
+        // Path tracking: ė_y = V_g* χ̃ (small angles from the path's course), İ_y = e_y.
+        let vg = lin.trim.target.va * lin.trim.target.gamma.cos();
+        let mut ap = DMatrix::zeros(6, 6);
+        ap.view_mut((0, 0), (5, 5)).copy_from(&a);
+        ap[(5, 4)] = vg;
+        let mut bp = DMatrix::zeros(6, 1);
+        bp.view_mut((0, 0), (5, 1)).copy_from(&b);
+        let mut cp = DMatrix::zeros(1, 6);
+        cp[(0, 5)] = 1.0;
+        let (aap, bbp) = augment(&ap, &bp, &cp);
+        let path = lqr(&aap, &bbp, &bryson(&design.path_max)?, &r)?;
+        let path_eigenvalues = eigenvalues(&(&aap - &bbp * &path.k));
+        require_stable("LQR lateral path", &path_eigenvalues)?;
+        let mut k_path = [0.0; 7];
+        for (j, kj) in k_path.iter_mut().enumerate() {
+            *kj = path.k[(0, j)];
+        }
         let x = &lin.trim.state;
         Ok(LateralLqr {
             k,
-            eigenvalues,
+            k_path,
+            eigenvalues: course_eigenvalues,
+            path_eigenvalues,
+            path_capture: design.path_capture,
+            path_integrate: design.path_integrate,
+            path_integrator: 0.0,
             delta_a_max: SurfaceLimits::new(&lin.airframe, design.delta_a_max).delta_a,
             chi_integrate: design.chi_integrate,
             anti_windup: design.anti_windup,
@@ -893,6 +967,7 @@ impl LateralLqr {
             protect_kp: design.delta_a_max / 15f64.to_radians(),
             protect_kd: 0.1 * design.delta_a_max / 15f64.to_radians(),
             integrator: 0.0,
+            wind: (design.wind_time_constant > 0.0).then(|| WindEstimate::new(design.wind_time_constant, dt)),
         })
     }
 
@@ -904,6 +979,10 @@ impl LateralLqr {
     /// Clears the integrator.
     pub fn reset(&mut self) {
         self.integrator = 0.0;
+        self.path_integrator = 0.0;
+        if let Some(w) = self.wind.as_mut() {
+            w.reset();
+        }
     }
 
     /// Aileron for one sample (allocation-free): the LQR law plus the roll-limit protection
@@ -921,15 +1000,35 @@ impl LateralLqr {
         } else {
             (0.0, 0.0, 0.0, 0.0)
         };
-        let v_air = va * f.beta.sin();
+        // The sideslip velocity against the low-passed wind: the aircraft's own lateral
+        // motion, without the gust that the air data also carry (see `WindEstimate`).
+        let v_air = match self.wind.as_mut() {
+            Some(w) => w.update(f).v,
+            None => va * f.beta.sin(),
+        };
         let roll_limit = c.roll_limit.max(0.0);
-        let da_lqr = da_ref
-            - k[0] * (v_air - v_ref)
-            - k[1] * (f.p - p_ref)
-            - k[2] * (f.r - r_ref)
-            - k[3] * (f.phi - phi_ff)
-            - k[4] * e_chi
-            - k[5] * self.integrator;
+        let da_lqr = match c.path {
+            Some(track) => {
+                let kp = &self.k_path;
+                let e_y = track.cross_track.clamp(-self.path_capture, self.path_capture);
+                -kp[0] * v_air
+                    - kp[1] * f.p
+                    - kp[2] * f.r
+                    - kp[3] * f.phi
+                    - kp[4] * wrap_angle(f.course - track.course)
+                    - kp[5] * e_y
+                    - kp[6] * self.path_integrator
+            }
+            None => {
+                da_ref
+                    - k[0] * (v_air - v_ref)
+                    - k[1] * (f.p - p_ref)
+                    - k[2] * (f.r - r_ref)
+                    - k[3] * (f.phi - phi_ff)
+                    - k[4] * e_chi
+                    - k[5] * self.integrator
+            }
+        };
         // Roll-limit protection: the LQR roll feedback K_φ is small and of either sign (for
         // the Zagi it is positive feedback, see `PidAutopilot`), so the limit cannot be
         // imposed as a clamped roll demand. Past the limit, a roll-attitude loop with the
@@ -943,8 +1042,17 @@ impl LateralLqr {
         let da_unsat = da_lqr + protect;
         let delta_a = da_unsat.clamp(-self.delta_a_max, self.delta_a_max);
         let free = !self.anti_windup || (excess == 0.0 && delta_a == da_unsat);
-        if (!self.anti_windup || e_chi.abs() < self.chi_integrate) && free {
-            self.integrator += self.dt * e_chi;
+        match c.path {
+            Some(track) => {
+                if (!self.anti_windup || track.cross_track.abs() < self.path_integrate) && free {
+                    self.path_integrator += self.dt * track.cross_track;
+                }
+            }
+            None => {
+                if (!self.anti_windup || e_chi.abs() < self.chi_integrate) && free {
+                    self.integrator += self.dt * e_chi;
+                }
+            }
         }
         delta_a
     }
@@ -1207,6 +1315,15 @@ mod tests {
                     "{name} at {target:?}: max Re = {}",
                     loops.max_real()
                 );
+            }
+            for (name, law) in [("pid", &pid.lateral), ("lqr", &lqr.lateral)] {
+                assert_eq!(law.path_eigenvalues.len(), 7, "{name}");
+                let worst = law
+                    .path_eigenvalues
+                    .iter()
+                    .map(|e| e.0)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert!(worst < -1e-3, "{name} path law at {target:?}: max Re = {worst}");
             }
         }
     }

@@ -11,5 +11,6 @@ pub mod autopilot;
 pub mod flight;
 pub mod lqr;
 pub mod pid;
+pub mod wind_estimate;
 
 pub use flight::Flight;

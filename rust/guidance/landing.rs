@@ -43,7 +43,7 @@
 //! the aim point: h_aim = h_f + (x_td − L) tan γ_gs, the glide path then meets the ground
 //! L − x_td before the aim point (it "aims" at the flare, as a pilot does).
 
-use crate::control::autopilot::{Commands, FlightMode};
+use crate::control::autopilot::{Commands, FlightMode, PathTrack};
 use crate::control::Flight;
 use crate::error::{require_positive, Error, Result};
 use crate::guidance::path::StraightLine;
@@ -217,6 +217,10 @@ impl LandingGuidance {
     pub fn update(&mut self, f: &Flight) -> Commands {
         let c = &self.config;
         let lateral = self.line.command(f.x, f.y);
+        let track = PathTrack {
+            course: self.line.course,
+            cross_track: lateral.path_error,
+        };
         if self.flare.is_none() && f.h <= c.flare_height {
             let v = f.vx.max(1.0);
             let tau = c.flare_tau(v) * (f.h.max(0.05) / c.flare_height);
@@ -241,6 +245,7 @@ impl LandingGuidance {
                 pitch_min: c.approach_pitch.0,
                 pitch_max: c.approach_pitch.1,
                 mode: FlightMode::Approach,
+                path: Some(track),
             },
             Some(fl) => {
                 let s = (f.x - fl.x_entry).max(0.0) / (fl.tau * fl.v_entry);
@@ -256,6 +261,7 @@ impl LandingGuidance {
                     pitch_min: c.flare_pitch.0,
                     pitch_max: c.flare_pitch.1,
                     mode: FlightMode::Flare,
+                    path: Some(track),
                 }
             }
         }

@@ -1,0 +1,112 @@
+"""What the rudderless Zagi's lateral axis can do in side gusts: two linear analyses.
+
+Table E.1 gives the Zagi a weathercock derivative C_n_beta = -0.0004 and no rudder, so the
+only yawing moment the pilot has is the ailerons' adverse yaw, fifty times weaker than
+their rolling moment. Two consequences, checked here on the 6-DoF Jacobian at the default
+approach (13 m/s, 4 deg descent):
+
+1. Holding the wings level against a sideslip (the aileron cancels the dihedral moment)
+   adds the adverse yaw of that aileron to the weathercock term: the roll-held
+   sideslip/yaw pair is stable only for C_n_beta > C_n_delta_a * C_l_beta / C_l_delta_a
+   (= +0.00056 for the Zagi). The book's value is below it.
+2. Even a controller that knows the full state *and the gust* (LQR on the lateral model
+   with a first-order Dryden side gust appended as a state) cannot keep the touchdown
+   criteria of landing.md (|lateral| <= 2 m, |roll| <= 10 deg) in light MIL-F-8785C
+   turbulence at 10 m: every Bryson weighting on the grid leaves an RMS cross-track error
+   of metres or an RMS roll of tens of degrees. With a weathercock derivative a few times
+   the critical one the same design holds the centreline to decimetres.
+
+These are the reasons the reference policies' default-env test is an expected failure.
+"""
+
+import math
+
+import numpy as np
+import scipy.linalg as sl
+
+import zagi
+
+BOOK_C_N_BETA = -0.0004
+
+
+def lateral_model(c_n_beta: float):
+    airframe = zagi.Airframe(c_n_beta=c_n_beta)
+    trim = zagi.trim(13.0, gamma=math.radians(-4.0), airframe=airframe)
+    lateral = zagi.linearize(trim).lateral()
+    assert lateral.state_names == ["v", "p", "r", "phi", "psi"]
+    return airframe, trim, lateral.a, lateral.b
+
+
+def critical_c_n_beta() -> float:
+    af = zagi.Airframe().to_dict()
+    return af["c_n_delta_a"] * af["c_ell_beta"] / af["c_ell_delta_a"]
+
+
+def roll_held_eigenvalues(c_n_beta: float) -> np.ndarray:
+    """(v, r) with p = phi = 0 held by the aileron that zeroes the rolling moment."""
+    _, _, a, b = lateral_model(c_n_beta)
+    v, p, r = 0, 1, 2
+    # delta_a = -(A[p, v] v + A[p, r] r) / B[p] keeps p-dot = 0.
+    da = -np.array([a[p, v], a[p, r]]) / b[p, 0]
+    m = np.array(
+        [
+            [a[v, v] + b[v, 0] * da[0], a[v, r] + b[v, 0] * da[1]],
+            [a[r, v] + b[r, 0] * da[0], a[r, r] + b[r, 0] * da[1]],
+        ]
+    )
+    return np.linalg.eigvals(m)
+
+
+def test_the_critical_weathercock_derivative_decides_roll_held_stability():
+    critical = critical_c_n_beta()
+    assert 0.0004 < critical < 0.0007  # +0.00056 for Table E.1
+    assert roll_held_eigenvalues(BOOK_C_N_BETA).real.max() > 0.2
+    assert roll_held_eigenvalues(0.8 * critical).real.max() > 0.0
+    assert roll_held_eigenvalues(1.25 * critical).real.max() < 0.0
+
+
+def full_information_bound(c_n_beta: float) -> dict[str, float]:
+    """The best Gaussian estimate of P(|y| <= 2 m and |phi| <= 10 deg) over a grid of
+    Bryson weights, for LQR with the side gust as a known state, and its RMS figures."""
+    airframe, trim, a, b = lateral_model(c_n_beta)
+    gust = zagi.dryden_parameters("light", 10.0)
+    sigma, length, va = gust["sigma_v"], gust["l_v"], 13.0
+    u, w = trim.state["u"], trim.state["w"]
+    # States (v, p, r, phi, psi, y, v_gust); the gust enters the aerodynamic terms as -v_gust.
+    aa = np.zeros((7, 7))
+    aa[:5, :5] = a
+    aa[:3, 6] = -a[:3, 0]
+    aa[5, 0], aa[5, 3], aa[5, 4] = 1.0, -w, u  # y-dot = v - w phi + u psi (small angles)
+    aa[6, 6] = -va / length
+    bb = np.zeros((7, 1))
+    bb[:5] = b
+    g = np.zeros((7, 1))
+    g[6, 0] = sigma * math.sqrt(2.0 * va / length)
+    best = {"probability": 0.0}
+    for y_max in (0.1, 0.3, 1.0, 3.0):
+        for phi_max in (3.0, 5.0, 10.0, 15.0, 30.0):
+            for da_max in (0.05, 0.15, 0.25):
+                q = np.diag([0, 0, 0, 1 / math.radians(phi_max) ** 2, 0, 1 / y_max**2, 0])
+                r = np.array([[1 / da_max**2]])
+                p = sl.solve_continuous_are(aa, bb, q, r)
+                k = np.linalg.solve(r, bb.T @ p)
+                closed = aa - bb @ k
+                assert np.linalg.eigvals(closed).real.max() < 0
+                x = sl.solve_continuous_lyapunov(closed, -g @ g.T)
+                rms_y, rms_phi = math.sqrt(x[5, 5]), math.degrees(math.sqrt(x[3, 3]))
+                prob = math.erf(2.0 / (rms_y * math.sqrt(2))) * math.erf(10.0 / (rms_phi * math.sqrt(2)))
+                if prob > best["probability"]:
+                    best = {"probability": prob, "rms_y": rms_y, "rms_phi_deg": rms_phi}
+    return best
+
+
+def test_light_turbulence_exceeds_the_book_airframes_lateral_authority():
+    book = full_information_bound(BOOK_C_N_BETA)
+    assert book["probability"] < 0.5, book
+    assert book["rms_y"] > 2.0 or book["rms_phi_deg"] > 10.0, book
+
+
+def test_a_weathercock_derivative_above_the_critical_one_holds_the_centreline():
+    stable = full_information_bound(4.0 * critical_c_n_beta())
+    assert stable["probability"] > 0.95, stable
+    assert stable["rms_y"] < 1.0, stable
