@@ -1,4 +1,4 @@
-"""What the rudderless Zagi's lateral axis can do in side gusts: two linear analyses.
+"""What a linear aileron law can do in side gusts on the rudderless Zagi: two analyses.
 
 Table E.1 gives the Zagi a weathercock derivative C_n_beta = -0.0004 and no rudder, so the
 only yawing moment the pilot has is the ailerons' adverse yaw, fifty times weaker than
@@ -9,14 +9,18 @@ approach (13 m/s, 4 deg descent):
    adds the adverse yaw of that aileron to the weathercock term: the roll-held
    sideslip/yaw pair is stable only for C_n_beta > C_n_delta_a * C_l_beta / C_l_delta_a
    (= +0.00056 for the Zagi). The book's value is below it.
-2. Even a controller that knows the full state *and the gust* (LQR on the lateral model
-   with a first-order Dryden side gust appended as a state) cannot keep the touchdown
-   criteria of landing.md (|lateral| <= 2 m, |roll| <= 10 deg) in light MIL-F-8785C
-   turbulence at 10 m: every Bryson weighting on the grid leaves an RMS cross-track error
-   of metres or an RMS roll of tens of degrees. With a weathercock derivative a few times
-   the critical one the same design holds the centreline to decimetres.
+2. Even a linear aileron law that knows the full lateral state *and the gust* (LQR on the
+   decoupled lateral model with a first-order Dryden side gust appended as a state)
+   cannot keep the touchdown criteria of landing.md (|lateral| <= 2 m, |roll| <= 10 deg)
+   in light MIL-F-8785C turbulence at 10 m: every Bryson weighting on the grid leaves an
+   RMS cross-track error of metres or an RMS roll of tens of degrees. With a weathercock
+   derivative a few times the critical one the same design holds the centreline to
+   decimetres.
 
-These are the reasons the reference policies' default-env test is an expected failure.
+This bounds the design family of the reference autopilots (linear lateral laws on the
+decoupled lateral model, aileron only), not the airframe: the learned PPO policy, which
+is nonlinear and uses all three controls together, holds the centreline to about half a
+metre in the same turbulence (see the evaluation table in the README).
 """
 
 import math
@@ -100,7 +104,7 @@ def full_information_bound(c_n_beta: float) -> dict[str, float]:
     return best
 
 
-def test_light_turbulence_exceeds_the_book_airframes_lateral_authority():
+def test_light_turbulence_exceeds_what_a_linear_aileron_law_can_hold():
     book = full_information_bound(BOOK_C_N_BETA)
     assert book["probability"] < 0.5, book
     assert book["rms_y"] > 2.0 or book["rms_phi_deg"] > 10.0, book

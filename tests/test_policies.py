@@ -67,8 +67,8 @@ def test_policies_land_in_steady_wind_from_the_observation(policy_cls):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="light MIL-F-8785C turbulence is beyond this airframe's lateral authority (see "
-    "test_lateral_gust_limits.py): 2-6 % land",
+    reason="in light MIL-F-8785C turbulence the linear lateral laws cannot hold the centreline "
+    "(test_lateral_gust_limits.py bounds their design family): 2-6 % land",
 )
 @pytest.mark.parametrize("policy_cls", POLICIES)
 def test_policies_land_in_the_default_env(policy_cls):

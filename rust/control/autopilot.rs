@@ -1006,7 +1006,6 @@ impl LateralLqr {
             Some(w) => w.update(f).v,
             None => va * f.beta.sin(),
         };
-        let roll_limit = c.roll_limit.max(0.0);
         let da_lqr = match c.path {
             Some(track) => {
                 let kp = &self.k_path;
@@ -1033,6 +1032,7 @@ impl LateralLqr {
         // the Zagi it is positive feedback, see `PidAutopilot`), so the limit cannot be
         // imposed as a clamped roll demand. Past the limit, a roll-attitude loop with the
         // book's roll gains (k_pφ = δa_max/15°, rate damping) pushes the wing back.
+        let roll_limit = c.roll_limit.max(0.0);
         let excess = f.phi - f.phi.clamp(-roll_limit, roll_limit);
         let protect = if excess != 0.0 {
             -self.protect_kp * excess - self.protect_kd * f.p
