@@ -846,11 +846,13 @@ mod tests {
     }
 
     /// The 50-seed Monte Carlo of the brief (light turbulence, 4 m/s crosswind, success in
-    /// ≥ 90 % of runs). It does not pass: see the report in the module docs of
-    /// `control::autopilot` / the helper's report for the measured rates. Run with
+    /// ≥ 90 % of runs). It does not pass: PID 12 %, LQR 4 % (off the strip and hard
+    /// landings). The linear lateral laws cannot hold the centreline in these gusts
+    /// (tests/test_lateral_gust_limits.py bounds their design family), while the learned
+    /// policy can, so a better classical law exists. Run with
     /// `cargo test --release --lib scenario -- --ignored --nocapture`.
     #[test]
-    #[ignore = "fails: measured success rates are far below 90 % (lateral control of the rudderless, directionally unstable Zagi in light Dryden turbulence)"]
+    #[ignore = "fails: PID 12 %, LQR 4 % of 50 (the linear lateral laws cannot hold the centreline in light Dryden turbulence)"]
     fn turbulent_crosswind_landings_succeed_in_ninety_percent_of_seeds() {
         let seeds: Vec<u64> = (0..50).collect();
         let mut rates = Vec::new();

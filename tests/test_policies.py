@@ -73,3 +73,11 @@ def test_policies_land_in_steady_wind_from_the_observation(policy_cls):
 @pytest.mark.parametrize("policy_cls", POLICIES)
 def test_policies_land_in_the_default_env(policy_cls):
     assert success_rate(policy_cls, 50) >= 0.9
+
+
+@pytest.mark.parametrize("policy_cls", POLICIES)
+def test_an_env_that_is_not_the_landing_task_is_refused(policy_cls):
+    with pytest.raises(ValueError, match="ZagiLanding-v0"):
+        policy_cls(gym.make("Pendulum-v1"))
+    with pytest.raises(ValueError, match="either env or"):
+        policy_cls(gym.make("ZagiLanding-v0"), turbulence="none")

@@ -253,7 +253,9 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       naming glide_slope and the steepest feasible value.
     - ``approach_speed=13.0``: m/s, 5 to 30, above the stall.
     - ``dispersion=1.0``: scale of the start dispersion, 0 to 3 (0: on the trim, on the path).
-    - ``start_distance=300.0``: m before the aim point, 100 to 1000.
+    - ``start_distance=300.0``: m before the aim point, 100 to 1000; with the full
+      dispersion the lowest start must stay above the ground, which needs about 140 m on
+      the default 4° glide slope (shorter distances raise ``ValueError`` saying so).
     - ``control_rate=50.0``: Hz, 5 to 500.
     - ``substeps=None``: RK4 sub-steps per action; None picks the fewest that integrate
       at 100 Hz or finer (finer than 100 Hz is required).
@@ -423,7 +425,8 @@ def _draw(fig: Any, trajectory: list[list[float]], glide_path: tuple[float, floa
     now = t[-1]
     h_aim, tan_gs = glide_path
     x_lo = min(float(x.min()), -50.0) - 10.0
-    xs = np.array([x_lo, 60.0])
+    # Enough points that the path's meeting with the ground (h_aim / tan_gs) is drawn as a kink.
+    xs = np.linspace(x_lo, 60.0, 200)
     side.plot(xs, np.maximum(h_aim - xs * tan_gs, 0.0), "--", color="tab:green", lw=1, label="glide path")
     side.axhline(0.0, color="saddlebrown", lw=2)
     side.plot(x, h, color="tab:blue", lw=1.5, label="flight")

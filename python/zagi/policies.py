@@ -29,7 +29,10 @@ class _ReferencePolicy:
         if env is not None and task_kwargs:
             raise ValueError("give either env or the task's keyword arguments, not both")
         if env is not None:
-            self._config = env.unwrapped.task_config
+            config = getattr(env.unwrapped, "task_config", None)
+            if not isinstance(config, _core.LandingTaskConfig):
+                raise ValueError(f"env must be a ZagiLanding-v0 env (single or vector), got {env!r}")
+            self._config = config
         else:
             self._config = make_task_config(**task_kwargs)
         self._policies: list[_core.ReferencePolicy] = []
