@@ -17,8 +17,9 @@ $(STAMP): pyproject.toml Cargo.toml
 build: $(STAMP)
 	$(BIN)/maturin develop --release --quiet
 
+# The main job: PID vs LQR vs the shipped PPO model on identical seeded landings.
 demo: build
-	$(BIN)/zagi demo --out out/demo
+	$(BIN)/zagi evaluate --episodes 20 --out out/demo/evaluate
 
 test: build lint
 	cargo test --release

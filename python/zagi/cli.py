@@ -3,6 +3,8 @@
     zagi demo      a 6-DoF flight from trim in light turbulence: summary and plot
     zagi trim      trim (and optionally the flight modes) of any model
     zagi simulate  the thesis' simulations with the PID or LQR autopilot
+    zagi train     PPO on ZagiLanding-v0 from a config (agents/ppo.toml)
+    zagi evaluate  PID, LQR and PPO on identical seeded landings over turbulence x crosswind
 """
 
 from __future__ import annotations
@@ -10,10 +12,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shlex
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 import zagi
+
+T = TypeVar("T")
 
 
 def _trim_report(args: argparse.Namespace) -> dict:
@@ -100,6 +107,47 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    from zagi import train
+
+    config = train.load_config(train.DEFAULT_CONFIG if args.config is None else Path(args.config), args.set)
+    command = "zagi " + " ".join(shlex.quote(a) for a in (args.argv or []))
+    record = train.train(config, Path(args.out), logs=None if args.logs is None else Path(args.logs),
+                         progress=not args.no_progress, verbose=not args.quiet, command=command)
+    final = record["final_eval"]
+    print(f"trained {record['timesteps']} steps in {record['wall_time_s']:.0f} s "
+          f"({record['train_steps_per_s']:.0f} steps/s); final evaluation on {final['episodes']} episodes: "
+          f"success {final['success_rate']:.0%}, good {final['good_rate']:.0%}, return {final['return_mean']:.2f}")
+    print(f"wrote the model, its normalization statistics, config and learning curve to {args.out}")
+    return 0
+
+
+def _list(text: str, convert: Callable[[str], T], name: str) -> list[T]:
+    try:
+        return [convert(v.strip()) for v in text.split(",") if v.strip()]
+    except ValueError as e:
+        raise ValueError(f"{name}: cannot read {text!r} ({e})") from e
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from zagi import evaluate
+
+    document = evaluate.evaluate(
+        Path(args.out),
+        policies=_list(args.policies, str, "policies"),
+        turbulence=_list(args.turbulence, str, "turbulence"),
+        crosswinds=_list(args.crosswind, float, "crosswind"),
+        episodes=args.episodes,
+        seed=args.seed,
+        model=None if args.model is None else Path(args.model),
+        tracks=args.trajectories,
+        progress=not args.no_progress,
+    )
+    print(evaluate.markdown_table(document))
+    print(f"wrote results.json, results.md, episodes.csv and the plots to {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="zagi", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -126,11 +174,34 @@ def build_parser() -> argparse.ArgumentParser:
     trim.add_argument("--modes", action="store_true", help="also print the flight modes (six_dof)")
     trim.add_argument("--json", action="store_true", help="print JSON for scripts")
     trim.set_defaults(func=cmd_trim)
+
+    tr = sub.add_parser("train", help="PPO on ZagiLanding-v0 from a config file")
+    tr.add_argument("--config", default=None, help="the TOML hyperparameter file (default: the repository's agents/ppo.toml)")
+    tr.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="override one config entry (TOML value), e.g. --set run.total_timesteps=200_000")
+    tr.add_argument("--out", default="out/train/ppo", help="folder for the model, its statistics and learning curve")
+    tr.add_argument("--logs", default=None, help="folder for TensorBoard logs and checkpoints (default out/train/<out name>)")
+    tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    tr.add_argument("--quiet", action="store_true", help="no line per evaluation")
+    tr.set_defaults(func=cmd_train)
+
+    ev = sub.add_parser("evaluate", help="PID, LQR and PPO on identical seeded landings over a condition grid")
+    ev.add_argument("--policies", default="pid,lqr,ppo", help="comma-separated: pid, lqr, ppo")
+    ev.add_argument("--episodes", type=int, default=100, help="episodes per cell and policy")
+    ev.add_argument("--turbulence", default="none,light,moderate", help="level(s), comma-separated: none, light, moderate, severe")
+    ev.add_argument("--crosswind", default="0,2,4,6", help="steady crosswind(s) from the right, m/s, comma-separated")
+    ev.add_argument("--seed", type=int, default=0, help="episode k of every cell is reset with seed + k")
+    ev.add_argument("--model", default=None, help="PPO model folder (default: the shipped agents/ppo_zagi_landing)")
+    ev.add_argument("--trajectories", type=int, default=3, help="episodes per policy drawn in trajectories.png")
+    ev.add_argument("--out", default="out/evaluate", help="folder for results.json, results.md, episodes.csv and plots")
+    ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ev.set_defaults(func=cmd_evaluate)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         return args.func(args)
     except (ValueError, zagi.ZagiError) as err:

@@ -1,0 +1,558 @@
+"""PPO training on ``ZagiLanding-v0`` (``zagi train``) and the learned policy's loader.
+
+PPO (stable-baselines3) trains on the native vector env through the SB3 adapter
+(``zagi.vector.sb3_vec_env``), wrapped in ``VecMonitor`` (episode returns for the logs) and,
+if the config says so, ``VecNormalize`` (running observation and return statistics, saved
+next to the model). Every hyperparameter is in a TOML file (``agents/ppo.toml``); nothing
+here chooses one.
+
+Output folder (``--out``): ``model.zip``, ``vecnormalize.pkl`` (when normalizing),
+``config.toml`` (the effective config, overrides applied), ``training.json`` (command,
+steps, wall time, final evaluation, versions), ``learning_curve.csv`` and
+``learning_curve.png``. Logs folder (``--logs``): TensorBoard event files (``tb/``),
+checkpoints (``checkpoints/``) and the best evaluated model (``best/``).
+
+Evaluation during training flies ``eval.episodes`` landings with the deterministic policy
+on a separate vector env reset with seeds ``eval.seed + k``, the same episodes at every
+evaluation, through ``zagi.evaluate.run_episodes`` (the path ``zagi evaluate`` scores PPO
+on); the success rate is the share of ``info["success"]`` at the episodes' ends.
+
+Repeatability: ``run.seed`` seeds PPO (Python, numpy and torch generators, the action
+space) and the training envs (env i gets ``seed + i``); with ``run.torch_threads = 1`` on
+the CPU a run is repeated bit for bit. Evaluation draws from no generator that training
+uses, so it does not change the run.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import pickle
+import platform
+import shutil
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef, import-not-found, unused-ignore]
+
+__all__ = [
+    "DEFAULT_CONFIG",
+    "SHIPPED_MODEL",
+    "PpoPolicy",
+    "TrainConfig",
+    "check_model_dir",
+    "config_from_dict",
+    "config_to_toml",
+    "load_config",
+    "parse_override",
+    "train",
+]
+
+_ROOT = Path(__file__).resolve().parents[2]
+#: The config of the shipped model.
+DEFAULT_CONFIG = _ROOT / "agents" / "ppo.toml"
+#: The shipped model's folder (model.zip, vecnormalize.pkl, config.toml, training.json).
+SHIPPED_MODEL = _ROOT / "agents" / "ppo_zagi_landing"
+
+MODEL_FILE = "model.zip"
+NORMALIZE_FILE = "vecnormalize.pkl"
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """The training settings, one field per TOML entry (``section.key``)."""
+
+    # [run]
+    seed: int
+    total_timesteps: int
+    torch_threads: int
+    device: str
+    keep: str
+    # [vec]
+    n_envs: int
+    max_episode_steps: int
+    threads: int
+    # [ppo]
+    n_steps: int
+    batch_size: int
+    n_epochs: int
+    learning_rate: float
+    learning_rate_schedule: str
+    gamma: float
+    gae_lambda: float
+    clip_range: float
+    ent_coef: float
+    vf_coef: float
+    max_grad_norm: float
+    net_arch_pi: list[int]
+    net_arch_vf: list[int]
+    activation: str
+    log_std_init: float
+    # [normalize]
+    normalize: bool
+    norm_obs: bool
+    norm_reward: bool
+    clip_obs: float
+    clip_reward: float
+    # [eval]
+    eval_freq: int
+    eval_episodes: int
+    eval_seed: int
+    # [checkpoint]
+    checkpoint_freq: int
+    # [env]: ZagiLanding-v0's keyword arguments
+    env: dict[str, Any] = field(default_factory=dict)
+
+
+# (section, key) -> (dataclass field, kind); kinds are checked in _check.
+_FIELDS: dict[tuple[str, str], tuple[str, str]] = {
+    ("run", "seed"): ("seed", "int>=0"),
+    ("run", "total_timesteps"): ("total_timesteps", "int>0"),
+    ("run", "torch_threads"): ("torch_threads", "int>0"),
+    ("run", "device"): ("device", "device"),
+    ("run", "keep"): ("keep", "keep"),
+    ("vec", "n_envs"): ("n_envs", "int>0"),
+    ("vec", "max_episode_steps"): ("max_episode_steps", "int>0"),
+    ("vec", "threads"): ("threads", "int>=0"),
+    ("ppo", "n_steps"): ("n_steps", "int>0"),
+    ("ppo", "batch_size"): ("batch_size", "int>1"),
+    ("ppo", "n_epochs"): ("n_epochs", "int>0"),
+    ("ppo", "learning_rate"): ("learning_rate", "float>0"),
+    ("ppo", "learning_rate_schedule"): ("learning_rate_schedule", "schedule"),
+    ("ppo", "gamma"): ("gamma", "fraction>0"),
+    ("ppo", "gae_lambda"): ("gae_lambda", "fraction"),
+    ("ppo", "clip_range"): ("clip_range", "float>0"),
+    ("ppo", "ent_coef"): ("ent_coef", "float>=0"),
+    ("ppo", "vf_coef"): ("vf_coef", "float>=0"),
+    ("ppo", "max_grad_norm"): ("max_grad_norm", "float>0"),
+    ("ppo", "net_arch_pi"): ("net_arch_pi", "layers"),
+    ("ppo", "net_arch_vf"): ("net_arch_vf", "layers"),
+    ("ppo", "activation"): ("activation", "activation"),
+    ("ppo", "log_std_init"): ("log_std_init", "float"),
+    ("normalize", "enabled"): ("normalize", "bool"),
+    ("normalize", "observations"): ("norm_obs", "bool"),
+    ("normalize", "rewards"): ("norm_reward", "bool"),
+    ("normalize", "clip_obs"): ("clip_obs", "float>0"),
+    ("normalize", "clip_reward"): ("clip_reward", "float>0"),
+    ("eval", "freq"): ("eval_freq", "int>0"),
+    ("eval", "episodes"): ("eval_episodes", "int>0"),
+    ("eval", "seed"): ("eval_seed", "int>=0"),
+    ("checkpoint", "freq"): ("checkpoint_freq", "int>0"),
+}
+_SECTIONS = {s for s, _ in _FIELDS} | {"env"}
+_ACTIVATIONS = ("tanh", "relu")
+_SCHEDULES = ("constant", "linear")
+
+
+_NUMBER_RULES: dict[str, tuple[Any, str]] = {
+    "float": (lambda v: True, "a finite number"),
+    "float>0": (lambda v: v > 0, "a number > 0"),
+    "float>=0": (lambda v: v >= 0, "a number >= 0"),
+    "fraction": (lambda v: 0 <= v <= 1, "a number in [0, 1]"),
+    "fraction>0": (lambda v: 0 < v <= 1, "a number in (0, 1]"),
+}
+_INT_BOUNDS = {"int>=0": 0, "int>0": 1, "int>1": 2}
+_CHOICES = {"activation": _ACTIVATIONS, "schedule": _SCHEDULES, "device": ("cpu", "cuda", "auto"), "keep": ("best", "final")}
+
+
+def _check(name: str, kind: str, value: Any) -> Any:
+    """The value of TOML entry ``name`` if it is of ``kind``; otherwise ValueError naming it."""
+    is_int = isinstance(value, int) and not isinstance(value, bool)
+    if kind in _INT_BOUNDS:
+        bound = _INT_BOUNDS[kind]
+        if not is_int or value < bound:
+            raise ValueError(f"{name} must be an integer >= {bound}, got {value!r}")
+        return int(value)
+    if kind in _NUMBER_RULES:
+        test, rule = _NUMBER_RULES[kind]
+        if not ((is_int or isinstance(value, float)) and math.isfinite(value) and test(value)):
+            raise ValueError(f"{name} must be {rule}, got {value!r}")
+        return float(value)
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ValueError(f"{name} must be true or false, got {value!r}")
+        return value
+    if kind == "layers":
+        if not isinstance(value, list) or not value or any(isinstance(v, bool) or not isinstance(v, int) or v < 1 for v in value):
+            raise ValueError(f"{name} must be a non-empty list of positive layer widths, got {value!r}")
+        return [int(v) for v in value]
+    if value not in _CHOICES[kind]:
+        raise ValueError(f"{name} must be one of {', '.join(_CHOICES[kind])}, got {value!r}")
+    return value
+
+
+def config_from_dict(data: dict[str, Any]) -> TrainConfig:
+    """A checked config from the TOML document's tables; every field must be given."""
+    values: dict[str, Any] = {}
+    for section, table in data.items():
+        if section not in _SECTIONS:
+            raise ValueError(f"{section}: unknown section; expected {', '.join(sorted(_SECTIONS))}")
+        if not isinstance(table, dict):
+            raise ValueError(f"{section} must be a table ([{section}]), got {table!r}")
+        if section == "env":
+            continue
+        for key, value in table.items():
+            if (section, key) not in _FIELDS:
+                known = ", ".join(k for s, k in _FIELDS if s == section)
+                raise ValueError(f"{section}.{key}: unknown field; [{section}] has {known}")
+            attr, kind = _FIELDS[(section, key)]
+            values[attr] = _check(f"{section}.{key}", kind, value)
+    missing = [f"{s}.{k}" for (s, k), (attr, _) in _FIELDS.items() if attr not in values]
+    if missing:
+        raise ValueError(f"{', '.join(missing)}: missing field(s)")
+    env = dict(data.get("env", {}))
+    _check_env(env)
+    config = TrainConfig(**values, env=env)
+    rollout = config.n_steps * config.n_envs
+    if rollout % config.batch_size != 0 or config.batch_size > rollout:
+        raise ValueError(
+            f"ppo.batch_size must divide the rollout (ppo.n_steps x vec.n_envs = {rollout}), got {config.batch_size}"
+        )
+    return config
+
+
+def _check_env(env: dict[str, Any]) -> None:
+    from zagi.env import make_task_config
+
+    if "airframe" in env:
+        raise ValueError("env.airframe: a config file cannot give an airframe (only the default Zagi)")
+    try:
+        make_task_config(**env)
+    except TypeError as e:
+        raise ValueError(f"env: {e}") from e
+    except ValueError as e:
+        raise ValueError(f"env: {e}") from e
+
+
+def parse_override(text: str) -> tuple[str, str, Any]:
+    """``section.key=value`` (value in TOML syntax) as (section, key, value)."""
+    name, sep, raw = text.partition("=")
+    section, dot, key = name.strip().partition(".")
+    if not sep or not dot or not section or not key:
+        raise ValueError(f"set: expected section.key=value, got {text!r}")
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"set: {name.strip()}: the value {raw.strip()!r} is not a TOML value ({e})") from e
+    return section, key, value
+
+
+def load_config(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> TrainConfig:
+    """Reads and checks a training config; ``overrides`` are ``section.key=value`` texts."""
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except FileNotFoundError as e:
+        raise ValueError(f"config: no file {path}") from e
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"config: {path} is not valid TOML ({e})") from e
+    for text in overrides:
+        section, key, value = parse_override(text)
+        data.setdefault(section, {})
+        if not isinstance(data[section], dict):
+            raise ValueError(f"{section} must be a table, got {data[section]!r}")
+        data[section][key] = value
+    return config_from_dict(data)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise ValueError(f"cannot write {value!r} to TOML")
+
+
+def config_to_toml(config: TrainConfig) -> str:
+    """The config as a TOML document that ``load_config`` reads back."""
+    values = asdict(config)
+    lines: list[str] = []
+    for section in ("run", "vec", "ppo", "normalize", "eval", "checkpoint"):
+        lines.append(f"[{section}]")
+        lines += [f"{key} = {_toml_value(values[attr])}" for (s, key), (attr, _) in _FIELDS.items() if s == section]
+        lines.append("")
+    lines.append("[env]")
+    lines += [f"{key} = {_toml_value(value)}" for key, value in config.env.items() if value is not None]
+    return "\n".join(lines) + "\n"
+
+
+# -- the learned policy ---------------------------------------------------------------------
+def check_model_dir(path: Path) -> None:
+    """ValueError naming the model unless ``path`` holds a trained model."""
+    if not (Path(path) / MODEL_FILE).is_file():
+        raise ValueError(f"model: no trained PPO model at {path} ({MODEL_FILE} missing); train one with `zagi train`")
+
+
+class PpoPolicy:
+    """A trained PPO policy with stable-baselines3's ``predict`` protocol, applying the
+    observation normalization it was trained with; so ``zagi evaluate`` scores it on the
+    path it scores PidPolicy and LqrPolicy on."""
+
+    def __init__(self, model: Any, normalizer: Any = None) -> None:
+        """``model``: an SB3 PPO model; ``normalizer``: its ``VecNormalize`` (or None)."""
+        self.model = model
+        self.normalizer = normalizer
+
+    @classmethod
+    def load(cls, path: Path = SHIPPED_MODEL, device: str = "cpu") -> PpoPolicy:
+        """Loads ``model.zip`` and, if present, ``vecnormalize.pkl`` from the folder ``path``."""
+        from stable_baselines3 import PPO
+
+        check_model_dir(path)
+        # The schedules are only for training; replacing them avoids unpickling closures
+        # that may not load across Python versions.
+        custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
+        model = PPO.load(Path(path) / MODEL_FILE, device=device, custom_objects=custom)
+        normalizer = None
+        stats = Path(path) / NORMALIZE_FILE
+        if stats.is_file():
+            with open(stats, "rb") as f:
+                normalizer = pickle.load(f)
+        return cls(model, normalizer)
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, Any]:
+        """Actions for one observation (23,) or a batch (n, 23); deterministic by default."""
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is not None:
+            obs = self.normalizer.normalize_obs(obs)
+        action, state = self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        return action.astype(np.float32), state
+
+
+# -- training -------------------------------------------------------------------------------
+_CURVE_COLUMNS = ("timesteps", "wall_time_s", "success_rate", "good_rate", "return_mean", "return_std",
+                  "steps_mean", "train_return_mean")
+
+
+def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: bool) -> Any:
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from zagi.evaluate import run_episodes
+
+    class LandingEvalCallback(BaseCallback):  # type: ignore[misc, unused-ignore]
+        """Evaluates at the start, every ``eval.freq`` steps and at the end; writes the
+        learning curve as it goes and keeps the best model (by success, then return)."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.rows: list[dict[str, float]] = []
+            self.eval_time = 0.0
+            self._next = 0
+            self._start = time.perf_counter()
+            self._best: tuple[float, float] = (-1.0, -math.inf)
+            self.best_row: dict[str, float] | None = None
+
+        def _on_training_start(self) -> None:
+            self._start = time.perf_counter()
+            self._evaluate()
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self._next:
+                self._evaluate()
+            return True
+
+        def _on_training_end(self) -> None:
+            if not self.rows or self.rows[-1]["timesteps"] != self.num_timesteps:
+                self._evaluate()
+
+        def _evaluate(self) -> None:
+            t0 = time.perf_counter()
+            policy = PpoPolicy(self.model, self.model.get_vec_normalize_env())
+            seeds = range(config.eval_seed, config.eval_seed + config.eval_episodes)
+            e = run_episodes(policy, list(seeds), config.env, max_episode_steps=config.max_episode_steps)
+            buffer = self.model.ep_info_buffer
+            row = {
+                "timesteps": float(self.num_timesteps),
+                "wall_time_s": time.perf_counter() - self._start,
+                "success_rate": e.success_rate,
+                "good_rate": e.good_rate,
+                "return_mean": float(e.returns.mean()),
+                "return_std": float(e.returns.std()),
+                "steps_mean": float(e.steps.mean()),
+                "train_return_mean": float(np.mean([ep["r"] for ep in buffer])) if buffer else math.nan,
+            }
+            self.rows.append(row)
+            for key in ("success_rate", "good_rate", "return_mean", "steps_mean"):
+                self.logger.record(f"eval/{key}", row[key])
+            _write_curve(out / "learning_curve.csv", self.rows)
+            score = (row["success_rate"], row["return_mean"])
+            if score > self._best:
+                self._best = score
+                self.best_row = row
+                best.mkdir(parents=True, exist_ok=True)
+                self.model.save(best / MODEL_FILE)
+                normalizer = self.model.get_vec_normalize_env()
+                if normalizer is not None:
+                    normalizer.save(str(best / NORMALIZE_FILE))
+            if verbose:
+                print(f"eval at {self.num_timesteps} steps: success {row['success_rate']:.0%}, good "
+                      f"{row['good_rate']:.0%}, return {row['return_mean']:.2f}", flush=True)
+            self._next = (self.num_timesteps // config.eval_freq + 1) * config.eval_freq
+            self.eval_time += time.perf_counter() - t0
+
+    return LandingEvalCallback()
+
+
+def _write_curve(path: Path, rows: list[dict[str, float]]) -> None:
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=_CURVE_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def plot_learning_curve(path: Path, rows: list[dict[str, float]]) -> None:
+    """Success and good-landing rates, and the evaluation return, against training steps."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 3.8), layout="constrained")
+    FigureCanvasAgg(fig)
+    rate, ret = fig.subplots(1, 2)
+    steps = np.array([r["timesteps"] for r in rows]) / 1e6
+    rate.plot(steps, [100 * r["success_rate"] for r in rows], "o-", label="success")
+    rate.plot(steps, [100 * r["good_rate"] for r in rows], "s--", label="good landing")
+    rate.set(xlabel="training steps (millions)", ylabel="% of evaluation episodes", ylim=(-3, 103), title="evaluation rates")
+    rate.legend()
+    mean = np.array([r["return_mean"] for r in rows])
+    std = np.array([r["return_std"] for r in rows])
+    ret.plot(steps, mean, "o-", label="evaluation (deterministic)")
+    ret.fill_between(steps, mean - std, mean + std, alpha=0.2)
+    ret.plot(steps, [r["train_return_mean"] for r in rows], "--", label="training episodes")
+    ret.set(xlabel="training steps (millions)", ylabel="episode return", title="return")
+    ret.legend()
+    fig.savefig(path, dpi=110)
+
+
+def _versions() -> dict[str, str]:
+    import gymnasium
+    import stable_baselines3
+    import torch
+
+    import zagi
+
+    return {"python": platform.python_version(), "torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__,
+            "gymnasium": gymnasium.__version__, "numpy": np.__version__, "zagi": zagi.__version__}
+
+
+def train(
+    config: TrainConfig,
+    out: Path,
+    *,
+    logs: Path | None = None,
+    progress: bool = True,
+    verbose: bool = True,
+    command: str | None = None,
+) -> dict[str, Any]:
+    """Trains PPO as ``config`` says, writes the model folder ``out`` and returns the
+    training record (also ``out/training.json``)."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from zagi.vector import sb3_vec_env
+
+    out = Path(out)
+    logs = Path("out") / "train" / out.name if logs is None else Path(logs)
+    out.mkdir(parents=True, exist_ok=True)
+    logs.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(config.torch_threads)
+
+    venv: Any = VecMonitor(sb3_vec_env(config.n_envs, max_episode_steps=config.max_episode_steps,
+                                       threads=config.threads, **config.env))
+    if config.normalize:
+        venv = VecNormalize(venv, norm_obs=config.norm_obs, norm_reward=config.norm_reward, clip_obs=config.clip_obs,
+                            clip_reward=config.clip_reward, gamma=config.gamma)
+    lr: Any = config.learning_rate
+    if config.learning_rate_schedule == "linear":
+        lr = _linear(config.learning_rate)
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        learning_rate=lr,
+        n_steps=config.n_steps,
+        batch_size=config.batch_size,
+        n_epochs=config.n_epochs,
+        gamma=config.gamma,
+        gae_lambda=config.gae_lambda,
+        clip_range=config.clip_range,
+        ent_coef=config.ent_coef,
+        vf_coef=config.vf_coef,
+        max_grad_norm=config.max_grad_norm,
+        policy_kwargs={
+            "net_arch": {"pi": config.net_arch_pi, "vf": config.net_arch_vf},
+            "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[config.activation],
+            "log_std_init": config.log_std_init,
+        },
+        tensorboard_log=str(logs / "tb"),
+        seed=config.seed,
+        device=config.device,
+        verbose=0,
+    )
+    evaluation = _make_eval_callback(config, out, logs / "best", verbose)
+    checkpoints = CheckpointCallback(
+        save_freq=max(config.checkpoint_freq // config.n_envs, 1),
+        save_path=str(logs / "checkpoints"),
+        name_prefix="ppo",
+        save_vecnormalize=config.normalize,
+    )
+    start = time.perf_counter()
+    model.learn(config.total_timesteps, callback=CallbackList([evaluation, checkpoints]), progress_bar=progress,
+                tb_log_name="ppo")
+    wall = time.perf_counter() - start
+
+    # The kept model is the last one or the best evaluated one (with its statistics).
+    kept = evaluation.best_row if config.keep == "best" else None
+    if kept is not None:
+        shutil.copyfile(logs / "best" / MODEL_FILE, out / MODEL_FILE)
+    else:
+        model.save(out / MODEL_FILE)
+    if not config.normalize:
+        # PpoPolicy.load applies any statistics it finds: none may survive from an earlier run.
+        (out / NORMALIZE_FILE).unlink(missing_ok=True)
+    elif kept is not None:
+        shutil.copyfile(logs / "best" / NORMALIZE_FILE, out / NORMALIZE_FILE)
+    else:
+        venv.save(str(out / NORMALIZE_FILE))
+    (out / "config.toml").write_text(config_to_toml(config))
+    plot_learning_curve(out / "learning_curve.png", evaluation.rows)
+    final = evaluation.rows[-1]
+    record = {
+        "command": command or f"{Path(sys.argv[0]).name} {' '.join(sys.argv[1:])}".strip(),
+        "timesteps": int(model.num_timesteps),
+        "wall_time_s": round(wall, 1),
+        "eval_time_s": round(evaluation.eval_time, 1),
+        "train_steps_per_s": round(model.num_timesteps / max(wall - evaluation.eval_time, 1e-9), 1),
+        "final_eval": {"episodes": config.eval_episodes, "seeds": [config.eval_seed, config.eval_seed + config.eval_episodes - 1],
+                       **{k: final[k] for k in ("success_rate", "good_rate", "return_mean", "return_std")}},
+        "best_eval_success_rate": max(r["success_rate"] for r in evaluation.rows),
+        "kept": {"model": "best" if kept is not None else "final",
+                 **{k: (kept or final)[k] for k in ("timesteps", "success_rate", "good_rate", "return_mean")}},
+        "device": str(model.device),
+        "versions": _versions(),
+        "config": asdict(config),
+    }
+    (out / "training.json").write_text(json.dumps(record, indent=1, allow_nan=False, default=str) + "\n")
+    return record
+
+
+def _linear(initial: float) -> Any:
+    def schedule(progress_remaining: float) -> float:
+        # SB3 passes the remaining fraction of training, from 1 down to 0.
+        return progress_remaining * initial
+
+    return schedule

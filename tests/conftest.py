@@ -1,0 +1,44 @@
+"""Fixtures shared across test files: one tiny PPO training run per session."""
+
+from pathlib import Path
+
+import pytest
+
+# A few thousand steps of the shipped config, on short approaches (150 m) so episodes end soon.
+TINY = [
+    "run.total_timesteps=2048",
+    "vec.n_envs=4",
+    "ppo.n_steps=256",
+    "ppo.batch_size=256",
+    "ppo.n_epochs=2",
+    "eval.freq=1024",
+    "eval.episodes=4",
+    "checkpoint.freq=1024",
+    "env.start_distance=150.0",
+]
+
+
+def train_cli(out: Path, logs: Path, extra: list[str] = ()) -> int:
+    from zagi import cli
+    from zagi.train import DEFAULT_CONFIG
+
+    args = ["train", "--config", str(DEFAULT_CONFIG), "--out", str(out), "--logs", str(logs), "--no-progress", "--quiet"]
+    for text in [*TINY, *extra]:
+        args += ["--set", text]
+    return cli.main(args)
+
+
+@pytest.fixture(scope="session")
+def tiny_model(tmp_path_factory):
+    """One tiny training run through ``zagi train``, shared by every test of the session
+    (test_train, test_evaluate): the model folder."""
+    base = tmp_path_factory.getbasetemp() / "tiny_ppo"
+    out = base / "model"
+    pytest.importorskip("torch")
+    pytest.importorskip("stable_baselines3")
+    if not (out / "model.zip").is_file():
+        import torch
+
+        torch.set_num_threads(1)
+        assert train_cli(out, base / "logs") == 0
+    return out

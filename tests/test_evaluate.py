@@ -1,0 +1,161 @@
+"""``zagi evaluate``: the grid, its outputs and identical episodes for every policy."""
+
+import csv
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import zagi
+from zagi import cli
+from zagi.env import ZagiLandingEnv
+from zagi.evaluate import TOUCHDOWN_FIGURES, Cell, cell_kwargs, run_episodes
+from zagi.policies import LqrPolicy, PidPolicy
+
+pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+
+
+PNG = b"\x89PNG\r\n\x1a\n"
+STAT_KEYS = {"n", "mean", "std", "p5", "p50", "p95", "abs_mean", "abs_p95"}
+POLICY_KEYS = {"episodes", "success_rate", "good_rate", "touchdown_rate", "outcomes", "reasons", "touchdown",
+               "control_effort", "control_variation", "return", "steps"}
+
+
+class ConstantPolicy:
+    """Holds one action: a known control effort and no control variation."""
+
+    def __init__(self, action):
+        self.action = np.asarray(action, dtype=np.float32)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        return np.tile(self.action, (len(observation), 1)), None
+
+
+@pytest.fixture(scope="module")
+def grid(tiny_model, tmp_path_factory):
+    out = tmp_path_factory.mktemp("evaluate")
+    argv = ["evaluate", "--policies", "pid,lqr,ppo", "--episodes", "3", "--turbulence", "none,light", "--crosswind",
+            "0,4", "--seed", "7", "--trajectories", "2", "--model", str(tiny_model), "--out", str(out), "--no-progress"]
+    import torch
+
+    torch.set_num_threads(1)
+    rc = cli.main(argv)
+    assert rc == 0
+    return out
+
+
+def test_evaluate_writes_the_table_json_csv_and_plots(grid, capsys):
+    for name in ("touchdowns.png", "sink_rate.png", "success_rate.png", "trajectories.png"):
+        assert (grid / name).read_bytes()[:8] == PNG, name
+    table = (grid / "results.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| ") and not line.startswith("| turbulence")]
+    assert len(rows) == 2 * 2 * 3
+    assert "success" in table.splitlines()[0] and "sink p95" in table.splitlines()[0]
+    assert {r.split("|")[3].strip() for r in rows} == {"pid", "lqr", "ppo"}
+
+
+def test_the_json_schema(grid):
+    doc = json.loads((grid / "results.json").read_text())
+    assert doc["episodes_per_cell"] == 3 and doc["seeds"] == [7, 8, 9]
+    assert doc["policies"] == ["pid", "lqr", "ppo"]
+    assert doc["model"]["timesteps"] >= 2048 and doc["model"]["command"].startswith("zagi train")
+    assert doc["conditions"]["turbulence"] == ["none", "light"] and doc["conditions"]["crosswind"] == [0.0, 4.0]
+    assert [(c["turbulence"], c["crosswind"]) for c in doc["cells"]] == [("none", 0.0), ("none", 4.0), ("light", 0.0), ("light", 4.0)]
+    for cell in doc["cells"]:
+        assert set(cell["policies"]) == {"pid", "lqr", "ppo"}
+        for r in cell["policies"].values():
+            assert set(r) == POLICY_KEYS
+            assert r["episodes"] == 3 and sum(r["outcomes"].values()) == 3 and sum(r["reasons"].values()) == 3
+            for key in ("success_rate", "good_rate", "touchdown_rate"):
+                assert 0.0 <= r[key] <= 1.0
+            assert r["good_rate"] <= r["success_rate"] <= r["touchdown_rate"]
+            assert set(r["touchdown"]) == set(TOUCHDOWN_FIGURES)
+            landed = round(r["touchdown_rate"] * 3)
+            for stats in r["touchdown"].values():
+                assert set(stats) == STAT_KEYS and stats["n"] == landed
+                assert (stats["mean"] is None) == (landed == 0)
+            if landed:
+                sink = r["touchdown"]["sink_rate"]
+                assert sink["p5"] <= sink["p50"] <= sink["p95"] and sink["mean"] > 0
+            for key in ("control_effort", "control_variation", "return", "steps"):
+                assert set(r[key]) == STAT_KEYS and r[key]["n"] == 3 and math.isfinite(r[key]["mean"])
+
+
+def test_every_policy_flies_the_same_episodes(grid):
+    with open(grid / "episodes.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 3 * 4 * 3
+    episode_keys = ["seed", "start_x", "start_y", "start_h", "start_va", "wind_speed", "wind_direction", "crosswind",
+                    "headwind", "turbulence"]
+    by_policy = {}
+    for r in rows:
+        by_policy.setdefault(r["policy"], {})[(r["cell_turbulence"], float(r["cell_crosswind"]), int(r["episode"]))] = r
+    reference = by_policy["pid"]
+    for name in ("lqr", "ppo"):
+        assert by_policy[name].keys() == reference.keys()
+        for key, r in by_policy[name].items():
+            assert [r[k] for k in episode_keys] == [reference[key][k] for k in episode_keys], (name, key)
+    # The episodes are those of single envs reset with the recorded seeds: the start of each.
+    starts = {}
+    for (turbulence, crosswind, k), r in reference.items():
+        env = ZagiLandingEnv(**cell_kwargs(Cell(turbulence, crosswind)))
+        obs, info = env.reset(seed=int(r["seed"]))
+        decoded = zagi.decode_observation(obs)
+        assert float(r["start_x"]) == pytest.approx(decoded["x"], abs=1e-6)
+        assert float(r["start_h"]) == pytest.approx(decoded["h"], abs=1e-6)
+        assert float(r["crosswind"]) == pytest.approx(info["crosswind"]) == pytest.approx(crosswind, abs=1e-9)
+        assert r["turbulence"] == turbulence
+        starts.setdefault((turbulence, crosswind), set()).add(r["start_x"])
+    assert all(len(s) == 3 for s in starts.values())  # three seeds, three different starts
+
+
+def test_run_episodes_matches_single_env_episodes():
+    kwargs = cell_kwargs(Cell("light", 2.0))
+    seeds = [3, 4]
+    batch = run_episodes(PidPolicy(**kwargs), seeds, kwargs)
+    for k, seed in enumerate(seeds):
+        env = gym.make("ZagiLanding-v0", **kwargs)
+        policy = PidPolicy(env)
+        obs, _ = env.reset(seed=seed)
+        start, done, total, steps = True, False, 0.0, 0
+        while not done:
+            action, _ = policy.predict(obs, episode_start=np.array([start]))
+            start = False
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += reward
+            steps += 1
+            done = terminated or truncated
+        assert batch.end["outcome"][k] == info["outcome"] and batch.steps[k] == steps
+        assert batch.end["sink_rate"][k] == info["sink_rate"] and batch.returns[k] == pytest.approx(total, abs=1e-9)
+
+
+def test_control_effort_and_variation():
+    kwargs = {"turbulence": "none", "start_distance": 150.0}
+    e = run_episodes(ConstantPolicy([0.5, -0.5, 0.0]), [0, 1], kwargs)
+    # Elevator 0.5, aileron -0.5, throttle (0 + 1) / 2 = 0.5: RMS 0.5; constant: no variation.
+    np.testing.assert_allclose(e.effort, 0.5)
+    np.testing.assert_array_equal(e.variation, 0.0)
+    lqr = run_episodes(LqrPolicy(**kwargs), [0, 1], kwargs, tracks=1)
+    assert (lqr.variation > 0).all() and len(lqr.tracks) == 1 and lqr.tracks[0].shape == (lqr.steps[0] + 1, 3)
+    assert lqr.start.tolist() == e.start.tolist()
+
+
+@pytest.mark.parametrize(
+    "flags, field",
+    [
+        (["--policies", "pid,dqn"], "policies"),
+        (["--policies", "pid,pid"], "policies"),
+        (["--turbulence", "stormy"], "turbulence"),
+        (["--crosswind", "fast"], "crosswind"),
+        (["--crosswind", "-2"], "crosswind"),
+        (["--episodes", "0"], "episodes"),
+        (["--policies", "ppo", "--model", "/nonexistent/model"], "model"),
+    ],
+)
+def test_bad_flags_are_named(flags, field, tmp_path, capsys):
+    rc = cli.main(["evaluate", *flags, "--out", str(tmp_path), "--no-progress"])
+    assert rc == 2
+    assert field in capsys.readouterr().err

@@ -1,0 +1,140 @@
+"""PPO training (``zagi train``), its config, the learned-policy loader and the shipped model."""
+
+import csv
+import json
+import math
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+
+from zagi import cli  # noqa: E402
+from zagi.evaluate import run_episodes  # noqa: E402
+from zagi.train import DEFAULT_CONFIG, SHIPPED_MODEL, PpoPolicy, load_config  # noqa: E402
+
+from conftest import TINY, train_cli  # noqa: E402
+
+def test_train_cli_writes_a_loadable_model_with_its_statistics(tiny_model):
+    for name in ("model.zip", "vecnormalize.pkl", "config.toml", "training.json", "learning_curve.csv", "learning_curve.png"):
+        assert (tiny_model / name).is_file(), name
+    logs = tiny_model.parent / "logs"
+    assert list((logs / "tb").rglob("events.out.tfevents.*")), "TensorBoard logs"
+    checkpoints = sorted(p.name for p in (logs / "checkpoints").iterdir())
+    assert any(n.endswith("_steps.zip") for n in checkpoints) and any("vecnormalize" in n for n in checkpoints)
+    assert (logs / "best" / "model.zip").is_file()
+
+    record = json.loads((tiny_model / "training.json").read_text())
+    assert record["command"].startswith("zagi train --config")
+    assert record["timesteps"] >= 2048 and record["wall_time_s"] > 0 and record["train_steps_per_s"] > 0
+    assert 0.0 <= record["final_eval"]["success_rate"] <= 1.0
+    # The saved config is the effective one (overrides applied) and loads back.
+    saved = load_config(tiny_model / "config.toml")
+    assert saved == load_config(DEFAULT_CONFIG, TINY)
+    assert record["config"]["n_envs"] == saved.n_envs == 4
+
+    policy = PpoPolicy.load(tiny_model)
+    assert policy.normalizer is not None and policy.normalizer.obs_rms.mean.shape == (23,)
+    episodes = run_episodes(policy, [0, 1], {"start_distance": 150.0})
+    assert set(episodes.end["outcome"]) <= {"good", "success", "fail", "crash", "out_of_corridor", "diverged", "truncated"}
+    obs = np.zeros((5, 23), dtype=np.float32)
+    actions, state = policy.predict(obs)
+    assert actions.shape == (5, 3) and actions.dtype == np.float32 and state is None
+    assert np.all(np.abs(actions) <= 1.0)
+    single, _ = policy.predict(obs[0])
+    np.testing.assert_allclose(single, actions[0], atol=1e-6)  # a batch of one rounds differently
+    # The saved normalization is applied: the same as normalizing by hand.
+    raw, _ = policy.model.predict(policy.normalizer.normalize_obs(obs), deterministic=True)
+    np.testing.assert_array_equal(actions, raw.astype(np.float32))
+
+
+def test_learning_curve_has_an_evaluation_at_the_start_every_freq_and_the_end(tiny_model):
+    with open(tiny_model / "learning_curve.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["timesteps"]) for r in rows] == [0.0, 1024.0, 2048.0]
+    for r in rows:
+        assert 0.0 <= float(r["success_rate"]) <= 1.0 and 0.0 <= float(r["good_rate"]) <= 1.0
+        assert math.isfinite(float(r["return_mean"]))
+    assert (tiny_model / "learning_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_fixed_seed_repeats_the_run(tiny_model, tmp_path):
+    import torch
+
+    assert train_cli(tmp_path / "again", tmp_path / "logs") == 0
+    first = PpoPolicy.load(tiny_model).model.policy.state_dict()
+    second = PpoPolicy.load(tmp_path / "again").model.policy.state_dict()
+    assert first.keys() == second.keys()
+    for name in first:
+        assert torch.equal(first[name], second[name]), name
+    curve = [(tmp_path / "again" / "learning_curve.csv"), (tiny_model / "learning_curve.csv")]
+    columns = ("success_rate", "return_mean", "train_return_mean")
+    a, b = ([[r[c] for c in columns] for r in csv.DictReader(open(p))] for p in curve)
+    assert a == b
+    # Another seed trains another policy.
+    assert train_cli(tmp_path / "other", tmp_path / "logs_other", ["run.seed=7"]) == 0
+    third = PpoPolicy.load(tmp_path / "other").model.policy.state_dict()
+    assert any(not torch.equal(first[n], third[n]) for n in first)
+
+
+def test_the_shipped_config_is_complete_and_within_the_budget():
+    config = load_config(DEFAULT_CONFIG)
+    assert config.total_timesteps <= 5_000_000
+    assert config.normalize and config.torch_threads == 1
+    assert (config.n_steps * config.n_envs) % config.batch_size == 0
+
+
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("ppo.gamma=1.5", "ppo.gamma"),
+        ("ppo.learning_rate=-1e-3", "ppo.learning_rate"),
+        ("ppo.learning_rate=\"fast\"", "ppo.learning_rate"),
+        ("ppo.batch_size=1000", "ppo.batch_size"),
+        ("ppo.net_arch_pi=[64, 0]", "ppo.net_arch_pi"),
+        ("ppo.activation=\"elu\"", "ppo.activation"),
+        ("ppo.momentum=0.9", "ppo.momentum"),
+        ("vec.n_envs=0", "vec.n_envs"),
+        ("vec.n_envs=true", "vec.n_envs"),
+        ("run.device=\"tpu\"", "run.device"),
+        ("normalize.enabled=1", "normalize.enabled"),
+        ("eval.episodes=0", "eval.episodes"),
+        ("schedule.lr=1", "schedule"),
+        ("env.glide_slope=0.5", "glide_slope"),
+        ("env.glideslope=0.05", "glideslope"),
+        ("gamma=0.9", "set"),
+    ],
+)
+def test_bad_config_fields_raise_value_error_naming_them(override, field):
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        load_config(DEFAULT_CONFIG, [override])
+
+
+def test_missing_config_fields_are_named(tmp_path):
+    text = DEFAULT_CONFIG.read_text().replace("gae_lambda = 0.95", "")
+    (tmp_path / "c.toml").write_text(text)
+    with pytest.raises(ValueError, match=r"ppo\.gae_lambda.*missing"):
+        load_config(tmp_path / "c.toml")
+    with pytest.raises(ValueError, match="config"):
+        load_config(tmp_path / "absent.toml")
+
+
+def test_train_cli_reports_config_errors(tmp_path, capsys):
+    rc = cli.main(["train", "--config", str(DEFAULT_CONFIG), "--set", "ppo.gamma=2", "--out", str(tmp_path)])
+    assert rc == 2
+    assert "ppo.gamma" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(not (SHIPPED_MODEL / "model.zip").is_file(), reason=f"no shipped model at {SHIPPED_MODEL} yet")
+def test_the_shipped_model_lands_in_the_default_env():
+    import torch
+
+    torch.set_num_threads(1)
+    record = json.loads((SHIPPED_MODEL / "training.json").read_text())
+    assert record["timesteps"] <= 5_000_000 + 100_000 and record["command"].startswith("zagi train")
+    load_config(SHIPPED_MODEL / "config.toml")
+    episodes = run_episodes(PpoPolicy.load(SHIPPED_MODEL), list(range(30)), {})
+    assert episodes.success_rate >= 0.9, Counter(str(o) for o in episodes.end["reason"])
