@@ -138,3 +138,25 @@ def test_the_shipped_model_lands_in_the_default_env():
     load_config(SHIPPED_MODEL / "config.toml")
     episodes = run_episodes(PpoPolicy.load(SHIPPED_MODEL), list(range(30)), {})
     assert episodes.success_rate >= 0.9, Counter(str(o) for o in episodes.end["reason"])
+
+
+def test_a_turbulence_mix_trains_on_equal_shares_seeded_as_one_batch():
+    from zagi.train import training_vec_env
+    from zagi.vector import sb3_vec_env
+
+    config = load_config(DEFAULT_CONFIG, [*TINY, "vec.turbulence_mix=['none', 'light']"])
+    venv = training_vec_env(config)
+    assert venv.num_envs == 4 and [p.num_envs for p in venv.parts] == [2, 2]
+    assert [p._batch.turbulence for p in venv.parts] == ["none", "light"]
+    venv.seed(5)
+    obs = venv.reset()
+    for part, (level, offset) in zip(venv.parts, [("none", 0), ("light", 2)]):
+        alone = sb3_vec_env(2, turbulence=level, start_distance=150.0)
+        alone.seed(5 + offset)
+        np.testing.assert_array_equal(obs[offset : offset + 2], alone.reset())
+    obs, rewards, dones, infos = venv.step(np.zeros((4, 3), dtype=np.float32))
+    assert obs.shape == (4, 23) and rewards.shape == (4,) and len(infos) == 4
+    with pytest.raises(ValueError, match="vec.turbulence_mix"):
+        load_config(DEFAULT_CONFIG, [*TINY, "vec.turbulence_mix=['none', 'light', 'moderate']"])
+    with pytest.raises(ValueError, match="vec.turbulence_mix"):
+        load_config(DEFAULT_CONFIG, [*TINY, "vec.turbulence_mix=['gale']"])

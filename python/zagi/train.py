@@ -81,6 +81,7 @@ class TrainConfig:
     n_envs: int
     max_episode_steps: int
     threads: int
+    turbulence_mix: list[str]
     # [ppo]
     n_steps: int
     batch_size: int
@@ -123,6 +124,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("vec", "n_envs"): ("n_envs", "int>0"),
     ("vec", "max_episode_steps"): ("max_episode_steps", "int>0"),
     ("vec", "threads"): ("threads", "int>=0"),
+    ("vec", "turbulence_mix"): ("turbulence_mix", "levels"),
     ("ppo", "n_steps"): ("n_steps", "int>0"),
     ("ppo", "batch_size"): ("batch_size", "int>1"),
     ("ppo", "n_epochs"): ("n_epochs", "int>0"),
@@ -150,6 +152,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
 }
 _SECTIONS = {s for s, _ in _FIELDS} | {"env"}
 _ACTIVATIONS = ("tanh", "relu")
+_LEVELS = ("none", "light", "moderate", "severe")
 _SCHEDULES = ("constant", "linear")
 
 
@@ -181,6 +184,10 @@ def _check(name: str, kind: str, value: Any) -> Any:
         if not isinstance(value, bool):
             raise ValueError(f"{name} must be true or false, got {value!r}")
         return value
+    if kind == "levels":
+        if not isinstance(value, list) or any(v not in _LEVELS for v in value):
+            raise ValueError(f"{name} must be a list of turbulence levels ({', '.join(_LEVELS)}), got {value!r}")
+        return list(value)
     if kind == "layers":
         if not isinstance(value, list) or not value or any(isinstance(v, bool) or not isinstance(v, int) or v < 1 for v in value):
             raise ValueError(f"{name} must be a non-empty list of positive layer widths, got {value!r}")
@@ -212,6 +219,10 @@ def config_from_dict(data: dict[str, Any]) -> TrainConfig:
     env = dict(data.get("env", {}))
     _check_env(env)
     config = TrainConfig(**values, env=env)
+    if config.turbulence_mix and (config.n_envs % len(config.turbulence_mix) != 0 or "turbulence" in env):
+        raise ValueError(
+            "vec.turbulence_mix: vec.n_envs must be a multiple of its length, and env.turbulence must not be set beside it"
+        )
     rollout = config.n_steps * config.n_envs
     if rollout % config.batch_size != 0 or config.batch_size > rollout:
         raise ValueError(
@@ -464,16 +475,13 @@ def train(
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from zagi.vector import sb3_vec_env
-
     out = Path(out)
     logs = Path("out") / "train" / out.name if logs is None else Path(logs)
     out.mkdir(parents=True, exist_ok=True)
     logs.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(config.torch_threads)
 
-    venv: Any = VecMonitor(sb3_vec_env(config.n_envs, max_episode_steps=config.max_episode_steps,
-                                       threads=config.threads, **config.env))
+    venv: Any = VecMonitor(training_vec_env(config))
     if config.normalize:
         venv = VecNormalize(venv, norm_obs=config.norm_obs, norm_reward=config.norm_reward, clip_obs=config.clip_obs,
                             clip_reward=config.clip_reward, gamma=config.gamma)
@@ -548,6 +556,86 @@ def train(
     }
     (out / "training.json").write_text(json.dumps(record, indent=1, allow_nan=False, default=str) + "\n")
     return record
+
+
+def training_vec_env(config: TrainConfig) -> Any:
+    """The SB3 VecEnv that PPO trains on: one native batch of ``vec.n_envs`` landings of
+    ``[env]``, or with ``vec.turbulence_mix`` equal shares of the envs at each listed level
+    (the same ``[env]`` otherwise), side by side in one VecEnv."""
+    from zagi.vector import sb3_vec_env
+
+    levels = config.turbulence_mix or [None]
+    share = config.n_envs // len(levels)
+    parts = [
+        sb3_vec_env(share, max_episode_steps=config.max_episode_steps, threads=config.threads,
+                    **config.env, **({} if level is None else {"turbulence": level}))
+        for level in levels
+    ]
+    return parts[0] if len(parts) == 1 else _concatenated(parts)
+
+
+def _concatenated(parts: list[Any]) -> Any:
+    """Several SB3 VecEnvs with the same spaces as one: env i of part k is env
+    ``offset_k + i``; ``seed(s)`` seeds it with ``s + offset_k + i``, as one batch would."""
+    from stable_baselines3.common.vec_env import VecEnv
+
+    class ConcatenatedVecEnv(VecEnv):  # type: ignore[misc, valid-type]
+        def __init__(self) -> None:
+            self.parts = parts
+            self.offsets = np.cumsum([0] + [p.num_envs for p in parts])
+            super().__init__(int(self.offsets[-1]), parts[0].observation_space, parts[0].action_space)
+
+        def seed(self, seed: int | None = None) -> list[int | None]:
+            if seed is None:
+                seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
+            out: list[int | None] = []
+            for part, offset in zip(self.parts, self.offsets):
+                out += part.seed(seed + int(offset))
+            return out
+
+        def reset(self) -> np.ndarray:
+            obs = np.concatenate([p.reset() for p in self.parts])
+            self.reset_infos = [info for p in self.parts for info in p.reset_infos]
+            return obs
+
+        def step_async(self, actions: np.ndarray) -> None:
+            for part, lo, hi in zip(self.parts, self.offsets[:-1], self.offsets[1:]):
+                part.step_async(actions[lo:hi])
+
+        def step_wait(self) -> Any:
+            results = [p.step_wait() for p in self.parts]
+            self.reset_infos = [info for p in self.parts for info in p.reset_infos]
+            obs, rewards, dones = (np.concatenate([r[j] for r in results]) for j in range(3))
+            return obs, rewards, dones, [info for r in results for info in r[3]]
+
+        def close(self) -> None:
+            for p in self.parts:
+                p.close()
+
+        def _split(self, indices: Any) -> list[tuple[Any, list[int]]]:
+            wanted = range(self.num_envs) if indices is None else ([indices] if isinstance(indices, int) else indices)
+            return [(p, [i - int(lo) for i in wanted if lo <= i < hi])
+                    for p, lo, hi in zip(self.parts, self.offsets[:-1], self.offsets[1:])]
+
+        def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+            return [v for p, idx in self._split(indices) if idx for v in p.get_attr(attr_name, idx)]
+
+        def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+            for p, idx in self._split(indices):
+                if idx:
+                    p.set_attr(attr_name, value, idx)
+
+        def env_method(self, method_name: str, *args: Any, indices: Any = None, **kwargs: Any) -> list[Any]:
+            return [v for p, idx in self._split(indices) if idx
+                    for v in p.env_method(method_name, *args, indices=idx, **kwargs)]
+
+        def env_is_wrapped(self, wrapper_class: Any, indices: Any = None) -> list[bool]:
+            return [v for p, idx in self._split(indices) if idx for v in p.env_is_wrapped(wrapper_class, idx)]
+
+        def get_images(self) -> Any:
+            return [None] * self.num_envs
+
+    return ConcatenatedVecEnv()
 
 
 def _linear(initial: float) -> Any:
