@@ -381,11 +381,15 @@ def _model_record(model: Path | None) -> dict[str, Any]:
     from zagi.train import SHIPPED_MODEL
 
     path = SHIPPED_MODEL if model is None else Path(model)
-    record: dict[str, Any] = {"path": str(path)}
+    # Relative to the repository for the shipped model, so that results do not name a machine.
+    shown = "agents/ppo_zagi_landing" if model is None else str(path)
+    record: dict[str, Any] = {"path": shown}
     training = path / "training.json"
     if training.is_file():
         data = json.loads(training.read_text())
         record.update({k: data.get(k) for k in ("timesteps", "wall_time_s", "command")})
+        # The steps the kept model (the best evaluated, or the last) had trained for.
+        record["kept"] = data.get("kept")
     return record
 
 
