@@ -976,7 +976,7 @@ impl LateralLqr {
         self.integrator
     }
 
-    /// Clears the integrator.
+    /// Clears the integrators and the wind estimate.
     pub fn reset(&mut self) {
         self.integrator = 0.0;
         self.path_integrator = 0.0;
