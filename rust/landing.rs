@@ -1017,16 +1017,8 @@ impl LandingTask {
             q: t.q + dq,
             r: t.r + dr,
         };
-        // The trim's velocity is air-relative: add the steady wind in body axes.
-        let rotation = six_dof::rotation_from_euler(euler.phi, euler.theta, euler.psi);
-        let wind_body = rotation.tr_mul(&steady);
-        let x = six_dof::EulerState {
-            u: euler.u + wind_body.x,
-            v: euler.v + wind_body.y,
-            w: euler.w + wind_body.z,
-            ..euler
-        }
-        .to_quaternion();
+        // The trim's velocity is air-relative.
+        let x = euler.in_steady_wind(&steady).to_quaternion();
         let dt = c.integration_step();
         // Rebuilt every episode: the steady wind is part of the simulator.
         self.sim = Some(Simulator::new(self.model.clone(), x, wind, dt, gust_seed)?);

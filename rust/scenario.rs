@@ -505,15 +505,7 @@ fn initial_state(
         psi,
         ..*trim_state
     };
-    let r = six_dof::rotation_from_euler(x.phi, x.theta, x.psi);
-    let wind_body = r.tr_mul(&wind.steady_ned);
-    six_dof::EulerState {
-        u: x.u + wind_body.x,
-        v: x.v + wind_body.y,
-        w: x.w + wind_body.z,
-        ..x
-    }
-    .to_quaternion()
+    x.in_steady_wind(&wind.steady_ned).to_quaternion()
 }
 
 /// Runs one scenario.

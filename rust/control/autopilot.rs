@@ -844,9 +844,9 @@ impl Default for LqrDesign {
     /// tighter course weight than 3° or a heavier integral weight than 100° s gave slow
     /// limit cycles in the orbit; looser ones a radius error of 4–9 m). Path: v 3 m/s,
     /// p 1 rad/s, r 1 rad/s, φ 30°, χ̃ 10°, e_y 10 m, ∫e_y 1000 m s, e_y clamped at 15 m,
-    /// integrated within 5 m (on 100 dispersed calm-air approaches with wind up to 4 m/s,
-    /// e_y weights of 1–3 m rolled the aircraft past 45° in the capture and 5–7 m left
-    /// 3–30 % off the strip; 10–20 m landed 97–100 %). Wind estimate τ_w = 2 s.
+    /// integrated within 5 m (on 30–100 dispersed calm-air approaches with wind up to
+    /// 4 m/s, e_y weights of 1–5 m failed 23–93 % of them, mostly on roll — past 45° in the
+    /// capture —, 7 m 5–7 %, 10–20 m 0–3 %). Wind estimate τ_w = 2 s.
     /// Longitudinal: Ṽ 1 m/s, α̃ 0.1 rad, q 1 rad/s, θ̃ 15°, h̃ 1.5 m, ∫h̃ 3 m s, ∫Ṽ 5 m;
     /// δe 0.2 rad, σ 0.3. Integrators run within 20°, 10 m and 5 m/s.
     fn default() -> Self {
@@ -1003,7 +1003,7 @@ impl LateralLqr {
         // The sideslip velocity against the low-passed wind: the aircraft's own lateral
         // motion, without the gust that the air data also carry (see `WindEstimate`).
         let v_air = match self.wind.as_mut() {
-            Some(w) => w.update(f).v,
+            Some(w) => w.update(f).y,
             None => va * f.beta.sin(),
         };
         let da_lqr = match c.path {

@@ -1,20 +1,20 @@
 //! Wind estimation: the slowly varying wind from ground velocity and air data, so that
 //! the feedback laws can tell the aircraft's own motion from a gust.
 //!
-//! The linear designs regulate the air-relative sideslip velocity v (and the airspeed and
-//! angle of attack) because in calm air those *are* states of the aircraft. In turbulence
-//! the measured air-relative values also carry the gust itself — for the Zagi at 13 m/s in
-//! light MIL-F-8785C turbulence, σ_v ≈ 1.5 m/s with a length scale of 20–60 m, i.e.
-//! 0.3–1 Hz — and the lateral LQR's gain on v (≈ 0.67 rad of aileron per m/s) turns that
-//! into a bang-bang aileron. The wind that the aircraft moves in is
+//! The lateral LQR laws regulate the air-relative sideslip velocity v because in calm air
+//! it *is* a state of the aircraft. In turbulence the measured value also carries the gust
+//! itself — for the Zagi at 13 m/s in light MIL-F-8785C turbulence, σ_v = 1.39–1.51 m/s with
+//! a length scale of 23 m at 3 m height to 116 m at 20 m (corner V/L of 0.1–0.6 rad/s) —
+//! and the course law's gain on v (≈ 0.67 rad of aileron per m/s) turns that into a
+//! bang-bang aileron. The wind that the aircraft moves in is
 //!
 //! ```text
 //! W = V_ground − R(φ, θ, ψ) (u, v, w)_air,   (u, v, w)_air = V_a (cos α cos β, sin β, sin α cos β),
 //! ```
 //!
 //! measured every sample from [`Flight`]; its first-order low-pass Ŵ (time constant τ_w)
-//! is the steady wind plus the slow part of the gust. The laws then feed back the body
-//! components of V_ground − Ŵ: the aircraft's motion relative to the slowly varying air,
+//! is the steady wind plus the slow part of the gust. The lateral laws then feed back the
+//! body y component of V_ground − Ŵ: the aircraft's motion relative to the slowly varying air,
 //! equal to the air-relative velocity in steady wind and free of gusts faster than 1/τ_w.
 //! The Flight record is all this uses: the estimator sees what a GNSS receiver, an air-data
 //! probe and an attitude reference measure, as the reference policies do.
@@ -33,17 +33,6 @@ pub struct WindEstimate {
     wind: Option<Vector3<f64>>,
 }
 
-/// Air-relative quantities rebuilt from V_ground − Ŵ.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SmoothAir {
-    /// Airspeed, m/s.
-    pub va: f64,
-    /// Angle of attack, rad.
-    pub alpha: f64,
-    /// Sideslip velocity v (body y), m/s.
-    pub v: f64,
-}
-
 impl WindEstimate {
     /// An estimator with time constant `tau` for the sample time `dt` (both positive).
     pub fn new(tau: f64, dt: f64) -> WindEstimate {
@@ -60,8 +49,8 @@ impl WindEstimate {
         self.wind
     }
 
-    /// Takes one sample and returns the air-relative quantities against Ŵ.
-    pub fn update(&mut self, f: &Flight) -> SmoothAir {
+    /// Takes one sample and returns the body velocity (u, v, w) relative to Ŵ, m/s.
+    pub fn update(&mut self, f: &Flight) -> Vector3<f64> {
         let r = rotation_from_euler(f.phi, f.theta, f.psi);
         let (sa, ca) = f.alpha.sin_cos();
         let (sb, cb) = f.beta.sin_cos();
@@ -76,13 +65,7 @@ impl WindEstimate {
             None => Vector3::zeros(),
         };
         self.wind = Some(wind);
-        let body = r.tr_mul(&(ground - wind));
-        let va = body.norm();
-        SmoothAir {
-            va,
-            alpha: body.z.atan2(body.x),
-            v: body.y,
-        }
+        r.tr_mul(&(ground - wind))
     }
 }
 
@@ -119,8 +102,8 @@ mod tests {
         let mut e = WindEstimate::new(2.0, 0.02);
         for _ in 0..10 {
             let s = e.update(&flight(13.0, 0.15, 0.05, 0.3, wind));
-            assert!((s.va - 13.0).abs() < 1e-9 && (s.alpha - 0.15).abs() < 1e-9);
-            assert!((s.v - 13.0 * 0.05f64.sin()).abs() < 1e-9);
+            assert!((s.norm() - 13.0).abs() < 1e-9 && (s.z.atan2(s.x) - 0.15).abs() < 1e-9);
+            assert!((s.y - 13.0 * 0.05f64.sin()).abs() < 1e-9);
         }
         assert!((e.wind().unwrap() - wind).norm() < 1e-9);
     }
@@ -135,13 +118,13 @@ mod tests {
         let gust = Vector3::new(0.0, 1.5, 0.0);
         let beta = (-1.5f64 / 13.0).asin();
         let s = e.update(&flight(13.0, 0.15, beta, 0.0, steady + gust));
-        assert!((s.v - 0.0).abs() < 0.03 * 1.5, "{}", s.v);
+        assert!(s.y.abs() < 0.03 * 1.5, "{}", s.y);
         let mut last = s;
         for _ in 0..100 {
             last = e.update(&flight(13.0, 0.15, beta, 0.0, steady + gust));
         }
         let expected = -1.5 * (1.0 - (-101.0f64 * 0.02 / 2.02).exp());
-        assert!((last.v - expected).abs() < 0.05, "{} vs {expected}", last.v);
+        assert!((last.y - expected).abs() < 0.05, "{} vs {expected}", last.y);
     }
 
     #[test]

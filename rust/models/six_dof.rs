@@ -276,6 +276,18 @@ impl State {
 }
 
 impl EulerState {
+    /// This state's body velocity taken as air-relative, moved into a steady wind
+    /// `steady_ned` (NED, m/s): the body components of the wind added to (u, v, w).
+    pub fn in_steady_wind(&self, steady_ned: &Vector3<f64>) -> EulerState {
+        let wind_body = rotation_from_euler(self.phi, self.theta, self.psi).tr_mul(steady_ned);
+        EulerState {
+            u: self.u + wind_body.x,
+            v: self.v + wind_body.y,
+            w: self.w + wind_body.z,
+            ..*self
+        }
+    }
+
     /// The same state with quaternion attitude.
     pub fn to_quaternion(&self) -> State {
         let [e0, e1, e2, e3] = quaternion_from_euler(self.phi, self.theta, self.psi);
