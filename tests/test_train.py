@@ -81,6 +81,50 @@ def test_a_fixed_seed_repeats_the_run(tiny_model, tmp_path):
     assert any(not torch.equal(first[n], third[n]) for n in first)
 
 
+def test_the_linear_learning_rate_stops_at_zero():
+    from zagi.train import _linear
+
+    schedule = _linear(3e-4)
+    assert schedule(1.0) == 3e-4 and schedule(0.5) == pytest.approx(1.5e-4)
+    # The last rollout overshoots total_timesteps: the remaining fraction goes below 0.
+    assert schedule(0.0) == 0.0 and schedule(-0.2) == 0.0
+
+
+def fine_tune_cli(init: Path, out: Path, extra: list[str] = ()) -> int:
+    """One rollout (4 envs x 256 steps) of the tiny config, started from the model folder ``init``."""
+    args = ["train", "--config", str(DEFAULT_CONFIG), "--out", str(out), "--logs", str(out.parent / f"{out.name}_logs"),
+            "--no-progress", "--quiet", "--init", str(init)]
+    for text in [*TINY, "run.total_timesteps=1024", "run.keep='final'", "ppo.learning_rate_schedule='constant'", *extra]:
+        args += ["--set", text]
+    return cli.main(args)
+
+
+def test_init_starts_from_a_trained_model_and_records_it(tiny_model, tmp_path):
+    import torch
+
+    out = tmp_path / "tuned"
+    assert fine_tune_cli(tiny_model, out) == 0
+    record = json.loads((out / "training.json").read_text())
+    start_record = json.loads((tiny_model / "training.json").read_text())
+    assert record["init"] == {"model": str(tiny_model), "training": start_record}
+    # One rollout (eight Adam steps of at most ~lr each) moves the start's weights a little;
+    # a fresh initialization would differ by O(0.1-1).
+    start, tuned = (PpoPolicy.load(p) for p in (tiny_model, out))
+    a, b = start.model.policy.state_dict(), tuned.model.policy.state_dict()
+    assert all(torch.allclose(a[n], b[n], atol=0.01) for n in a)
+    assert any(not torch.equal(a[n], b[n]) for n in a)
+    # The normalization statistics go on from the start's (2048 steps): fresh ones would
+    # have counted only this run's 1024.
+    assert tuned.normalizer.obs_rms.count > start.normalizer.obs_rms.count
+
+
+def test_init_refuses_a_missing_model_or_another_network(tiny_model, tmp_path, capsys):
+    assert fine_tune_cli(tmp_path / "nothing", tmp_path / "a") == 2
+    assert "model: no trained PPO model" in capsys.readouterr().err
+    assert fine_tune_cli(tiny_model, tmp_path / "b", ["ppo.net_arch_pi=[8]"]) == 2
+    assert "init: the model at" in capsys.readouterr().err
+
+
 def test_the_shipped_config_is_complete_and_repeatable():
     config = load_config(DEFAULT_CONFIG)
     assert config.normalize and config.torch_threads == 1 and config.device == "cpu"

@@ -113,7 +113,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     config = train.load_config(train.DEFAULT_CONFIG if args.config is None else Path(args.config), args.set)
     command = "zagi " + " ".join(shlex.quote(a) for a in (args.argv or []))
     record = train.train(config, Path(args.out), logs=None if args.logs is None else Path(args.logs),
-                         progress=not args.no_progress, verbose=not args.quiet, command=command)
+                         progress=not args.no_progress, verbose=not args.quiet, command=command,
+                         init=None if args.init is None else Path(args.init))
     final = record["final_eval"]
     print(f"trained {record['timesteps']} steps in {record['wall_time_s']:.0f} s "
           f"({record['train_steps_per_s']:.0f} steps/s); final evaluation on {final['episodes']} episodes: "
@@ -181,6 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="override one config entry (TOML value), e.g. --set run.total_timesteps=200_000")
     tr.add_argument("--out", default="out/train/ppo", help="folder for the model, its statistics and learning curve")
     tr.add_argument("--logs", default=None, help="folder for TensorBoard logs and checkpoints (default out/train/<out name>)")
+    tr.add_argument("--init", default=None, metavar="MODEL_DIR",
+                    help="start from a trained model folder (weights, optimizer and normalization statistics)")
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
     tr.add_argument("--quiet", action="store_true", help="no line per evaluation")
     tr.set_defaults(func=cmd_train)

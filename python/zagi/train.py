@@ -467,9 +467,14 @@ def train(
     progress: bool = True,
     verbose: bool = True,
     command: str | None = None,
+    init: Path | None = None,
 ) -> dict[str, Any]:
     """Trains PPO as ``config`` says, writes the model folder ``out`` and returns the
-    training record (also ``out/training.json``)."""
+    training record (also ``out/training.json``).
+
+    ``init``: a model folder to start from (fine-tuning): its weights, optimizer state and
+    normalization statistics replace the fresh ones; the network must match the config's.
+    """
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
@@ -511,6 +516,7 @@ def train(
         device=config.device,
         verbose=0,
     )
+    init_record = None if init is None else _start_from(model, venv, Path(init), config)
     evaluation = _make_eval_callback(config, out, logs / "best", verbose)
     checkpoints = CheckpointCallback(
         save_freq=max(config.checkpoint_freq // config.n_envs, 1),
@@ -550,12 +556,34 @@ def train(
         "best_eval_success_rate": max(r["success_rate"] for r in evaluation.rows),
         "kept": {"model": "best" if kept is not None else "final",
                  **{k: (kept or final)[k] for k in ("timesteps", "success_rate", "good_rate", "return_mean")}},
+        "init": init_record,
         "device": str(model.device),
         "versions": _versions(),
         "config": asdict(config),
     }
     (out / "training.json").write_text(json.dumps(record, indent=1, allow_nan=False, default=str) + "\n")
     return record
+
+
+def _start_from(model: Any, venv: Any, init: Path, config: TrainConfig) -> dict[str, Any]:
+    """Loads the weights, optimizer state and normalization statistics of the model folder
+    ``init`` into ``model`` and ``venv``; returns what the training record says about it."""
+    check_model_dir(init)
+    try:
+        model.set_parameters(str(init / MODEL_FILE), exact_match=True, device=config.device)
+    except (RuntimeError, ValueError, KeyError) as e:
+        raise ValueError(f"init: the model at {init} does not match the config's network: {e}") from e
+    stats = init / NORMALIZE_FILE
+    if config.normalize:
+        if not stats.is_file():
+            raise ValueError(f"init: {init} has no {NORMALIZE_FILE}, but the config normalizes")
+        with open(stats, "rb") as f:
+            saved = pickle.load(f)
+        venv.obs_rms = saved.obs_rms.copy()
+        venv.ret_rms = saved.ret_rms.copy()
+    record_file = init / "training.json"
+    previous = json.loads(record_file.read_text()) if record_file.is_file() else None
+    return {"model": str(init), "training": previous}
 
 
 def training_vec_env(config: TrainConfig) -> Any:
@@ -640,7 +668,9 @@ def _concatenated(parts: list[Any]) -> Any:
 
 def _linear(initial: float) -> Any:
     def schedule(progress_remaining: float) -> float:
-        # SB3 passes the remaining fraction of training, from 1 down to 0.
-        return progress_remaining * initial
+        # SB3 passes the remaining fraction of training, from 1 down to 0 and below it in
+        # the last rollout when total_timesteps is not a whole number of rollouts (8 M
+        # steps end at 8 011 776): a negative rate would climb the loss.
+        return max(progress_remaining, 0.0) * initial
 
     return schedule
