@@ -9,6 +9,10 @@ which makes resets far more frequent than in a flown approach. Pendulum-v1 is me
 the same run, through ``gym.make`` (with its default wrappers, like the single Zagi row),
 and every rate is also given as a multiple of Pendulum-v1's. Targets (issue 5): one env
 >= 2x Pendulum-v1; the native vector env at N = 256 >= 30x.
+
+The machine is shared, and its load changes within seconds: so the rows take turns, in
+``--rounds`` short slices each, and a row's multiple of Pendulum-v1 is the median over the
+rounds of its rate over Pendulum-v1's rate in the same round (the range shows the spread).
 """
 
 from __future__ import annotations
@@ -16,7 +20,10 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import statistics
 import time
+from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -24,46 +31,64 @@ import numpy as np
 import zagi  # noqa: F401  (registers ZagiLanding-v0)
 import zagi.vector
 
+# A row's slice: runs that many env steps (continuing where the last slice stopped) and
+# returns the env steps it ran.
+Slice = Callable[[int], int]
 
-def single_env_rate(env_id: str, steps: int, **kwargs) -> float:
+
+def single_env(env_id: str, **kwargs: Any) -> Slice:
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(1024)]
-    start = time.perf_counter()
-    for i in range(steps):
-        _, _, terminated, truncated, _ = env.step(actions[i & 1023])
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - start)
+    count = 0
+
+    def run(steps: int) -> int:
+        nonlocal count
+        for _ in range(steps):
+            _, _, terminated, truncated, _ = env.step(actions[count & 1023])
+            count += 1
+            if terminated or truncated:
+                env.reset()
+        return steps
+
+    return run
 
 
-def vector_env_rate(num_envs: int, env_steps: int) -> tuple[float, int]:
-    venv = gym.make_vec("ZagiLanding-v0", num_envs=num_envs, vectorization_mode="vector_entry_point")
-    venv.reset(seed=0)
+def batched(venv: Any, num_envs: int) -> Slice:
+    """Steps a vector env (Gymnasium's or SB3's ``step``), at least one call per slice."""
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (16, num_envs, 3)).astype(np.float32)
-    calls = max(env_steps // num_envs, 20)
-    start = time.perf_counter()
-    for i in range(calls):
-        venv.step(actions[i & 15])
-    return calls * num_envs / (time.perf_counter() - start), venv.unwrapped.threads
+    count = 0
+
+    def run(env_steps: int) -> int:
+        nonlocal count
+        calls = max(env_steps // num_envs, 1)
+        for _ in range(calls):
+            venv.step(actions[count & 15])
+            count += 1
+        return calls * num_envs
+
+    return run
 
 
-def sb3_rate(num_envs: int, env_steps: int) -> float | None:
+def vector_env(num_envs: int, **kwargs: Any) -> tuple[Slice, int]:
+    """A slice of the native vector env, and the threads it steps on."""
+    venv = gym.make_vec("ZagiLanding-v0", num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+    venv.reset(seed=0)
+    native = venv.unwrapped
+    assert isinstance(native, zagi.vector.ZagiLandingVectorEnv)
+    return batched(venv, num_envs), native.threads
+
+
+def sb3_env(num_envs: int) -> Slice | None:
     try:
         venv = zagi.vector.sb3_vec_env(num_envs)
     except ImportError:
         return None
     venv.seed(0)
     venv.reset()
-    rng = np.random.default_rng(0)
-    actions = rng.uniform(-1, 1, (16, num_envs, 3)).astype(np.float32)
-    calls = max(env_steps // num_envs, 20)
-    start = time.perf_counter()
-    for i in range(calls):
-        venv.step(actions[i & 15])
-    return calls * num_envs / (time.perf_counter() - start)
+    return batched(venv, num_envs)
 
 
 def rss_mib() -> float:
@@ -75,24 +100,41 @@ def rss_mib() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def throughput(steps: int) -> None:
-    pendulum = single_env_rate("Pendulum-v1", steps)
-    rows: list[tuple[str, float | None, str]] = [("Pendulum-v1, gym.make", pendulum, "")]
-    rows.append(("ZagiLanding-v0, gym.make (one env)", single_env_rate("ZagiLanding-v0", steps), "target >= 2x"))
-    for n in (1, 16, 256, 1024):
-        rate, threads = vector_env_rate(n, 4 * steps)
-        target = "target >= 30x" if n == 256 else ""
-        rows.append((f"native vector env, N = {n} ({threads} thread{'s' if threads > 1 else ''})", rate, target))
+def throughput(steps: int, rounds: int) -> None:
+    """The table: ``steps`` env steps per single-env row (4x for the batched rows) over
+    ``rounds`` rounds."""
+    rows: list[tuple[str, Slice | None, int, str]] = [
+        ("Pendulum-v1, gym.make", single_env("Pendulum-v1"), steps, ""),
+        ("ZagiLanding-v0, gym.make (one env)", single_env("ZagiLanding-v0"), steps, "target >= 2x"),
+    ]
+    # With threads=1 beside the default: what the second core adds at N = 256.
+    for n, threads in ((1, 0), (16, 0), (256, 0), (256, 1), (1024, 0)):
+        vec, used = vector_env(n, threads=threads)
+        note = "target >= 30x" if (n, threads) == (256, 0) else ""
+        rows.append((f"native vector env, N = {n} ({used} thread{'s' if used > 1 else ''})", vec, 4 * steps, note))
     for n in (16, 256):
-        rate = sb3_rate(n, 4 * steps)
-        rows.append((f"SB3 VecEnv adapter, N = {n}", rate, "" if rate is not None else "stable-baselines3 not installed"))
-    print(f"{'':48s} {'steps/s':>12s} {'x Pendulum-v1':>14s}")
-    for name, rate, note in rows:
-        if rate is None:
-            print(f"{name:48s} {'-':>12s} {'-':>14s}  {note}")
-        else:
-            print(f"{name:48s} {rate:12,.0f} {rate / pendulum:14.1f}  {note}")
-    print(f"(cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f})")
+        sb3 = sb3_env(n)
+        rows.append((f"SB3 VecEnv adapter, N = {n}", sb3, 4 * steps, "" if sb3 else "stable-baselines3 not installed"))
+    for _, run, total, _ in rows:
+        if run is not None:
+            run(max(total // 100, 1))  # warm-up: first calls, helper threads started
+    rates: list[list[float]] = [[] for _ in rows]
+    for _ in range(rounds):
+        for k, (_, run, total, _) in enumerate(rows):
+            if run is not None:
+                start = time.perf_counter()
+                done = run(max(total // rounds, 1))
+                rates[k].append(done / (time.perf_counter() - start))
+    pendulum = rates[0]
+    print(f"{'':48s} {'steps/s':>12s} {'x Pendulum-v1':>14s} {'(range)':>13s}")
+    for (name, run, _, note), row in zip(rows, rates):
+        if run is None:
+            print(f"{name:48s} {'-':>12s} {'-':>14s} {'':13s}  {note}")
+            continue
+        ratios = [r / p for r, p in zip(row, pendulum)]
+        spread = f"{min(ratios):.1f}-{max(ratios):.1f}"
+        print(f"{name:48s} {statistics.median(row):12,.0f} {statistics.median(ratios):14.1f} {spread:>13s}  {note}")
+    print(f"(median of {rounds} rounds; cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f})")
 
 
 def soak(total_steps: int, num_envs: int) -> None:
@@ -129,6 +171,7 @@ def soak(total_steps: int, num_envs: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=100_000, help="steps per single-env row (vector rows: 4x)")
+    parser.add_argument("--rounds", type=int, default=5, help="turns the rows take (each runs 1/rounds of its steps)")
     parser.add_argument("--soak", action="store_true", help="run the soak test instead of the table")
     parser.add_argument("--soak-steps", type=int, default=10_000_000)
     parser.add_argument("--soak-envs", type=int, default=256)
@@ -136,7 +179,7 @@ def main() -> None:
     if args.soak:
         soak(args.soak_steps, args.soak_envs)
     else:
-        throughput(args.steps)
+        throughput(args.steps, args.rounds)
 
 
 if __name__ == "__main__":

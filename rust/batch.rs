@@ -3,8 +3,9 @@
 //! A [`Batch`] owns N [`LandingTask`]s. [`Batch::step`] advances all of them with one
 //! action each, writing observations, rewards, flags and end records into caller-provided
 //! buffers (numpy arrays allocated once on the Python side): nothing is allocated per step.
-//! When N is large enough, the envs are split into contiguous chunks stepped on scoped
-//! threads ([`std::thread::scope`]); each env's result does not depend on the split.
+//! When N is large enough, helper threads that live as long as the batch step it with the
+//! calling thread, each claiming a few envs at a time until none are left; each env's
+//! result does not depend on which thread stepped it.
 //!
 //! **Time limit.** With `max_steps`, an episode is truncated after that many steps (the
 //! flag is set whatever the termination flag says, as Gymnasium's `TimeLimit` does).
@@ -22,17 +23,22 @@
 //! (the Python side draws each env's seeds from its own generator, exactly as N single envs
 //! would).
 
+use std::panic::AssertUnwindSafe;
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
+
 use crate::error::{Error, Result};
 use crate::landing::{LandingTask, TaskConfig, ACTION_SIZE, END_FIGURES, OBSERVATION_SIZE, WIND_FIGURES};
 
 /// Values per env in the `info` buffer: [`END_FIGURES`] then [`WIND_FIGURES`].
 pub const INFO_SIZE: usize = END_FIGURES.len() + WIND_FIGURES.len();
 
-/// Fewest envs per thread: below it, starting a scoped thread (~20 µs) costs about what
-/// it saves (an env step is ~1.6 µs). Measured with `cargo test --release --lib
-/// batch::tests::throughput -- --ignored --nocapture` on the shared 2-core machine: with
-/// 32 envs per thread the second thread gained 0–13 %, from 128 envs on 15–55 % (the
-/// spread is the other jobs on the cores); below 32 envs per thread it lost.
+/// Fewest envs per thread. A step of N envs takes N × ~3 µs (random actions, resets
+/// included); waking a helper costs the caller a few µs, and the helper takes 10–50 µs to
+/// join when a core is free (longer when not: the caller does not wait for it). Chosen with
+/// `cargo test --release --lib batch::tests::throughput -- --ignored --nocapture` on the
+/// shared 2-core machine (with per-step spawned threads, 32 envs per thread gained 0–13 %,
+/// 128 on 15–55 %); with another job on one core, two threads now match one from 128 envs
+/// on, where a fixed split with spawned threads lost 40–50 %.
 pub const MIN_ENVS_PER_THREAD: usize = 64;
 
 /// When ended envs are reset (see the module docs).
@@ -62,7 +68,7 @@ impl std::str::FromStr for AutoReset {
 }
 
 /// The per-step buffers, each with N rows (row length in brackets).
-#[derive(Debug)]
+#[derive(Debug, Default)]
 pub struct StepBuffers<'a> {
     /// Normalized actions [3] (clipped, then rounded to `f32`, by the task).
     pub actions: &'a [f64],
@@ -179,6 +185,7 @@ pub struct Batch {
     max_steps: Option<u64>,
     autoreset: AutoReset,
     threads: usize,
+    helpers: Helpers,
 }
 
 impl Batch {
@@ -210,6 +217,7 @@ impl Batch {
             max_steps,
             autoreset,
             threads,
+            helpers: Helpers::default(),
         })
     }
 
@@ -299,33 +307,72 @@ impl Batch {
         let (max_steps, autoreset) = (self.max_steps, self.autoreset);
         let threads = self.threads_used();
         if threads <= 1 {
-            return step_chunk(&mut self.tasks, &mut self.lanes, buffers, max_steps, autoreset);
+            return step_guarded(&mut self.tasks, &mut self.lanes, buffers, max_steps, autoreset);
         }
-        let chunk = n.div_ceil(threads);
-        let failure = std::sync::Mutex::new(None);
-        std::thread::scope(|scope| {
-            let (mut tasks, mut lanes, mut rest) = (&mut self.tasks[..], &mut self.lanes[..], buffers);
-            while tasks.len() > chunk {
-                let (t0, t1) = tasks.split_at_mut(chunk);
-                let (l0, l1) = lanes.split_at_mut(chunk);
-                let (b0, b1) = rest.split_at(chunk);
-                let failure = &failure;
-                scope.spawn(move || {
-                    if let Err(e) = step_chunk(t0, l0, b0, max_steps, autoreset) {
-                        failure.lock().map(|mut f| *f = Some(e)).ok();
-                    }
-                });
-                (tasks, lanes, rest) = (t1, l1, b1);
-            }
-            if let Err(e) = step_chunk(tasks, lanes, rest, max_steps, autoreset) {
-                failure.lock().map(|mut f| *f = Some(e)).ok();
-            }
+        let pending = Mutex::new(Pending {
+            tasks: &mut self.tasks,
+            lanes: &mut self.lanes,
+            buffers,
+            failure: None,
         });
-        match failure.into_inner() {
-            Ok(Some(e)) => Err(e),
-            _ => Ok(()),
+        self.helpers
+            .run(threads - 1, &|| step_blocks(&pending, max_steps, autoreset));
+        match pending.into_inner().unwrap_or_else(PoisonError::into_inner).failure {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
     }
+}
+
+/// Envs a thread claims at a time: small enough that the threads finish together (a block
+/// is ~25 µs of work), large enough that the lock is rarely contended.
+const BLOCK: usize = 8;
+
+/// The envs not yet claimed in a threaded step, and the first error met.
+struct Pending<'a> {
+    tasks: &'a mut [LandingTask],
+    lanes: &'a mut [Lane],
+    buffers: StepBuffers<'a>,
+    failure: Option<Error>,
+}
+
+/// One thread's share of a step: claims [`BLOCK`] envs at a time until none are left (or an
+/// error was met). Claiming rather than a fixed split keeps both cores busy when one of
+/// them is also running something else (a fixed split waits for the slower half).
+fn step_blocks(pending: &Mutex<Pending<'_>>, max_steps: Option<u64>, autoreset: AutoReset) {
+    let lock = || pending.lock().unwrap_or_else(PoisonError::into_inner);
+    loop {
+        let (tasks, lanes, buffers) = {
+            let mut p = lock();
+            if p.tasks.is_empty() || p.failure.is_some() {
+                return;
+            }
+            let k = BLOCK.min(p.tasks.len());
+            let (tasks, rest) = std::mem::take(&mut p.tasks).split_at_mut(k);
+            p.tasks = rest;
+            let (lanes, rest) = std::mem::take(&mut p.lanes).split_at_mut(k);
+            p.lanes = rest;
+            let (buffers, rest) = std::mem::take(&mut p.buffers).split_at(k);
+            p.buffers = rest;
+            (tasks, lanes, buffers)
+        };
+        if let Err(e) = step_guarded(tasks, lanes, buffers, max_steps, autoreset) {
+            lock().failure.get_or_insert(e);
+        }
+    }
+}
+
+/// [`step_chunk`], with a panic (a bug) turned into an error: it must not unwind into
+/// Python, nor end a helper thread.
+fn step_guarded(
+    tasks: &mut [LandingTask],
+    lanes: &mut [Lane],
+    b: StepBuffers<'_>,
+    max_steps: Option<u64>,
+    autoreset: AutoReset,
+) -> Result<()> {
+    std::panic::catch_unwind(AssertUnwindSafe(|| step_chunk(tasks, lanes, b, max_steps, autoreset)))
+        .unwrap_or_else(|_| Err(Error::Numerical("an env step panicked (a bug)".into())))
 }
 
 /// Steps a contiguous chunk of envs with its slices of the buffers.
@@ -387,6 +434,180 @@ fn step_chunk(
         }
     }
     Ok(())
+}
+
+/// Helper threads that live as long as their batch and join each threaded step.
+///
+/// Why not spawn threads per step ([`std::thread::scope`]): a spawn and join costs ~20 µs
+/// on an idle core, but took 200–500 µs on the shared 2-core machine under load, because
+/// the join waits for the new thread to be scheduled even when the caller has done all the
+/// work. Here the
+/// caller starts on the step at once, a helper joins whenever it wakes, and the caller
+/// waits only for helpers already inside the step (each finishes its block of envs), never
+/// for one that has not woken yet. Idle helpers sleep on a condition variable.
+///
+/// A clone of a batch starts its own helpers when it first needs them.
+#[derive(Default)]
+struct Helpers {
+    pool: Option<Pool>,
+}
+
+/// The helpers' shared state; the threads are detached (they end at shutdown by
+/// themselves, so dropping a batch never blocks, nor joins threads that a `fork` left
+/// behind).
+struct Pool {
+    shared: Arc<Shared>,
+    threads: usize,
+}
+
+struct Shared {
+    state: Mutex<State>,
+    /// Signalled when a job is posted or on shutdown.
+    posted: Condvar,
+    /// Signalled when a helper leaves a job.
+    left: Condvar,
+}
+
+#[derive(Default)]
+struct State {
+    /// The job helpers may join; None once the caller has finished it.
+    job: Option<Job>,
+    /// Counts posted jobs, so that a helper joins each job at most once.
+    generation: u64,
+    /// Helpers inside the job.
+    inside: usize,
+    shutdown: bool,
+}
+
+/// A borrowed job with its lifetime erased. Sound because [`Helpers::run`] withdraws it
+/// and waits until `inside == 0` before the borrow ends (on unwinding too), and helpers
+/// only call it while counted in `inside`.
+#[derive(Clone, Copy)]
+struct Job(*const (dyn Fn() + Sync + 'static));
+
+// SAFETY: the pointee is `Sync`, and is only reached while the caller keeps it alive (see
+// `Job`).
+unsafe impl Send for Job {}
+
+impl Shared {
+    fn lock(&self) -> MutexGuard<'_, State> {
+        self.state.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+impl Helpers {
+    /// Runs `job` on this thread while the helpers (`count` of them, started on first use)
+    /// may join it; returns once every helper that joined has left it. `job` shares its
+    /// work out itself.
+    fn run(&mut self, count: usize, job: &(dyn Fn() + Sync)) {
+        let pool = self.pool.get_or_insert_with(|| Pool::start(count));
+        // SAFETY: only the lifetime changes; `Withdraw` below ends every use of the
+        // pointer before `job`'s borrow ends (see `Job`).
+        let erased = Job(unsafe {
+            std::mem::transmute::<*const (dyn Fn() + Sync + '_), *const (dyn Fn() + Sync + 'static)>(job)
+        });
+        {
+            let mut state = pool.shared.lock();
+            state.job = Some(erased);
+            state.generation += 1;
+        }
+        pool.shared.posted.notify_all();
+        let _withdraw = Withdraw(&pool.shared);
+        job();
+    }
+}
+
+/// Withdraws the posted job and waits for the helpers inside it; a guard, so that it also
+/// happens if the job unwinds on this thread.
+struct Withdraw<'a>(&'a Shared);
+
+impl Drop for Withdraw<'_> {
+    fn drop(&mut self) {
+        let mut state = self.0.lock();
+        state.job = None;
+        while state.inside > 0 {
+            state = self.0.left.wait(state).unwrap_or_else(PoisonError::into_inner);
+        }
+    }
+}
+
+impl Pool {
+    fn start(count: usize) -> Pool {
+        let shared = Arc::new(Shared {
+            state: Mutex::new(State::default()),
+            posted: Condvar::new(),
+            left: Condvar::new(),
+        });
+        // A helper that cannot be started is simply missing: the caller does its share.
+        let threads = (0..count)
+            .filter(|k| {
+                let shared = Arc::clone(&shared);
+                std::thread::Builder::new()
+                    .name(format!("zagi-batch-{k}"))
+                    .spawn(move || helper(&shared))
+                    .is_ok()
+            })
+            .count();
+        Pool { shared, threads }
+    }
+}
+
+/// A helper's life: wait for a job it has not joined yet, join it, leave it, repeat.
+fn helper(shared: &Shared) {
+    let mut joined = 0;
+    loop {
+        let job = {
+            let mut state = shared.lock();
+            loop {
+                if state.shutdown {
+                    return;
+                }
+                if state.generation != joined {
+                    joined = state.generation;
+                    if let Some(job) = state.job {
+                        state.inside += 1;
+                        break job;
+                    }
+                }
+                state = shared.posted.wait(state).unwrap_or_else(PoisonError::into_inner);
+            }
+        };
+        let _leave = Leave(shared);
+        // SAFETY: counted in `inside` until `_leave` drops, so the caller keeps the job
+        // alive (see `Job`).
+        unsafe { (*job.0)() };
+    }
+}
+
+/// Leaves the job a helper is inside; a guard, so that a panicking job (a bug: the batch's
+/// job catches its own) cannot leave the caller waiting for ever.
+struct Leave<'a>(&'a Shared);
+
+impl Drop for Leave<'_> {
+    fn drop(&mut self) {
+        self.0.lock().inside -= 1;
+        self.0.left.notify_all();
+    }
+}
+
+impl Drop for Pool {
+    fn drop(&mut self) {
+        self.shared.lock().shutdown = true;
+        self.shared.posted.notify_all();
+    }
+}
+
+impl Clone for Helpers {
+    fn clone(&self) -> Helpers {
+        Helpers::default()
+    }
+}
+
+impl std::fmt::Debug for Helpers {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let threads = self.pool.as_ref().map_or(0, |p| p.threads);
+        f.debug_struct("Helpers").field("threads", &threads).finish()
+    }
 }
 
 #[cfg(test)]
@@ -515,9 +736,37 @@ mod tests {
             }
             assert_eq!(trace, &single, "env {i}");
         }
-        // Threads: chunks of MIN_ENVS_PER_THREAD envs give the same results.
+        // Threads (the caller and helpers claiming blocks of envs) give the same results.
         let n = 2 * MIN_ENVS_PER_THREAD + 5;
         assert_eq!(batch_trace(n, 60, 1), batch_trace(n, 60, 3));
+    }
+
+    #[test]
+    fn a_clone_steps_alike_on_its_own_helpers() {
+        let n = 2 * MIN_ENVS_PER_THREAD;
+        let mut batch = Batch::new(TaskConfig::default(), n, Some(50), AutoReset::NextStep, 2).unwrap();
+        assert_eq!(batch.threads_used(), 2);
+        let (mut a, mut b) = (Owned::new(n), Owned::new(n));
+        let mut wind = vec![0.0; n * WIND_FIGURES.len()];
+        batch.reset(&a.seeds.clone(), None, &mut a.obs, &mut wind).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let step = |batch: &mut Batch, o: &mut Owned, actions: &[f64]| {
+            o.actions.copy_from_slice(actions);
+            batch.step(o.buffers()).unwrap();
+        };
+        let actions: Vec<Vec<f64>> = (0..80)
+            .map(|_| (0..n).flat_map(|_| action(&mut rng)).collect())
+            .collect();
+        for act in &actions[..10] {
+            step(&mut batch, &mut a, act);
+        }
+        let mut clone = batch.clone();
+        for act in &actions[10..] {
+            step(&mut batch, &mut a, act);
+            step(&mut clone, &mut b, act);
+            assert_eq!(a.obs, b.obs);
+            assert_eq!((&a.rewards, &a.reset), (&b.rewards, &b.reset));
+        }
     }
 
     #[test]
@@ -575,30 +824,43 @@ mod tests {
 
     /// Not a test: `cargo test --release --lib batch::tests::throughput -- --ignored --nocapture`
     /// prints steps/s against the thread count (used to choose [`MIN_ENVS_PER_THREAD`]).
+    /// One and two threads alternate, three rounds, best of each: other jobs on the cores
+    /// then weigh on both alike.
     #[test]
     #[ignore]
     fn throughput() {
-        for n in [16usize, 64, 128, 256, 1024] {
-            for threads in [1usize, 2] {
-                let mut batch = Batch::new(TaskConfig::default(), n, Some(3000), AutoReset::NextStep, threads).unwrap();
-                let mut b = Owned::new(n);
-                let mut wind = vec![0.0; n * WIND_FIGURES.len()];
-                batch.reset(&b.seeds.clone(), None, &mut b.obs, &mut wind).unwrap();
-                let mut rng = ChaCha8Rng::seed_from_u64(0);
-                let steps = 200_000 / n + 10;
-                let start = std::time::Instant::now();
-                for _ in 0..steps {
-                    for a in b.actions.iter_mut() {
-                        *a = rng.random_range(-1.0..1.0);
-                    }
-                    batch.step(b.buffers()).unwrap();
+        let rate = |n: usize, threads: usize| {
+            let mut batch = Batch::new(TaskConfig::default(), n, Some(3000), AutoReset::NextStep, threads).unwrap();
+            let mut b = Owned::new(n);
+            let mut wind = vec![0.0; n * WIND_FIGURES.len()];
+            batch.reset(&b.seeds.clone(), None, &mut b.obs, &mut wind).unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(0);
+            let steps = 100_000 / n + 10;
+            let start = std::time::Instant::now();
+            for _ in 0..steps {
+                for a in b.actions.iter_mut() {
+                    *a = rng.random_range(-1.0..1.0);
                 }
-                let rate = (steps * n) as f64 / start.elapsed().as_secs_f64();
-                println!(
-                    "n = {n:5} threads = {threads} ({} used): {rate:10.0} env-steps/s",
-                    batch.threads_used()
-                );
+                batch.step(b.buffers()).unwrap();
             }
+            ((steps * n) as f64 / start.elapsed().as_secs_f64(), batch.threads_used())
+        };
+        for n in [16usize, 64, 128, 256, 1024] {
+            let (mut best, mut used) = ([0f64; 2], [1usize; 2]);
+            for _ in 0..3 {
+                for threads in [1usize, 2] {
+                    let (r, u) = rate(n, threads);
+                    best[threads - 1] = best[threads - 1].max(r);
+                    used[threads - 1] = u;
+                }
+            }
+            println!(
+                "n = {n:5}: 1 thread {:9.0}, 2 threads ({} used) {:9.0} env-steps/s, ratio {:.2}",
+                best[0],
+                used[1],
+                best[1],
+                best[1] / best[0]
+            );
         }
     }
 }

@@ -51,8 +51,14 @@
 //! r = (Φ(s′) − Φ(s)) − c_Δu ‖a − a_prev‖² + terminal, with the potential
 //! Φ = −Σ w_i min(|e_i| / σ_i, 4) over the glide-path height error (σ 5 m), the
 //! cross-track error (10 m), the airspeed error (3 m/s) and the course error (0.5 rad)
-//! ([`RewardWeights`]). Shaping by a potential difference sums to Φ(end) − Φ(start) over an
-//! episode, so it guides without changing which landing is best. The terminal term is a
+//! ([`RewardWeights`]). The shaping sums to Φ(end) − Φ(start) over an episode, so Φ(end)
+//! also scores where the episode ends: a touchdown on the glide path's extension, on the
+//! centreline and at the approach speed scores up to ≈ 0.5 more than one at the edges of
+//! the acceptable window. (With Φ(end) = 0, the form that leaves the best policy unchanged,
+//! the shipped PPO config learned sooner, 65 % at 2.1 M steps against 0 %, but then drifted
+//! to touchdowns 18 m short with γ = 0.995, or long and off the centreline with γ = 0.999,
+//! and its best models landed 53 and 68 of 100 default approaches against the shipped 72.)
+//! The terminal term is a
 //! flat penalty for a crash, leaving the corridor or diverging, and for a touchdown a graded
 //! score: a contact bonus, linear terms in sink rate, lateral and along-track offsets and
 //! roll, and bonuses for a success and a good landing ([`touchdown_reward`]).

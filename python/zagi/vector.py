@@ -36,19 +36,29 @@ from zagi.env import MAX_EPISODE_STEPS, ResetNeededError, as_actions, draw_seed,
 
 __all__ = ["ZagiLandingVectorEnv", "ZagiSB3VecEnv", "sb3_vec_env"]
 
-_OUTCOMES = np.array(list(_core.OUTCOMES) + ["truncated"], dtype=object)
-_REASONS = np.array(list(_core.REASONS) + ["time_limit"], dtype=object)
+def _name_table(names: Sequence[str], beyond: str) -> npt.NDArray[np.object_]:
+    """Name of every u8 code: ``names[code]``, and ``beyond`` for the codes past them (255:
+    truncated in the air), so that a lookup is one indexing."""
+    return np.array(list(names) + [beyond] * (256 - len(names)), dtype=object)
 
 
-_NONE = np.array(None, dtype=object)
+_OUTCOMES = _name_table(_core.OUTCOMES, "truncated")
+_REASONS = _name_table(_core.REASONS, "time_limit")
 _GOOD_CODE, _SUCCESS_CODE, _FAIL_CODE = (_core.OUTCOMES.index(o) for o in ("good", "success", "fail"))
 # Crashes judged at a touchdown (the others happen in the air).
-_TOUCHDOWN_CRASH_REASONS = [_core.REASONS.index(r) for r in ("sink", "stall")]
+_SINK_CODE, _STALL_CODE = (_core.REASONS.index(r) for r in ("sink", "stall"))
+_N_END = len(_core.END_FIGURES)
+# Gymnasium info keys of an env that ended, and their masks.
+_END_KEYS = ("outcome", "reason", "touchdown", "success", "good_landing", *_core.END_FIGURES)
+_END_MASKS = tuple(f"_{k}" for k in _END_KEYS)
 
 
-def _names(table: npt.NDArray[np.object_], codes: npt.NDArray[np.uint8]) -> npt.NDArray[np.object_]:
-    # Code 255 (truncated in the air) maps to the last entry.
-    return table[np.minimum(codes, len(table) - 1)]
+def _end_flags(codes: npt.NDArray[np.uint8]) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    """(touchdown, success, good_landing) of ended envs from their (outcome, reason) codes."""
+    outcome, reason = codes[:, 0], codes[:, 1]
+    # A crash by sink rate or stall is a touchdown too.
+    touchdown = (outcome <= _FAIL_CODE) | (reason == _SINK_CODE) | (reason == _STALL_CODE)
+    return touchdown, outcome <= _SUCCESS_CODE, outcome == _GOOD_CODE
 
 
 class _NativeBatch:
@@ -75,9 +85,11 @@ class _NativeBatch:
         self.seeds = np.zeros(n, dtype=np.uint64)
         self.obs = np.zeros((n, d), dtype=np.float32)
         self.rewards = np.zeros(n, dtype=np.float64)
-        self.terminated = np.zeros(n, dtype=np.bool_)
-        self.truncated = np.zeros(n, dtype=np.bool_)
-        self.reset_mask = np.zeros(n, dtype=np.bool_)
+        # terminated, truncated and reset as rows of one array: one count tells whether
+        # anything ended or reset (on most steps nothing did, and there is nothing to do).
+        self.flags = np.zeros((3, n), dtype=np.bool_)
+        self.terminated, self.truncated, self.reset_mask = self.flags
+        self.eventful = False
         self.final_obs = np.zeros((n, d), dtype=np.float32)
         self.codes = np.zeros((n, 2), dtype=np.uint8)
         self.info = np.zeros((n, len(_core.END_FIGURES) + w), dtype=np.float64)
@@ -133,60 +145,61 @@ class _NativeBatch:
             self.info,
             self.reset_wind,
         )
-        if self.reset_mask.any():
-            for i in self._indices(self.reset_mask):
+        self.eventful = bool(np.count_nonzero(self.flags))
+        if self.eventful:
+            for i in np.flatnonzero(self.reset_mask).tolist():
                 self.seeds[i] = draw_seed(self._generator(i))
 
     def step_info(self) -> dict[str, Any]:
         """Gymnasium's dict-of-arrays info of the last step: the end record for envs that
-        ended, the new episode's wind for envs that were reset (masks ``_name``). A few
-        whole-array operations, whatever N is; empty when nothing ended or reset."""
+        ended, the new episode's wind for envs that were reset (masks ``_name``); empty
+        when nothing ended or reset. Built from the few envs that did, whatever N is."""
+        if not self.eventful:
+            return {}
+        n = self.n
         ended = self.terminated | self.truncated
-        reset = self.reset_mask.copy()
-        any_end, any_reset = bool(ended.any()), bool(reset.any())
-        info: dict[str, Any] = {}
-        if not (any_end or any_reset):
-            return info
-        n_end = len(_core.END_FIGURES)
-        if any_end:
-            outcome_codes, reason_codes = self.codes[:, 0], self.codes[:, 1]
-            outcome = np.where(ended, _names(_OUTCOMES, outcome_codes), _NONE)
-            reason = np.where(ended, _names(_REASONS, reason_codes), _NONE)
-            sink, stall = _TOUCHDOWN_CRASH_REASONS
-            landed = (outcome_codes <= _FAIL_CODE) | (reason_codes == sink) | (reason_codes == stall)
-            info.update(
-                outcome=outcome,
-                reason=reason,
-                touchdown=ended & landed,
-                success=ended & (outcome_codes <= _SUCCESS_CODE),
-                good_landing=ended & (outcome_codes == _GOOD_CODE),
-            )
-            figures = np.where(ended[:, None], self.info[:, :n_end], 0.0)
-            for k, name in enumerate(_core.END_FIGURES):
-                info[name] = figures[:, k]
-            for name in ("outcome", "reason", "touchdown", "success", "good_landing", *_core.END_FIGURES):
-                info[f"_{name}"] = ended
         # An env either ended or was reset in one step: its wind is its episode's.
-        wind = np.where(ended[:, None], self.info[:, n_end:], np.where(reset[:, None], self.reset_wind, 0.0))
-        has_wind = ended | reset
-        for k, name in enumerate(_core.WIND_FIGURES):
-            info[name] = wind[:, k]
+        has_wind = ended | self.reset_mask
+        # One row per env, END_FIGURES then WIND_FIGURES (zero where there is no record):
+        # the reset envs' wind, then the ended envs' records.
+        figures = np.zeros((n, self.info.shape[1]))
+        reset_idx = np.flatnonzero(self.reset_mask)
+        figures[reset_idx, _N_END:] = self.reset_wind[reset_idx]
+        info: dict[str, Any] = {}
+        end_idx = np.flatnonzero(ended)
+        if len(end_idx):
+            figures[end_idx] = self.info[end_idx]
+            codes = self.codes[end_idx]
+            outcome = np.full(n, None, dtype=object)
+            outcome[end_idx] = _OUTCOMES[codes[:, 0]]
+            reason = np.full(n, None, dtype=object)
+            reason[end_idx] = _REASONS[codes[:, 1]]
+            info.update(outcome=outcome, reason=reason)
+            for name, values in zip(("touchdown", "success", "good_landing"), _end_flags(codes)):
+                column = np.zeros(n, dtype=np.bool_)
+                column[end_idx] = values
+                info[name] = column
+            info.update(zip(_core.END_FIGURES, figures.T[:_N_END]))
+            info.update(dict.fromkeys(_END_MASKS, ended))
+        for name, values in zip(_core.WIND_FIGURES, figures.T[_N_END:]):
+            info[name] = values
             info[f"_{name}"] = has_wind
-        info["turbulence"] = np.where(has_wind, np.array(self.turbulence, dtype=object), _NONE)
+        turbulence = np.full(n, None, dtype=object)
+        turbulence[has_wind] = self.turbulence
+        info["turbulence"] = turbulence
         info["_turbulence"] = has_wind
         return info
 
     def end_columns(self, idx: npt.NDArray[np.intp]) -> dict[str, npt.NDArray[Any]]:
         """The end records of envs ``idx`` as columns (one value per env in ``idx``)."""
         codes = self.codes[idx]
-        outcome, reason = _names(_OUTCOMES, codes[:, 0]), _names(_REASONS, codes[:, 1])
+        touchdown, success, good = _end_flags(codes)
         columns: dict[str, npt.NDArray[Any]] = {
-            "outcome": outcome,
-            "reason": reason,
-            # A crash by sink rate or stall is a touchdown too.
-            "touchdown": np.isin(outcome, ("good", "success", "fail")) | np.isin(reason, ("sink", "stall")),
-            "success": np.isin(outcome, ("good", "success")),
-            "good_landing": outcome == "good",
+            "outcome": _OUTCOMES[codes[:, 0]],
+            "reason": _REASONS[codes[:, 1]],
+            "touchdown": touchdown,
+            "success": success,
+            "good_landing": good,
         }
         names = list(_core.END_FIGURES) + list(_core.WIND_FIGURES)
         for k, name in enumerate(names):
@@ -294,7 +307,8 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
         b.step(actions)
         info = b.step_info()
         if self.copy:
-            return b.obs.copy(), b.rewards.copy(), b.terminated.copy(), b.truncated.copy(), info
+            terminated, truncated = b.flags[:2].copy()
+            return b.obs.copy(), b.rewards.copy(), terminated, truncated, info
         return b.obs, b.rewards, b.terminated, b.truncated, info
 
     def close_extras(self, **kwargs: Any) -> None:
@@ -359,18 +373,18 @@ def _sb3_class() -> type:
             b.step(np.reshape(np.asarray(self._pending), (self.num_envs, 3)))
             dones = b.terminated | b.truncated
             infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
-            if dones.any():
+            if b.eventful:
                 idx = np.flatnonzero(dones)
                 columns = b.end_columns(idx)
-                for k, i in enumerate(idx):
-                    info = infos[i]
-                    for name, values in columns.items():
-                        info[name] = values[k]
+                reset_columns = b.wind_columns(idx, b.reset_wind)
+                # Row by row: each env's values, as numpy scalars like the columns' items.
+                rows = zip(idx.tolist(), zip(*columns.values()), zip(*reset_columns.values()))
+                for i, row, reset_row in rows:
+                    info = dict(zip(columns, row))
                     info["terminal_observation"] = b.final_obs[i].copy()
                     info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
-                reset_columns = b.wind_columns(idx, b.reset_wind)
-                for k, i in enumerate(idx):
-                    self.reset_infos[i] = {name: values[k] for name, values in reset_columns.items()}
+                    infos[i] = info
+                    self.reset_infos[i] = dict(zip(reset_columns, reset_row))
             return b.obs.copy(), b.rewards.astype(np.float32), dones, infos
 
         def close(self) -> None:
