@@ -120,7 +120,7 @@ def test_init_starts_from_a_trained_model_and_records_it(tiny_model, tmp_path):
 
 def test_init_refuses_a_missing_model_or_another_network(tiny_model, tmp_path, capsys):
     assert fine_tune_cli(tmp_path / "nothing", tmp_path / "a") == 2
-    assert "model: no trained PPO model" in capsys.readouterr().err
+    assert "init: no trained PPO model" in capsys.readouterr().err
     assert fine_tune_cli(tiny_model, tmp_path / "b", ["ppo.net_arch_pi=[8]"]) == 2
     assert "init: the model at" in capsys.readouterr().err
 
@@ -139,6 +139,7 @@ def test_the_shipped_config_is_complete_and_repeatable():
         ("ppo.learning_rate=\"fast\"", "ppo.learning_rate"),
         ("ppo.batch_size=1000", "ppo.batch_size"),
         ("ppo.net_arch_pi=[64, 0]", "ppo.net_arch_pi"),
+        ("ppo.target_kl=-0.01", "ppo.target_kl"),
         ("ppo.activation=\"elu\"", "ppo.activation"),
         ("ppo.momentum=0.9", "ppo.momentum"),
         ("vec.n_envs=0", "vec.n_envs"),

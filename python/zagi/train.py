@@ -94,6 +94,7 @@ class TrainConfig:
     ent_coef: float
     vf_coef: float
     max_grad_norm: float
+    target_kl: float
     net_arch_pi: list[int]
     net_arch_vf: list[int]
     activation: str
@@ -136,6 +137,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("ppo", "ent_coef"): ("ent_coef", "float>=0"),
     ("ppo", "vf_coef"): ("vf_coef", "float>=0"),
     ("ppo", "max_grad_norm"): ("max_grad_norm", "float>0"),
+    ("ppo", "target_kl"): ("target_kl", "float>=0"),
     ("ppo", "net_arch_pi"): ("net_arch_pi", "layers"),
     ("ppo", "net_arch_vf"): ("net_arch_vf", "layers"),
     ("ppo", "activation"): ("activation", "activation"),
@@ -506,6 +508,7 @@ def train(
         ent_coef=config.ent_coef,
         vf_coef=config.vf_coef,
         max_grad_norm=config.max_grad_norm,
+        target_kl=config.target_kl or None,
         policy_kwargs={
             "net_arch": {"pi": config.net_arch_pi, "vf": config.net_arch_vf},
             "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[config.activation],
@@ -568,7 +571,8 @@ def train(
 def _start_from(model: Any, venv: Any, init: Path, config: TrainConfig) -> dict[str, Any]:
     """Loads the weights, optimizer state and normalization statistics of the model folder
     ``init`` into ``model`` and ``venv``; returns what the training record says about it."""
-    check_model_dir(init)
+    if not (init / MODEL_FILE).is_file():
+        raise ValueError(f"init: no trained PPO model at {init} ({MODEL_FILE} missing)")
     try:
         model.set_parameters(str(init / MODEL_FILE), exact_match=True, device=config.device)
     except (RuntimeError, ValueError, KeyError) as e:
