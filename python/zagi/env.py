@@ -204,8 +204,9 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     ``Phi = -(min(|h - h_gs|/5 m, 4) + min(|y|/10 m, 4) + 0.5 min(|Va - V_app|/3 m/s, 4)
     + 0.5 min(|course|/0.5 rad, 4))`` shapes towards the glide path, centreline, approach
     speed and runway track (per-step values of order 0.01; summed over an episode it is
-    Phi(end) - Phi(start), so Phi(end) also scores where the episode ends: up to about 0.5
-    for touching down on the glide path's extension, centreline and approach speed). Terminal:
+    Phi(end) - Phi(start), so Phi(end) also scores the touchdown state: by default -0.3 at the
+    nominal point, -0.7 at 30 m long, 0.2 more for 2 m off the centreline, 0.7 more at the
+    stall speed). Terminal:
     -10 for a crash, leaving the corridor or diverging; for a touchdown
     ``2 + 3 u(1 - sink/1 m/s) + u(1 - |y|/2 m) + u(1 - |x - 10 m|/20 m) + u(1 - |roll|/10 deg)``
     with u clipping to [-1, 1], plus 5 for a success and 5 more for a good landing (from -4
