@@ -55,11 +55,12 @@
 //! also scores the state the episode ends in. At the default glide path a touchdown costs
 //! 0.3 at the nominal point (the glide path's extension runs 1.6 m below the ground there)
 //! and 0.7 at 30 m long, 0.2 more for 2 m off the centreline and 0.7 more at the stall
-//! speed: it favours touching down at the approach speed. (With Φ(end) = 0, the form that leaves the best policy unchanged, the
-//! PPO config of the time — none/light/light/moderate turbulence — learned sooner, 65 % at
-//! 2.1 M steps against 0 %, but then drifted to touchdowns 18 m short with γ = 0.995, or long
-//! and off the centreline with γ = 0.999: its best models landed 53 and 68 of 100 default
-//! approaches, against 72 with Φ(end) kept.) The terminal term is a
+//! speed: it favours touching down at the approach speed. With Φ(end) = 0, the form that
+//! leaves the best policy unchanged, the PPO config of the time (none/light/light/moderate
+//! turbulence) learned sooner, 65 % at 2.1 M steps against 0 %, but then drifted to
+//! touchdowns 18 m short with γ = 0.995, or long and off the centreline with γ = 0.999: its
+//! best models landed 53 and 68 of 100 default approaches, against 72 with Φ(end) kept.
+//! The terminal term is a
 //! flat penalty for a crash, leaving the corridor or diverging, and for a touchdown a graded
 //! score: a contact bonus, linear terms in sink rate, lateral and along-track offsets and
 //! roll, and bonuses for a success and a good landing ([`touchdown_reward`]).

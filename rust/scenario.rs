@@ -840,8 +840,9 @@ mod tests {
     /// The 50-seed Monte Carlo of the brief (light turbulence, 4 m/s crosswind, success in
     /// ≥ 90 % of runs). It does not pass: PID 12 %, LQR 4 % (off the strip and hard
     /// landings). The linear lateral laws cannot hold the centreline in these gusts
-    /// (tests/test_lateral_gust_limits.py bounds their design family), while the learned
-    /// policy can, so a better classical law exists. Run with
+    /// (tests/test_lateral_gust_limits.py bounds their design family; weight sweeps, raw
+    /// sideslip, a roll-attitude cascade and approach speeds of 13–20 m/s all stayed at
+    /// 0–14 %), while the learned, nonlinear policy holds it to σ 0.3–0.4 m. Run with
     /// `cargo test --release --lib scenario -- --ignored --nocapture`.
     #[test]
     #[ignore = "fails: PID 12 %, LQR 4 % of 50 (the linear lateral laws cannot hold the centreline in light Dryden turbulence)"]

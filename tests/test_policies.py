@@ -68,7 +68,7 @@ def test_policies_land_in_steady_wind_from_the_observation(policy_cls):
 @pytest.mark.xfail(
     strict=True,
     reason="in light MIL-F-8785C turbulence the linear lateral laws cannot hold the centreline "
-    "(test_lateral_gust_limits.py bounds their design family): 2-6 % land",
+    "(test_lateral_gust_limits.py bounds their design family): 8 % (PID) and 6 % (LQR) of 50 land",
 )
 @pytest.mark.parametrize("policy_cls", POLICIES)
 def test_policies_land_in_the_default_env(policy_cls):

@@ -240,9 +240,7 @@ def _check_env(env: dict[str, Any]) -> None:
         raise ValueError("env.airframe: a config file cannot give an airframe (only the default Zagi)")
     try:
         make_task_config(**env)
-    except TypeError as e:
-        raise ValueError(f"env: {e}") from e
-    except ValueError as e:
+    except (TypeError, ValueError) as e:
         raise ValueError(f"env: {e}") from e
 
 
@@ -302,10 +300,10 @@ def config_to_toml(config: TrainConfig) -> str:
 
 
 # -- the learned policy ---------------------------------------------------------------------
-def check_model_dir(path: Path) -> None:
-    """ValueError naming the model unless ``path`` holds a trained model."""
+def check_model_dir(path: Path, name: str = "model") -> None:
+    """ValueError naming the argument ``name`` unless ``path`` holds a trained model."""
     if not (Path(path) / MODEL_FILE).is_file():
-        raise ValueError(f"model: no trained PPO model at {path} ({MODEL_FILE} missing); train one with `zagi train`")
+        raise ValueError(f"{name}: no trained PPO model at {path} ({MODEL_FILE} missing); train one with `zagi train`")
 
 
 class PpoPolicy:
@@ -571,14 +569,13 @@ def train(
 def _start_from(model: Any, venv: Any, init: Path, config: TrainConfig) -> dict[str, Any]:
     """Loads the weights, optimizer state and normalization statistics of the model folder
     ``init`` into ``model`` and ``venv``; returns what the training record says about it."""
-    if not (init / MODEL_FILE).is_file():
-        raise ValueError(f"init: no trained PPO model at {init} ({MODEL_FILE} missing)")
+    check_model_dir(init, "init")
     try:
         model.set_parameters(str(init / MODEL_FILE), exact_match=True, device=config.device)
     except (RuntimeError, ValueError, KeyError) as e:
         raise ValueError(f"init: the model at {init} does not match the config's network: {e}") from e
-    stats = init / NORMALIZE_FILE
     if config.normalize:
+        stats = init / NORMALIZE_FILE
         if not stats.is_file():
             raise ValueError(f"init: {init} has no {NORMALIZE_FILE}, but the config normalizes")
         with open(stats, "rb") as f:
