@@ -95,6 +95,12 @@ use crate::wind::{GustModel, Turbulence, Wind};
 /// Number of action components (δe, δa, δt).
 pub const ACTION_SIZE: usize = 3;
 
+/// The action's components, in order.
+pub const ACTION_NAMES: [&str; ACTION_SIZE] = ["delta_e", "delta_a", "delta_t"];
+
+/// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
+pub const MAX_EPISODE_STEPS: u64 = 3000;
+
 /// One observation component: value = (quantity − offset) / scale, clipped to [low, high].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObservationField {
@@ -1052,8 +1058,7 @@ impl LandingTask {
                 format!("expected {ACTION_SIZE} values, got {}", action.len()),
             ));
         }
-        const NAMES: [&str; ACTION_SIZE] = ["delta_e", "delta_a", "delta_t"];
-        for (v, name) in action.iter().zip(NAMES) {
+        for (v, name) in action.iter().zip(ACTION_NAMES) {
             if !v.is_finite() {
                 return Err(Error::invalid(
                     format!("action.{name}"),

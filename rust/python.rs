@@ -629,6 +629,7 @@ use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2};
 use pyo3::exceptions::PyRuntimeError;
 
 use crate::batch::{AutoReset, Batch, StepBuffers};
+use crate::guidance::touchdown::Criteria;
 use crate::landing::{self, LandingTask, TaskConfig};
 
 /// The settings of the landing task (the keyword arguments of ``ZagiLandingEnv``).
@@ -683,30 +684,64 @@ impl PyLandingTaskConfig {
     }
 
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let c = &self.inner;
-        let dict = to_dict(
-            py,
-            &[
-                ("glide_slope", c.glide_slope),
-                ("approach_speed", c.approach_speed),
-                ("dispersion", c.dispersion),
-                ("start_distance", c.start_distance),
-                ("control_rate", c.control_rate),
-            ],
-        )?;
-        dict.set_item("turbulence", c.turbulence.name())?;
-        dict.set_item("gust_model", c.gust_model.name())?;
-        dict.set_item("wind_speed", c.wind_speed)?;
-        dict.set_item("wind_direction", c.wind_direction)?;
-        dict.set_item("substeps", c.substeps)?;
-        dict.set_item(
-            "airframe",
-            PyAirframe {
-                inner: c.airframe.clone(),
-            },
-        )?;
-        Ok(dict)
+        task_config_dict(py, &self.inner)
     }
+}
+
+fn task_config_dict<'py>(py: Python<'py>, c: &TaskConfig) -> PyResult<Bound<'py, PyDict>> {
+    let dict = to_dict(
+        py,
+        &[
+            ("glide_slope", c.glide_slope),
+            ("approach_speed", c.approach_speed),
+            ("dispersion", c.dispersion),
+            ("start_distance", c.start_distance),
+            ("control_rate", c.control_rate),
+        ],
+    )?;
+    dict.set_item("turbulence", c.turbulence.name())?;
+    dict.set_item("gust_model", c.gust_model.name())?;
+    dict.set_item("wind_speed", c.wind_speed)?;
+    dict.set_item("wind_direction", c.wind_direction)?;
+    dict.set_item("substeps", c.substeps)?;
+    dict.set_item(
+        "airframe",
+        PyAirframe {
+            inner: c.airframe.clone(),
+        },
+    )?;
+    Ok(dict)
+}
+
+/// The env's keyword defaults: the task's, with `substeps` and `airframe` as `None`
+/// (derived from the control rate; the Zagi).
+fn task_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let dict = task_config_dict(py, &TaskConfig::default())?;
+    dict.set_item("substeps", py.None())?;
+    dict.set_item("airframe", py.None())?;
+    Ok(dict)
+}
+
+fn criteria_dict<'py>(py: Python<'py>, c: &Criteria) -> PyResult<Bound<'py, PyDict>> {
+    let dict = to_dict(
+        py,
+        &[
+            ("stall_speed", c.stall_speed),
+            ("good_sink", c.good_sink),
+            ("max_sink", c.max_sink),
+            ("crash_sink", c.crash_sink),
+            ("good_lateral", c.good_lateral),
+            ("max_lateral", c.max_lateral),
+            ("good_roll", c.good_roll),
+            ("max_roll", c.max_roll),
+            ("good_speed_ratio", c.good_speed_ratio),
+        ],
+    )?;
+    dict.set_item("good_along", c.good_along)?;
+    dict.set_item("along", c.along)?;
+    dict.set_item("good_pitch", c.good_pitch)?;
+    dict.set_item("pitch", c.pitch)?;
+    Ok(dict)
 }
 
 /// The end record of a task as (outcome, reason, touched_down, success, good, figures, wind).
@@ -778,6 +813,11 @@ impl PyLandingTask {
     #[getter]
     fn glide_path(&self) -> (f64, f64) {
         (self.inner.glide_path().h_aim, self.inner.glide_path().tan_slope)
+    }
+
+    #[getter]
+    fn criteria<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        criteria_dict(py, self.inner.criteria())
     }
 
     #[getter]
@@ -956,7 +996,24 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
         .map(|f| (f.name, f.offset, f.scale, f.low, f.high, f.description))
         .collect();
     m.add("OBSERVATION_FIELDS", pyo3::types::PyTuple::new(m.py(), fields)?)?;
-    m.add("ACTION_NAMES", ("delta_e", "delta_a", "delta_t"))?;
+    m.add(
+        "ACTION_NAMES",
+        pyo3::types::PyTuple::new(m.py(), landing::ACTION_NAMES)?,
+    )?;
+    m.add("MAX_EPISODE_STEPS", landing::MAX_EPISODE_STEPS)?;
+    m.add("TASK_DEFAULTS", task_defaults(m.py())?)?;
+    m.add(
+        "TOUCHDOWN_CRITERIA",
+        criteria_dict(m.py(), &Criteria::for_airframe(&Airframe::zagi()))?,
+    )?;
+    m.add(
+        "TURBULENCE_LEVELS",
+        pyo3::types::PyTuple::new(m.py(), Turbulence::ALL.map(|t| t.name()))?,
+    )?;
+    m.add(
+        "GUST_MODELS",
+        pyo3::types::PyTuple::new(m.py(), GustModel::ALL.map(|g| g.name()))?,
+    )?;
     m.add(
         "FLIGHT_NAMES",
         pyo3::types::PyTuple::new(m.py(), crate::control::Flight::NAMES)?,

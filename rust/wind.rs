@@ -136,6 +136,14 @@ pub enum Turbulence {
 }
 
 impl Turbulence {
+    /// Every level, calmest first.
+    pub const ALL: [Turbulence; 4] = [
+        Turbulence::None,
+        Turbulence::Light,
+        Turbulence::Moderate,
+        Turbulence::Severe,
+    ];
+
     /// The lower-case name that [`FromStr`] accepts.
     pub fn name(&self) -> &'static str {
         match self {
@@ -193,6 +201,9 @@ pub enum GustModel {
 }
 
 impl GustModel {
+    /// Every table.
+    pub const ALL: [GustModel; 2] = [GustModel::MilF8785c, GustModel::Beard];
+
     /// The name that [`FromStr`] accepts: `mil-f-8785c` or `beard`.
     pub fn name(&self) -> &'static str {
         match self {
