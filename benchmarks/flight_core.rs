@@ -6,11 +6,11 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
-use zagi::integrate::rk4_step;
-use zagi::models::six_dof::{Controls, EulerState, SixDof};
-use zagi::models::{AirMass, Model};
-use zagi::simulator::Simulator;
-use zagi::wind::{GustModel, Turbulence, Wind};
+use zagi::dynamics::integrate::rk4_step;
+use zagi::dynamics::models::six_dof::{Controls, EulerState, SixDof};
+use zagi::dynamics::models::{AirMass, Model};
+use zagi::dynamics::simulator::Simulator;
+use zagi::dynamics::wind::{GustModel, Turbulence, Wind};
 use zagi::Airframe;
 
 fn cruise() -> EulerState {

@@ -16,26 +16,16 @@
 //! - Everything random takes an explicit seed.
 #![deny(missing_docs)]
 
-pub mod aero;
-pub mod batch;
+pub mod analysis;
 pub mod control;
+pub mod dynamics;
 pub mod error;
 pub mod guidance;
-pub mod integrate;
-pub mod landing;
-pub mod linearize;
 pub mod math;
-pub mod model_trim;
-pub mod models;
-pub mod params;
-pub mod policy;
-pub mod scenario;
-pub mod simulator;
-pub mod trim;
-pub mod wind;
+pub mod task;
 
 #[cfg(feature = "python")]
 mod python;
 
+pub use dynamics::params::Airframe;
 pub use error::{Error, Result};
-pub use params::Airframe;

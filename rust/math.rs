@@ -61,6 +61,18 @@ fn atan_non_negative(t: f64) -> f64 {
     base + (t * z * p / q + t) + extra
 }
 
+/// Wraps an angle to (−π, π].
+#[inline]
+pub fn wrap_angle(angle: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let a = angle.rem_euclid(TAU);
+    if a > PI {
+        a - TAU
+    } else {
+        a
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -88,5 +100,13 @@ mod tests {
             assert!((atan2(y, x) - f64::atan2(y, x)).abs() <= 4.5e-16, "atan2({y}, {x})");
         }
         assert!(atan2(f64::NAN, 1.0).is_nan());
+    }
+
+    #[test]
+    fn wrap_angle_range() {
+        use std::f64::consts::PI;
+        approx::assert_relative_eq!(wrap_angle(3.0 * PI), PI, epsilon = 1e-12);
+        approx::assert_relative_eq!(wrap_angle(-PI), PI, epsilon = 1e-12);
+        approx::assert_relative_eq!(wrap_angle(0.5 - 4.0 * PI), 0.5, epsilon = 1e-12);
     }
 }

@@ -12,14 +12,14 @@ use pyo3::exceptions::{PyException, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::analysis::linearize::{Linearization, StateSpace};
+use crate::analysis::model_trim::{trim_model, ModelTrim};
+use crate::analysis::trim::TrimTarget;
+use crate::dynamics::models::six_dof::SixDof;
+use crate::dynamics::params::Airframe;
+use crate::dynamics::simulator::{AnySimulator, ModelKind};
+use crate::dynamics::wind::{self, GustModel, Turbulence, Wind};
 use crate::error::Error;
-use crate::linearize::{Linearization, StateSpace};
-use crate::model_trim::{trim_model, ModelTrim};
-use crate::models::six_dof::SixDof;
-use crate::params::Airframe;
-use crate::simulator::{AnySimulator, ModelKind};
-use crate::trim::TrimTarget;
-use crate::wind::{self, GustModel, Turbulence, Wind};
 
 create_exception!(_core, ZagiError, PyException, "A numerical failure in the zagi core.");
 
@@ -92,8 +92,8 @@ impl PyAirframe {
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = to_dict(py, &self.inner.numeric_fields())?;
         let drag = match self.inner.deflection_drag {
-            crate::params::DeflectionDrag::Linear => "linear",
-            crate::params::DeflectionDrag::Absolute => "absolute",
+            crate::dynamics::params::DeflectionDrag::Linear => "linear",
+            crate::dynamics::params::DeflectionDrag::Absolute => "absolute",
         };
         dict.set_item("deflection_drag", drag)?;
         Ok(dict)
@@ -454,7 +454,7 @@ fn linearize_trim(trim: &PyTrim) -> PyResult<PyLinearization> {
         ModelTrim::SixDof(t) => {
             let model = SixDof::new(trim.airframe.clone());
             Ok(PyLinearization {
-                inner: crate::linearize::linearize(&model, t),
+                inner: crate::analysis::linearize::linearize(&model, t),
             })
         }
         _ => Err(Error::invalid("trim", format!("linearize needs a six_dof trim, got {}", trim.model)).into()),
@@ -530,13 +530,13 @@ fn run_scenario<'py>(
     crosswind: f64,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut config = crate::scenario::ScenarioConfig::new(scenario.parse()?, controller.parse()?);
+    let mut config = crate::task::scenario::ScenarioConfig::new(scenario.parse()?, controller.parse()?);
     config.turbulence = turbulence.parse()?;
     config.crosswind = crate::error::require_finite("crosswind", crosswind)?;
     config.seed = seed;
-    let run = py.detach(|| crate::scenario::run(&config))?;
+    let run = py.detach(|| crate::task::scenario::run(&config))?;
     let columns = PyDict::new(py);
-    for (i, name) in crate::scenario::Sample::NAMES.iter().enumerate() {
+    for (i, name) in crate::task::scenario::Sample::NAMES.iter().enumerate() {
         let column: Vec<f64> = run.samples.iter().map(|s| s.values()[i]).collect();
         columns.set_item(*name, column.into_pyarray(py))?;
     }
@@ -571,14 +571,14 @@ fn run_scenario<'py>(
 /// The PID or LQR autopilot with landing guidance, acting on `ZagiLanding-v0` observations.
 #[pyclass(name = "ReferencePolicy", module = "zagi._core")]
 pub struct PyReferencePolicy {
-    inner: crate::policy::ReferencePolicy,
+    inner: crate::task::policy::ReferencePolicy,
 }
 
 #[pymethods]
 impl PyReferencePolicy {
     #[new]
     fn new(controller: &str, config: &PyLandingTaskConfig) -> PyResult<Self> {
-        let inner = crate::policy::ReferencePolicy::new(controller.parse()?, &config.inner)?;
+        let inner = crate::task::policy::ReferencePolicy::new(controller.parse()?, &config.inner)?;
         Ok(PyReferencePolicy { inner })
     }
 
@@ -621,16 +621,16 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 // ---- landing environment ----
-// The bindings of `crate::landing` (one landing) and `crate::batch` (the native vector
+// The bindings of `crate::task::landing` (one landing) and `crate::task::batch` (the native vector
 // env) behind `zagi.env` and `zagi.vector`: argument conversion, buffer borrowing and the
 // GIL only. Numpy buffers are allocated once by the Python classes and written in place.
 
 use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2};
 use pyo3::exceptions::PyRuntimeError;
 
-use crate::batch::{AutoReset, Batch, StepBuffers};
 use crate::guidance::touchdown::Criteria;
-use crate::landing::{self, LandingTask, TaskConfig};
+use crate::task::batch::{AutoReset, Batch, StepBuffers};
+use crate::task::landing::{self, LandingTask, TaskConfig};
 
 /// The settings of the landing task (the keyword arguments of ``ZagiLandingEnv``).
 #[pyclass(name = "LandingTaskConfig", module = "zagi._core", frozen)]
@@ -964,7 +964,7 @@ fn action_to_controls(action: (f64, f64, f64), airframe: Option<PyAirframe>) -> 
 #[pyo3(signature = (controls, airframe=None))]
 fn controls_to_action(controls: (f64, f64, f64), airframe: Option<PyAirframe>) -> (f64, f64, f64) {
     let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
-    let u = crate::models::six_dof::Controls {
+    let u = crate::dynamics::models::six_dof::Controls {
         delta_e: controls.0,
         delta_a: controls.1,
         delta_t: controls.2,
@@ -1028,6 +1028,6 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "WIND_FIGURES",
         pyo3::types::PyTuple::new(m.py(), landing::WIND_FIGURES)?,
     )?;
-    m.add("TRUNCATED_CODE", crate::batch::TRUNCATED_CODE)?;
+    m.add("TRUNCATED_CODE", crate::task::batch::TRUNCATED_CODE)?;
     Ok(())
 }

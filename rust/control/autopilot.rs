@@ -83,16 +83,16 @@
 
 use nalgebra::DMatrix;
 
+use crate::analysis::linearize::{linearize, Linearization, TransferFunctions};
+use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
 use crate::control::lqr::{bryson, lqr};
 use crate::control::pid::{AntiWindup, Pid, PidGains};
 use crate::control::wind_estimate::WindEstimate;
 use crate::control::Flight;
+use crate::dynamics::models::six_dof::{Controls, SixDof};
+use crate::dynamics::params::Airframe;
 use crate::error::{require_positive, Error, Result};
-use crate::guidance::wrap_angle;
-use crate::linearize::{linearize, Linearization, TransferFunctions};
-use crate::models::six_dof::{Controls, SixDof};
-use crate::params::Airframe;
-use crate::trim::{trim_six_dof, SixDofTrim, TrimTarget};
+use crate::math::wrap_angle;
 
 /// Flight phase named by the guidance (recorded in time series).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -253,7 +253,8 @@ impl TrimSchedule {
     /// The schedule through a trim.
     pub fn new(af: &Airframe, trim: &SixDofTrim) -> TrimSchedule {
         let va = trim.target.va;
-        let thrust_per_sigma = (crate::aero::thrust(af, va, 1.0) - crate::aero::thrust(af, va, 0.0)) / af.mass;
+        let thrust_per_sigma =
+            (crate::dynamics::aero::thrust(af, va, 1.0) - crate::dynamics::aero::thrust(af, va, 0.0)) / af.mass;
         let c_l_per_q = 2.0 * af.mass * af.gravity / (af.rho * af.wing_area);
         let mut s = TrimSchedule {
             va,
@@ -589,8 +590,8 @@ fn lateral_tracking(lin: &Linearization) -> (DMatrix<f64>, DMatrix<f64>) {
     let ss = lin.lateral();
     let idx = |name: &str| lin.state_names.iter().position(|n| *n == name);
     let x = &lin.trim.state;
-    let ground =
-        crate::models::six_dof::rotation_from_euler(x.phi, x.theta, x.psi) * nalgebra::Vector3::new(x.u, x.v, x.w);
+    let ground = crate::dynamics::models::six_dof::rotation_from_euler(x.phi, x.theta, x.psi)
+        * nalgebra::Vector3::new(x.u, x.v, x.w);
     let (vn, ve) = (ground.x, ground.y);
     let vg2 = (vn * vn + ve * ve).max(1e-6);
     let mut t = DMatrix::<f64>::identity(5, 5);
@@ -1401,10 +1402,7 @@ mod tests {
     #[ignore = "report only"]
     fn print_designs() {
         let model = SixDof::new(Airframe::zagi());
-        println!(
-            "V_s = {:.3} m/s",
-            crate::guidance::touchdown::stall_speed(&model.airframe)
-        );
+        println!("V_s = {:.3} m/s", crate::dynamics::aero::stall_speed(&model.airframe));
         for target in [
             TrimTarget::straight(12.0, 0.0),
             TrimTarget::straight(13.0, -4f64.to_radians()),

@@ -13,9 +13,9 @@
 //! no knowledge of the wind beyond what airspeed and ground velocity together imply. A
 //! reference policy rebuilds it from an observation with [`Flight::from_values`].
 
-use crate::guidance::wrap_angle;
-use crate::guidance::Runway;
-use crate::models::six_dof::{AirData, State};
+use crate::dynamics::models::six_dof::{AirData, State};
+use crate::error::{require_finite, Result};
+use crate::math::wrap_angle;
 
 /// Measured flight quantities (SI, radians, runway frame).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -181,10 +181,78 @@ impl Flight {
     }
 }
 
+/// A runway on the ground plane: the aim point (NED north, east; h = 0) and the heading.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Runway {
+    /// North coordinate of the aim point, m.
+    pub north: f64,
+    /// East coordinate of the aim point, m.
+    pub east: f64,
+    /// Runway heading ψ_rwy (direction of landing) from north, rad.
+    pub heading: f64,
+}
+
+impl Runway {
+    /// A runway at (`north`, `east`) with heading `heading` (rad); all must be finite.
+    pub fn new(north: f64, east: f64, heading: f64) -> Result<Runway> {
+        require_finite("runway.north", north)?;
+        require_finite("runway.east", east)?;
+        require_finite("runway.heading", heading)?;
+        Ok(Runway {
+            north,
+            east,
+            heading: wrap_angle(heading),
+        })
+    }
+
+    /// The NED frame itself (aim point at the origin, heading north): x = north, y = east.
+    pub fn ned() -> Runway {
+        Runway {
+            north: 0.0,
+            east: 0.0,
+            heading: 0.0,
+        }
+    }
+
+    /// Rotates a horizontal NED vector into runway axes (along, right).
+    #[inline]
+    pub fn rotate_to_runway(&self, north: f64, east: f64) -> (f64, f64) {
+        let (s, c) = self.heading.sin_cos();
+        (c * north + s * east, -s * north + c * east)
+    }
+
+    /// Rotates a horizontal runway-axes vector (along, right) into NED (north, east).
+    #[inline]
+    pub fn rotate_to_ned(&self, along: f64, right: f64) -> (f64, f64) {
+        let (s, c) = self.heading.sin_cos();
+        (c * along - s * right, s * along + c * right)
+    }
+
+    /// Runway-frame position (x, y) of an NED position.
+    #[inline]
+    pub fn to_runway(&self, north: f64, east: f64) -> (f64, f64) {
+        self.rotate_to_runway(north - self.north, east - self.east)
+    }
+
+    /// NED position (north, east) of a runway-frame position.
+    #[inline]
+    pub fn to_ned(&self, x: f64, y: f64) -> (f64, f64) {
+        let (n, e) = self.rotate_to_ned(x, y);
+        (self.north + n, self.east + e)
+    }
+
+    /// The steady wind (NED, m/s) of a crosswind of `speed` m/s blowing *from the right*
+    /// of the runway (positive) towards its left.
+    pub fn crosswind_ned(&self, speed: f64) -> nalgebra::Vector3<f64> {
+        let (n, e) = self.rotate_to_ned(0.0, -speed);
+        nalgebra::Vector3::new(n, e, 0.0)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::models::six_dof::{quaternion_from_euler, AirData};
+    use crate::dynamics::models::six_dof::{quaternion_from_euler, AirData};
     use approx::assert_relative_eq;
 
     #[test]
@@ -223,5 +291,18 @@ mod tests {
         assert_relative_eq!(f.course, 0.0, epsilon = 1e-12);
         assert_relative_eq!(f.psi, 0.0, epsilon = 1e-12);
         assert_eq!(Flight::from_values(&f.to_values()), f);
+    }
+
+    #[test]
+    fn runway_round_trip_and_crosswind() {
+        let rw = Runway::new(10.0, -5.0, 0.7).unwrap();
+        let (x, y) = rw.to_runway(40.0, 30.0);
+        let (n, e) = rw.to_ned(x, y);
+        assert_relative_eq!(n, 40.0, epsilon = 1e-12);
+        assert_relative_eq!(e, 30.0, epsilon = 1e-12);
+        // North runway, wind from the right (east) blows west.
+        let w = Runway::ned().crosswind_ned(4.0);
+        assert_relative_eq!(w.x, 0.0, epsilon = 1e-12);
+        assert_relative_eq!(w.y, -4.0, epsilon = 1e-12);
     }
 }

@@ -22,7 +22,7 @@
 use nalgebra::Vector3;
 
 use crate::control::Flight;
-use crate::models::six_dof::rotation_from_euler;
+use crate::dynamics::models::six_dof::rotation_from_euler;
 
 /// First-order low-pass wind estimate in the runway frame (x along, y right, z down).
 #[derive(Debug, Clone, Copy, PartialEq)]

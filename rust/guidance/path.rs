@@ -26,7 +26,7 @@
 //! with z down, so "clockwise seen from above" means the same in both.
 
 use crate::error::{require_finite, require_positive, Error, Result};
-use crate::guidance::wrap_angle;
+use crate::math::wrap_angle;
 use std::f64::consts::FRAC_PI_2;
 
 /// Course command of a path follower with its feed-forward and errors.

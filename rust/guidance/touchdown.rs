@@ -23,7 +23,7 @@
 //! "acceptable" band in landing.md; a success only requires the wing still to fly
 //! (Va ≥ V_s).
 //!
-//! **Stall speed.** [`stall_speed`]: V_s = √(2 m g / (ρ S C_L,max)), with C_L,max the
+//! **Stall speed.** [`stall_speed`](crate::dynamics::aero::stall_speed): V_s = √(2 m g / (ρ S C_L,max)), with C_L,max the
 //! largest *trimmed* lift coefficient of the model — the maximum over attached-flow α ∈
 //! [0, α_stall] of C_L(α) + C_Lδe δe(α), where δe(α) = −(C_m0 + C_mα α)/C_mδe balances
 //! the pitching moment (rate terms are zero in steady flight). For the Zagi of Table E.1:
@@ -39,8 +39,8 @@
 //! the good-landing rate is zero by construction unless the criteria are rescaled.
 
 use crate::control::Flight;
-use crate::guidance::wrap_angle;
-use crate::params::Airframe;
+use crate::dynamics::params::Airframe;
+use crate::math::wrap_angle;
 
 /// The touchdown figures at the interpolated instant of ground contact.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -265,7 +265,7 @@ impl Criteria {
 
     /// landing.md's limits with the stall speed of `airframe` ([`stall_speed`]).
     pub fn for_airframe(airframe: &Airframe) -> Criteria {
-        Criteria::new(stall_speed(airframe))
+        Criteria::new(crate::dynamics::aero::stall_speed(airframe))
     }
 }
 
@@ -323,24 +323,6 @@ pub fn judge(t: &Touchdown, c: &Criteria) -> Verdict {
     }
 }
 
-/// Largest trimmed lift coefficient of the attached-flow lift curve (see the module docs).
-pub fn trimmed_lift_max(af: &Airframe) -> f64 {
-    let stall = crate::aero::alpha_stall(af);
-    let n = 400;
-    (0..=n)
-        .map(|i| {
-            let alpha = stall * i as f64 / n as f64;
-            let delta_e = -(af.c_m_0 + af.c_m_alpha * alpha) / af.c_m_delta_e;
-            crate::aero::lift_coefficient(af, alpha) + af.c_l_delta_e * delta_e
-        })
-        .fold(f64::NEG_INFINITY, f64::max)
-}
-
-/// Stall speed V_s = √(2 m g / (ρ S C_L,max)) of the airframe, m/s (see the module docs).
-pub fn stall_speed(af: &Airframe) -> f64 {
-    (2.0 * af.mass * af.gravity / (af.rho * af.wing_area * trimmed_lift_max(af))).sqrt()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -364,11 +346,15 @@ mod tests {
     #[test]
     fn stall_speed_of_the_zagi() {
         let af = Airframe::zagi();
-        let vs = stall_speed(&af);
+        let vs = crate::dynamics::aero::stall_speed(&af);
         assert!(vs > 7.5 && vs < 9.5, "V_s = {vs}");
         // No level trim exists below V_s.
-        let model = crate::models::six_dof::SixDof::new(af);
-        assert!(crate::trim::trim_six_dof(&model, &crate::trim::TrimTarget::straight(vs - 0.1, 0.0)).is_err());
+        let model = crate::dynamics::models::six_dof::SixDof::new(af);
+        assert!(crate::analysis::trim::trim_six_dof(
+            &model,
+            &crate::analysis::trim::TrimTarget::straight(vs - 0.1, 0.0)
+        )
+        .is_err());
     }
 
     #[test]

@@ -39,7 +39,7 @@
 //! `[δe, δa, δt]` normalized to [−1, 1] and clipped there: δe = a₀ · 2 δ_max,
 //! δa = a₁ · 2 δ_max (δ_max the per-elevon limit: ±1 puts both elevons, or the two in
 //! opposition, at the limit), δt = (a₂ + 1)/2. A combined command saturates per elevon in
-//! the model ([`crate::models::Model::apply_limits`]).
+//! the model ([`crate::dynamics::models::Model::apply_limits`]).
 //!
 //! # Observation
 //! [`OBSERVATION_FIELDS`]: each field is (quantity − offset)/scale as `f32`, clipped to
@@ -81,16 +81,17 @@
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
+use crate::control::flight::Runway;
 use crate::control::Flight;
+use crate::dynamics::models::six_dof::{self, Controls, SixDof, State};
+use crate::dynamics::params::Airframe;
+use crate::dynamics::simulator::Simulator;
+use crate::dynamics::wind::{GustModel, Turbulence, Wind};
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::LandingConfig;
 use crate::guidance::touchdown::{self, Criteria, FailReason, Touchdown, Verdict};
-use crate::guidance::{wrap_angle, Runway};
-use crate::models::six_dof::{self, Controls, SixDof, State};
-use crate::params::Airframe;
-use crate::simulator::Simulator;
-use crate::trim::{trim_six_dof, SixDofTrim, TrimTarget};
-use crate::wind::{GustModel, Turbulence, Wind};
+use crate::math::wrap_angle;
 
 /// Number of action components (δe, δa, δt).
 pub const ACTION_SIZE: usize = 3;

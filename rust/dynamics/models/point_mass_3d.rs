@@ -4,8 +4,8 @@
 //! with L = ½ρv²S C_L, D = ½ρv²S (C_D0 + k_D/L C_L²).
 
 use super::{AirMass, Model};
+use crate::dynamics::params::Airframe;
 use crate::named_vector;
-use crate::params::Airframe;
 
 /// State: position (m, NED), roll φ, flight-path angle γ, heading ψ (rad), speed v (m/s).
 #[derive(Debug, Clone, Copy, PartialEq)]

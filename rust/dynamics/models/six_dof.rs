@@ -21,9 +21,9 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::{AirMass, Model};
-use crate::aero;
+use crate::dynamics::aero;
+use crate::dynamics::params::Airframe;
 use crate::named_vector;
-use crate::params::Airframe;
 
 /// Quaternion-attitude state of the rigid body.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -537,7 +537,7 @@ impl Model for SixDof {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrate::{rk4_step, StateVector};
+    use crate::dynamics::integrate::{rk4_step, StateVector};
     use approx::assert_relative_eq;
     use nalgebra::Matrix3;
     use rand::{Rng, SeedableRng};

@@ -19,19 +19,20 @@
 
 use std::str::FromStr;
 
+use crate::analysis::trim::{trim_six_dof, TrimTarget};
 use crate::control::autopilot::{AnyAutopilot, Autopilot, Commands, ControllerKind, FlightMode, LqrDesign, PidDesign};
+use crate::control::flight::Runway;
 use crate::control::Flight;
+use crate::dynamics::models::six_dof::{self, SixDof};
+use crate::dynamics::models::Model;
+use crate::dynamics::params::Airframe;
+use crate::dynamics::simulator::Simulator;
+use crate::dynamics::wind::{GustModel, Turbulence, Wind};
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::{LandingConfig, LandingGuidance};
 use crate::guidance::path::{Orbit, StraightLine};
 use crate::guidance::touchdown::{self, Criteria, Touchdown, Verdict};
-use crate::guidance::{wrap_angle, Runway};
-use crate::models::six_dof::{self, SixDof};
-use crate::models::Model;
-use crate::params::Airframe;
-use crate::simulator::Simulator;
-use crate::trim::{trim_six_dof, TrimTarget};
-use crate::wind::{GustModel, Turbulence, Wind};
+use crate::math::wrap_angle;
 
 /// The four simulations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]

@@ -53,7 +53,7 @@
 //! step does not reduce ‖F‖. Residuals are scaled to be dimensionless: accelerations by g,
 //! angular accelerations by (ℓ/2)/g (ℓ = b for roll and yaw, c for pitch: the tip or
 //! leading-edge acceleration in g), and the climb-rate error by Va. Convergence means
-//! ‖F‖∞ ≤ [`TOLERANCE`] within [`MAX_ITERATIONS`] iterations. The initial guess is the 3D
+//! ‖F‖∞ ≤ [`TOLERANCE`] within [`MAX_ITERATIONS`](crate::analysis::numerics::MAX_ITERATIONS) iterations. The initial guess is the 3D
 //! closed form: φ, α and δe from C_L and C_m = 0, θ from the flight-path equation, σ from
 //! thrust = drag + m g sin γ.
 //!
@@ -61,26 +61,20 @@
 //! `alpha_stall` (nothing else can fix a wing that cannot lift), `elevon_right` /
 //! `elevon_left` (|deflection| > `elevon_limit`), `delta_t` (outside [0, 1]).
 
-use crate::aero;
+use crate::analysis::numerics::{newton, Solve, TOLERANCE};
+use crate::dynamics::aero;
+use crate::dynamics::integrate::StateVector;
+use crate::dynamics::models::coordinated_2d;
+use crate::dynamics::models::point_mass_2d;
+use crate::dynamics::models::point_mass_3d::{self, PointMass3d};
+use crate::dynamics::models::six_dof::{rotation_from_euler, Controls, EulerState, SixDof};
+use crate::dynamics::models::{AirMass, Model};
+use crate::dynamics::params::Airframe;
 use crate::error::{require_finite, require_positive, Error, Result};
-use crate::integrate::StateVector;
-use crate::linearize::central_difference_jacobian;
-use crate::models::coordinated_2d;
-use crate::models::point_mass_2d;
-use crate::models::point_mass_3d::{self, PointMass3d};
-use crate::models::six_dof::{rotation_from_euler, Controls, EulerState, SixDof};
-use crate::models::{AirMass, Model};
-use crate::params::Airframe;
 
 /// The smallest turn radius a target may ask for, m. Tighter turns are outside every
 /// model here (the 6-DoF additionally requires |R| to exceed the airframe's span).
 pub const MIN_TURN_RADIUS: f64 = 2.0;
-
-/// Convergence tolerance on the scaled residual, ‖F‖∞.
-pub const TOLERANCE: f64 = 1e-12;
-
-/// Newton iterations before a trim is declared non-convergent.
-pub const MAX_ITERATIONS: usize = 100;
 
 /// Down position of the returned 6-DoF and 3D trim states: 100 m above the ground plane,
 /// a reference altitude (the dynamics do not depend on it; ρ is constant).
@@ -591,19 +585,6 @@ fn six_dof_guess(af: &Airframe, target: &TrimTarget) -> Unknowns6 {
     }
 }
 
-/// The largest trimmed lift coefficient of the attached-flow lift curve, with δe from the
-/// pitch balance (rate terms neglected): used only to explain a failed solve.
-fn trimmed_c_l_max(af: &Airframe) -> f64 {
-    let stall = aero::alpha_stall(af);
-    (0..=200)
-        .map(|i| {
-            let alpha = stall * i as f64 / 200.0;
-            let delta_e = -(af.c_m_0 + af.c_m_alpha * alpha) / af.c_m_delta_e;
-            aero::lift_coefficient(af, alpha) + af.c_l_delta_e * delta_e
-        })
-        .fold(f64::NEG_INFINITY, f64::max)
-}
-
 /// 6-DoF trim for any (Va, γ, R) (book §5.3; see the module docs for the method).
 ///
 /// Errors: `InvalidInput` for a bad target or airframe (|R| must also exceed the span);
@@ -656,7 +637,7 @@ pub fn trim_six_dof(model: &SixDof, target: &TrimTarget) -> Result<SixDofTrim> {
         // need; just past the boundary it can lie a little below the stall angle, because
         // the blended curve bends over before its peak and the nose-up elevator costs lift.
         let (_, c_l, _) = closed_form_3d(af, target);
-        if c_l > trimmed_c_l_max(af) || z.alpha > stall {
+        if c_l > aero::trimmed_lift_max(af) || z.alpha > stall {
             return Err(Error::TrimInfeasible {
                 limit: "alpha_stall".into(),
                 required: attached_flow_alpha(af, c_l).0,
@@ -713,19 +694,6 @@ pub fn trim_six_dof(model: &SixDof, target: &TrimTarget) -> Result<SixDofTrim> {
     })
 }
 
-// ---------------------------------------------------------------------------------------
-// Newton / Levenberg–Marquardt
-// ---------------------------------------------------------------------------------------
-
-/// Outcome of [`newton`]: the last (best) iterate, whether it converged, and how far.
-#[derive(Debug, Clone)]
-struct Solve {
-    x: Vec<f64>,
-    residual_inf: f64,
-    iterations: usize,
-    converged: bool,
-}
-
 fn not_converged(what: &str, sol: &Solve) -> Error {
     Error::Numerical(format!(
         "trim did not converge ({what}: scaled residual {:.3e} after {} iterations, tolerance {TOLERANCE:.0e})",
@@ -733,127 +701,12 @@ fn not_converged(what: &str, sol: &Solve) -> Error {
     ))
 }
 
-fn norm_inf(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
-}
-
-fn norm2(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
-fn all_finite(v: &[f64]) -> bool {
-    v.iter().all(|x| x.is_finite())
-}
-
-/// Scales `d` so that no component exceeds its cap (keeps a bad early step from leaving the
-/// region where the guess is meaningful, e.g. jumping past the stall).
-fn capped(d: &nalgebra::DVector<f64>, caps: &[f64]) -> Vec<f64> {
-    let ratio = d.iter().zip(caps).map(|(di, c)| di.abs() / c).fold(1.0, f64::max);
-    d.iter().map(|di| di / ratio).collect()
-}
-
-/// Solves F(x) = 0 by Newton's method with a central-difference Jacobian, step caps and
-/// backtracking; when no Newton step along the line reduces ‖F‖₂, Levenberg–Marquardt steps
-/// with growing damping are tried; when none does either, the solve stops (stagnation).
-fn newton(f: &dyn Fn(&[f64]) -> Vec<f64>, x0: &[f64], caps: &[f64]) -> Solve {
-    let mut x = x0.to_vec();
-    let mut fx = f(&x);
-    let fail = |x: Vec<f64>, r: f64, k: usize| Solve {
-        x,
-        residual_inf: r,
-        iterations: k,
-        converged: false,
-    };
-    if !all_finite(&fx) {
-        return fail(x, f64::INFINITY, 0);
-    }
-    for k in 0..MAX_ITERATIONS {
-        let r_inf = norm_inf(&fx);
-        if r_inf <= TOLERANCE {
-            return Solve {
-                x,
-                residual_inf: r_inf,
-                iterations: k,
-                converged: true,
-            };
-        }
-        let Ok(jac) = central_difference_jacobian(f, &x, crate::linearize::DEFAULT_STEP_SCALE) else {
-            return fail(x, r_inf, k);
-        };
-        if jac.iter().any(|v| !v.is_finite()) {
-            return fail(x, r_inf, k);
-        }
-        let fvec = nalgebra::DVector::from_column_slice(&fx);
-        let n0 = norm2(&fx);
-        let try_step = |d: &[f64]| -> Option<(Vec<f64>, Vec<f64>)> {
-            let xt: Vec<f64> = x.iter().zip(d).map(|(a, b)| a + b).collect();
-            let ft = f(&xt);
-            (all_finite(&ft) && norm2(&ft) < n0).then_some((xt, ft))
-        };
-        let mut next = None;
-        if let Some(d) = jac
-            .clone()
-            .lu()
-            .solve(&(-&fvec))
-            .filter(|d| d.iter().all(|v| v.is_finite()))
-        {
-            let d = capped(&d, caps);
-            let mut t = 1.0;
-            for _ in 0..30 {
-                let dt: Vec<f64> = d.iter().map(|v| v * t).collect();
-                if let Some(s) = try_step(&dt) {
-                    next = Some(s);
-                    break;
-                }
-                t *= 0.5;
-            }
-        }
-        if next.is_none() {
-            let jtj = jac.transpose() * &jac;
-            let grad = jac.transpose() * &fvec;
-            let scale = jtj
-                .diagonal()
-                .iter()
-                .fold(0.0, |m: f64, v| m.max(*v))
-                .max(f64::MIN_POSITIVE);
-            let mut mu = 1e-6 * scale;
-            for _ in 0..24 {
-                let mut damped = jtj.clone();
-                for i in 0..damped.nrows() {
-                    damped[(i, i)] += mu * jtj[(i, i)].max(1e-12 * scale);
-                }
-                if let Some(d) = damped.lu().solve(&(-&grad)).filter(|d| d.iter().all(|v| v.is_finite())) {
-                    if let Some(s) = try_step(&capped(&d, caps)) {
-                        next = Some(s);
-                        break;
-                    }
-                }
-                mu *= 10.0;
-            }
-        }
-        match next {
-            Some((xn, fnext)) => {
-                x = xn;
-                fx = fnext;
-            }
-            None => return fail(x, r_inf, k),
-        }
-    }
-    let r_inf = norm_inf(&fx);
-    Solve {
-        converged: r_inf <= TOLERANCE,
-        x,
-        residual_inf: r_inf,
-        iterations: MAX_ITERATIONS,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::DeflectionDrag;
-    use crate::simulator::Simulator;
-    use crate::wind::Wind;
+    use crate::dynamics::params::DeflectionDrag;
+    use crate::dynamics::simulator::Simulator;
+    use crate::dynamics::wind::Wind;
     use approx::assert_relative_eq;
 
     const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -1192,7 +1045,7 @@ mod tests {
 
     /// Runs the 6-DoF open loop from a trim for `seconds` in calm air at dt = 0.01 and calls
     /// `each` with every state.
-    fn fly(trim: &SixDofTrim, seconds: f64, mut each: impl FnMut(&crate::models::six_dof::State, f64)) {
+    fn fly(trim: &SixDofTrim, seconds: f64, mut each: impl FnMut(&crate::dynamics::models::six_dof::State, f64)) {
         let model = zagi();
         let mut sim = Simulator::new(model.clone(), trim.state.to_quaternion(), Wind::calm(), 0.01, 0).unwrap();
         let steps = (seconds / 0.01).round() as usize;

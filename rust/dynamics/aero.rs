@@ -3,7 +3,7 @@
 //! Longitudinal coefficients act in the stability frame (lift ⟂ to the air-relative
 //! velocity in the body x–z plane, drag opposite to it); lateral ones in body axes.
 
-use crate::params::{Airframe, DeflectionDrag};
+use crate::dynamics::params::{Airframe, DeflectionDrag};
 
 /// Stall blending function σ(α) (thesis eq. 2.67): ≈ 0 in attached flow, ≈ 1 past ±α0.
 #[inline]
@@ -73,6 +73,28 @@ pub fn alpha_stall(af: &Airframe) -> f64 {
         }
     }
     0.5 * (lo + hi)
+}
+
+/// Largest trimmed lift coefficient of the attached-flow lift curve with δe from the
+/// pitch balance δe(α) = −(C_m0 + C_mα α)/C_mδe (rate terms neglected), the maximum over
+/// 401 points of [0, α_stall].
+pub fn trimmed_lift_max(af: &Airframe) -> f64 {
+    let stall = alpha_stall(af);
+    let n = 400;
+    (0..=n)
+        .map(|i| {
+            let alpha = stall * i as f64 / n as f64;
+            let delta_e = -(af.c_m_0 + af.c_m_alpha * alpha) / af.c_m_delta_e;
+            lift_coefficient(af, alpha) + af.c_l_delta_e * delta_e
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Stall speed V_s = √(2 m g / (ρ S C_L,max)) of the airframe, m/s with δe from the
+/// pitch balance δe(α) = −(C_m0 + C_mα α)/C_mδe (rate terms neglected), the maximum over
+/// 401 points of [0, α_stall].
+pub fn stall_speed(af: &Airframe) -> f64 {
+    (2.0 * af.mass * af.gravity / (af.rho * af.wing_area * trimmed_lift_max(af))).sqrt()
 }
 
 #[cfg(test)]

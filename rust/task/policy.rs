@@ -4,13 +4,13 @@
 //! Each step: observation → [`decode_observation`] → [`LandingGuidance`] commands →
 //! autopilot controls → [`controls_to_action`] (normalized, as the env expects).
 
+use crate::analysis::trim::TrimTarget;
 use crate::control::autopilot::{AnyAutopilot, Autopilot, ControllerKind};
+use crate::dynamics::models::six_dof::SixDof;
+use crate::dynamics::params::Airframe;
 use crate::error::Result;
 use crate::guidance::landing::LandingGuidance;
-use crate::landing::{controls_to_action, decode_observation, TaskConfig, ACTION_SIZE};
-use crate::models::six_dof::SixDof;
-use crate::params::Airframe;
-use crate::trim::TrimTarget;
+use crate::task::landing::{controls_to_action, decode_observation, TaskConfig, ACTION_SIZE};
 
 /// One autopilot flying one env; [`ReferencePolicy::reset`] at every episode start.
 #[derive(Debug, Clone)]

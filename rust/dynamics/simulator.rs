@@ -9,15 +9,15 @@ use std::str::FromStr;
 
 use nalgebra::Vector3;
 
+use crate::dynamics::integrate::{rk4_step, StateVector};
+use crate::dynamics::models::coordinated_2d::{self, Coordinated2d};
+use crate::dynamics::models::point_mass_2d::{self, PointMass2d};
+use crate::dynamics::models::point_mass_3d::{self, PointMass3d};
+use crate::dynamics::models::six_dof::{self, quaternion_from_euler, SixDof};
+use crate::dynamics::models::{AirMass, Model};
+use crate::dynamics::params::Airframe;
+use crate::dynamics::wind::{DrydenGusts, Wind};
 use crate::error::{require_positive, Error, Result};
-use crate::integrate::{rk4_step, StateVector};
-use crate::models::coordinated_2d::{self, Coordinated2d};
-use crate::models::point_mass_2d::{self, PointMass2d};
-use crate::models::point_mass_3d::{self, PointMass3d};
-use crate::models::six_dof::{self, quaternion_from_euler, SixDof};
-use crate::models::{AirMass, Model};
-use crate::params::Airframe;
-use crate::wind::{DrydenGusts, Wind};
 
 /// A model stepped at a fixed rate in a given wind.
 #[derive(Debug, Clone)]
@@ -365,7 +365,7 @@ impl AnySimulator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::wind::{GustModel, Turbulence};
+    use crate::dynamics::wind::{GustModel, Turbulence};
     use approx::assert_relative_eq;
 
     fn named(pairs: &[(&str, f64)]) -> BTreeMap<String, f64> {

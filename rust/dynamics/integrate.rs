@@ -24,7 +24,7 @@ pub trait StateVector: Copy {
 #[macro_export]
 macro_rules! named_vector {
     ($name:ident { $($field:ident),+ $(,)? }) => {
-        impl $crate::integrate::StateVector for $name {
+        impl $crate::dynamics::integrate::StateVector for $name {
             const NAMES: &'static [&'static str] = &[$(stringify!($field)),+];
             #[inline]
             fn add_scaled(&self, h: f64, d: &Self) -> Self {

@@ -27,7 +27,7 @@ use std::panic::AssertUnwindSafe;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 
 use crate::error::{Error, Result};
-use crate::landing::{LandingTask, TaskConfig, ACTION_SIZE, END_FIGURES, OBSERVATION_SIZE, WIND_FIGURES};
+use crate::task::landing::{LandingTask, TaskConfig, ACTION_SIZE, END_FIGURES, OBSERVATION_SIZE, WIND_FIGURES};
 
 /// Values per env in the `info` buffer: [`END_FIGURES`] then [`WIND_FIGURES`].
 pub const INFO_SIZE: usize = END_FIGURES.len() + WIND_FIGURES.len();
@@ -87,7 +87,7 @@ pub struct StepBuffers<'a> {
     /// Same-step mode: the observation an env ended with [`OBSERVATION_SIZE`].
     pub final_observations: &'a mut [f32],
     /// For envs that ended: outcome code and reason code [2]
-    /// ([`crate::landing::Outcome::code`], [`crate::landing::EpisodeEnd::reason_code`];
+    /// ([`crate::task::landing::Outcome::code`], [`crate::task::landing::EpisodeEnd::reason_code`];
     /// a truncation in the air has outcome 255).
     pub codes: &'a mut [u8],
     /// For envs that ended: [`END_FIGURES`] then the episode's [`WIND_FIGURES`] [`INFO_SIZE`].
@@ -613,7 +613,7 @@ impl std::fmt::Debug for Helpers {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::landing::OBSERVATION_SIZE as D;
+    use crate::task::landing::OBSERVATION_SIZE as D;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 

@@ -2,16 +2,16 @@
 //! ‖f(x*, u*) − ẋ*‖₂ measured on the model's own derivative (horizontal position rates
 //! excluded: they depend on the heading, not on the trim).
 
+use crate::analysis::trim::{self, SixDofTrim, TrimTarget};
+use crate::dynamics::integrate::StateVector;
+use crate::dynamics::models::coordinated_2d::{self, Coordinated2d};
+use crate::dynamics::models::point_mass_2d::{self, PointMass2d};
+use crate::dynamics::models::point_mass_3d::{self, PointMass3d};
+use crate::dynamics::models::six_dof::SixDof;
+use crate::dynamics::models::{AirMass, Model};
+use crate::dynamics::params::Airframe;
+use crate::dynamics::simulator::{to_named, ModelKind};
 use crate::error::Result;
-use crate::integrate::StateVector;
-use crate::models::coordinated_2d::{self, Coordinated2d};
-use crate::models::point_mass_2d::{self, PointMass2d};
-use crate::models::point_mass_3d::{self, PointMass3d};
-use crate::models::six_dof::SixDof;
-use crate::models::{AirMass, Model};
-use crate::params::Airframe;
-use crate::simulator::{to_named, ModelKind};
-use crate::trim::{self, SixDofTrim, TrimTarget};
 
 /// A trim of one model.
 #[derive(Debug, Clone)]

@@ -25,76 +25,14 @@
 
 use nalgebra::{DMatrix, Schur};
 
-use crate::aero;
+use crate::analysis::numerics::{jacobian, DEFAULT_STEP_SCALE};
+use crate::analysis::trim::SixDofTrim;
+use crate::dynamics::aero;
+use crate::dynamics::integrate::StateVector;
+use crate::dynamics::models::six_dof::{Controls, EulerState, SixDof};
+use crate::dynamics::models::AirMass;
+use crate::dynamics::params::Airframe;
 use crate::error::{Error, Result};
-use crate::integrate::StateVector;
-use crate::models::six_dof::{Controls, EulerState, SixDof};
-use crate::models::AirMass;
-use crate::params::Airframe;
-use crate::trim::SixDofTrim;
-
-/// The default relative step s of the central differences, ≈ ε^{1/3}.
-pub const DEFAULT_STEP_SCALE: f64 = 6.0e-6;
-
-/// The central-difference step for a variable of value `x`: `scale · max(1, |x|)`.
-pub fn step_size(scale: f64, x: f64) -> f64 {
-    scale * x.abs().max(1.0)
-}
-
-/// Jacobian of a flat-vector function by central differences (rows: outputs, columns:
-/// inputs), steps from [`step_size`]. Errors when `scale` is not finite and positive, or
-/// when `f` returns vectors of different lengths.
-pub fn central_difference_jacobian(f: &dyn Fn(&[f64]) -> Vec<f64>, x: &[f64], scale: f64) -> Result<DMatrix<f64>> {
-    if !(scale.is_finite() && scale > 0.0) {
-        return Err(Error::invalid(
-            "scale",
-            format!("must be finite and positive, got {scale}"),
-        ));
-    }
-    let rows = f(x).len();
-    let mut jac = DMatrix::zeros(rows, x.len());
-    let mut xp = x.to_vec();
-    for i in 0..x.len() {
-        let h = step_size(scale, x[i]);
-        let (plus, minus) = (x[i] + h, x[i] - h);
-        xp[i] = plus;
-        let fp = f(&xp);
-        xp[i] = minus;
-        let fm = f(&xp);
-        xp[i] = x[i];
-        if fp.len() != rows || fm.len() != rows {
-            return Err(Error::invalid("f", "must return vectors of one length"));
-        }
-        let width = plus - minus;
-        for r in 0..rows {
-            jac[(r, i)] = (fp[r] - fm[r]) / width;
-        }
-    }
-    Ok(jac)
-}
-
-/// Jacobian ∂f/∂x of a map between named vectors, by central differences (rows in
-/// `Y::NAMES` order, columns in `X::NAMES` order); `scale` as in [`step_size`] and
-/// assumed finite and positive.
-pub fn jacobian<X: StateVector, Y: StateVector>(f: impl Fn(&X) -> Y, x: &X, scale: f64) -> DMatrix<f64> {
-    let x0 = x.to_vec();
-    let mut jac = DMatrix::zeros(Y::NAMES.len(), x0.len());
-    let mut xp = x0.clone();
-    for i in 0..x0.len() {
-        let h = step_size(scale, x0[i]);
-        let (plus, minus) = (x0[i] + h, x0[i] - h);
-        xp[i] = plus;
-        let fp = f(&X::from_slice(&xp)).to_vec();
-        xp[i] = minus;
-        let fm = f(&X::from_slice(&xp)).to_vec();
-        xp[i] = x0[i];
-        let width = plus - minus;
-        for (r, (a, b)) in fp.iter().zip(&fm).enumerate() {
-            jac[(r, i)] = (a - b) / width;
-        }
-    }
-    jac
-}
 
 /// A linear model ẋ = A x + B u with named states and inputs.
 #[derive(Debug, Clone, PartialEq)]
@@ -453,10 +391,10 @@ fn lateral_modes(eigenvalues: &[(f64, f64)]) -> Vec<Mode> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::models::six_dof;
-    use crate::simulator::Simulator;
-    use crate::trim::{trim_six_dof, TrimTarget};
-    use crate::wind::Wind;
+    use crate::analysis::trim::{trim_six_dof, TrimTarget};
+    use crate::dynamics::models::six_dof;
+    use crate::dynamics::simulator::Simulator;
+    use crate::dynamics::wind::Wind;
     use approx::assert_relative_eq;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -484,27 +422,7 @@ mod tests {
     }
 
     #[test]
-    fn jacobian_helpers_are_exact_on_smooth_functions() {
-        let f = |x: &[f64]| vec![x[0] * x[0] * x[1], x[1].sin() + x[2].powi(3), 3.0 * x[0] - x[2]];
-        let x = [1.3, -0.4, 2.5];
-        let j = central_difference_jacobian(&f, &x, DEFAULT_STEP_SCALE).unwrap();
-        let exact = [
-            [2.0 * x[0] * x[1], x[0] * x[0], 0.0],
-            [0.0, x[1].cos(), 3.0 * x[2] * x[2]],
-            [3.0, 0.0, -1.0],
-        ];
-        for (r, row) in exact.iter().enumerate() {
-            for (c, v) in row.iter().enumerate() {
-                assert_relative_eq!(j[(r, c)], *v, max_relative = 1e-8, epsilon = 1e-9);
-            }
-        }
-        assert_eq!(field(central_difference_jacobian(&f, &x, 0.0).unwrap_err()), "scale");
-        assert_eq!(
-            field(central_difference_jacobian(&f, &x, f64::NAN).unwrap_err()),
-            "scale"
-        );
-        let ragged = |x: &[f64]| if x[0] > 1.3 { vec![1.0] } else { vec![1.0, 2.0] };
-        assert_eq!(field(central_difference_jacobian(&ragged, &x, 1e-6).unwrap_err()), "f");
+    fn a_bad_step_scale_is_rejected() {
         let model = zagi();
         let t = trim(15.0, 0.0, f64::INFINITY);
         assert_eq!(field(linearize_with_step(&model, &t, -1.0).unwrap_err()), "scale");
@@ -692,7 +610,7 @@ mod tests {
                 // Controls are held over each step, as in the simulator.
                 let de = doublet(k as f64 * dt);
                 let du = nalgebra::DVector::from_column_slice(&[de, 0.0, 0.0]);
-                dx = crate::integrate::rk4_step(&dx, dt, |x| {
+                dx = crate::dynamics::integrate::rk4_step(&dx, dt, |x| {
                     let v = &lin.a * nalgebra::DVector::from_column_slice(&x.to_vec()) + &lin.b * &du;
                     EulerState::from_slice(v.as_slice())
                 });

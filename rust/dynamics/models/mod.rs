@@ -17,7 +17,7 @@ pub mod six_dof;
 
 use nalgebra::Vector3;
 
-use crate::integrate::StateVector;
+use crate::dynamics::integrate::StateVector;
 
 /// The air the vehicle flies through at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -1,0 +1,17 @@
+//! The plant: the airframe, the air around it and the equations of motion, integrated.
+//!
+//! - [`params`]: the airframe's parameters ([`params::Airframe`], validated).
+//! - [`aero`]: aerodynamic coefficients with stall blending, propeller thrust.
+//! - [`models`]: the thesis' four models, each a pure derivative.
+//! - [`wind`]: steady wind and Dryden gusts.
+//! - [`integrate`]: the fixed-step RK4 and the flat-vector view of a state.
+//! - [`simulator`]: the one owner of a flight's mutable state (model, wind, clock).
+//!
+//! Nothing here knows about trims, controllers or the landing task.
+
+pub mod aero;
+pub mod integrate;
+pub mod models;
+pub mod params;
+pub mod simulator;
+pub mod wind;
