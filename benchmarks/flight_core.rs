@@ -1,6 +1,8 @@
-//! Cost of the flight core's hot path: the 6-DoF derivative, one RK4 step, and one
-//! simulator step with Dryden turbulence (gust update + RK4 + normalization).
-//! Figures only; nothing here passes or fails on time.
+//! Cost of the flight core's hot path: the 6-DoF derivative, one RK4 step, one simulator
+//! step with Dryden turbulence (gust update + RK4 + normalization), and one step of the
+//! native batch of 256 landings (random actions, resets included) on one and two threads:
+//! their ratio is the batch's thread scaling. Figures only; nothing here passes or fails on
+//! time.
 
 use std::hint::black_box;
 
@@ -11,6 +13,10 @@ use zagi::dynamics::models::six_dof::{Controls, EulerState, SixDof};
 use zagi::dynamics::models::{AirMass, Model};
 use zagi::dynamics::simulator::Simulator;
 use zagi::dynamics::wind::{GustModel, Turbulence, Wind};
+use zagi::task::batch::{AutoReset, Batch, StepBuffers, INFO_SIZE};
+use zagi::task::config::TaskConfig;
+use zagi::task::observation::OBSERVATION_SIZE;
+use zagi::task::start::WIND_FIGURES;
 use zagi::Airframe;
 
 fn cruise() -> EulerState {
@@ -65,5 +71,51 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// One step of N landings: the per-env cost is the time over N.
+fn bench_batch(c: &mut Criterion) {
+    const N: usize = 256;
+    for threads in [1usize, 2] {
+        let mut batch = Batch::new(TaskConfig::default(), N, Some(3000), AutoReset::NextStep, threads).unwrap();
+        let seeds: Vec<u64> = (0..N as u64).collect();
+        let (mut obs, mut final_obs) = (vec![0f32; N * OBSERVATION_SIZE], vec![0f32; N * OBSERVATION_SIZE]);
+        let (mut rewards, mut info) = (vec![0.0; N], vec![0.0; N * INFO_SIZE]);
+        let (mut terminated, mut truncated, mut reset) = (vec![false; N], vec![false; N], vec![false; N]);
+        let (mut codes, mut wind) = (vec![0u8; 2 * N], vec![0.0; N * WIND_FIGURES.len()]);
+        batch.reset(&seeds, None, &mut obs, &mut wind).unwrap();
+        // A fixed pseudo-random action sequence (an LCG: no RNG crate in the timed loop).
+        let mut state = 1u64;
+        let mut actions = vec![0.0; N * 3];
+        let name = format!(
+            "batch_step_256_envs_{threads}_thread{}",
+            if threads > 1 { "s" } else { "" }
+        );
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                for a in actions.iter_mut() {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    *a = (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+                }
+                batch
+                    .step(StepBuffers {
+                        actions: &actions,
+                        seeds: &seeds,
+                        observations: &mut obs,
+                        rewards: &mut rewards,
+                        terminated: &mut terminated,
+                        truncated: &mut truncated,
+                        reset: &mut reset,
+                        final_observations: &mut final_obs,
+                        codes: &mut codes,
+                        info: &mut info,
+                        reset_wind: &mut wind,
+                    })
+                    .unwrap();
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench, bench_batch);
 criterion_main!(benches);

@@ -1,5 +1,6 @@
 //! The crate's one error type. `python.rs` maps it to Python exceptions in one place:
-//! [`Error::InvalidInput`] becomes `ValueError`, everything else `zagi.ZagiError`.
+//! [`Error::InvalidInput`] becomes `ValueError`, [`Error::ResetNeeded`] `zagi.ResetNeeded`
+//! (a `RuntimeError`), [`Error::Io`] `OSError`, everything else `zagi.ZagiError`.
 
 /// Every failure the flight core reports.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -25,6 +26,9 @@ pub enum Error {
     /// A numerical method did not converge or produced a non-finite value.
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// An episode was stepped before its first reset or after it ended.
+    #[error("reset needed: {0}")]
+    ResetNeeded(String),
     /// Reading or writing a file failed.
     #[error("{path}: {reason}")]
     Io {

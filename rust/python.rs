@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyOSError, PyValueError};
+use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -20,14 +20,22 @@ use crate::dynamics::params::Airframe;
 use crate::dynamics::simulator::{AnySimulator, ModelKind};
 use crate::dynamics::wind::{self, GustModel, Turbulence, Wind};
 use crate::error::Error;
+use crate::task::scenario::{self, Sample, ScenarioConfig};
 
 create_exception!(_core, ZagiError, PyException, "A numerical failure in the zagi core.");
+create_exception!(
+    _core,
+    ResetNeeded,
+    PyRuntimeError,
+    "An episode was stepped before its first reset or after it ended."
+);
 
 impl From<Error> for PyErr {
     fn from(err: Error) -> PyErr {
         match err {
             Error::InvalidInput { .. } | Error::TrimInfeasible { .. } => PyValueError::new_err(err.to_string()),
             Error::Io { .. } => PyOSError::new_err(err.to_string()),
+            Error::ResetNeeded(_) => ResetNeeded::new_err(err.to_string()),
             Error::Numerical(_) => ZagiError::new_err(err.to_string()),
         }
     }
@@ -91,11 +99,7 @@ impl PyAirframe {
 
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = to_dict(py, &self.inner.numeric_fields())?;
-        let drag = match self.inner.deflection_drag {
-            crate::dynamics::params::DeflectionDrag::Linear => "linear",
-            crate::dynamics::params::DeflectionDrag::Absolute => "absolute",
-        };
-        dict.set_item("deflection_drag", drag)?;
+        dict.set_item("deflection_drag", self.inner.deflection_drag.name())?;
         Ok(dict)
     }
 
@@ -343,17 +347,11 @@ fn trim_py(
     let airframe = airframe.map_or_else(Airframe::zagi, |a| a.inner);
     let target = TrimTarget { va, gamma, radius };
     let inner = py.detach(|| trim_model(kind, &airframe, &target))?;
-    let model = match kind {
-        ModelKind::SixDof => "six_dof",
-        ModelKind::PointMass3d => "point_mass_3d",
-        ModelKind::Coordinated2d => "coordinated_2d",
-        ModelKind::PointMass2d => "point_mass_2d",
-    };
     Ok(PyTrim {
         inner,
         airframe,
         target,
-        model,
+        model: kind.name(),
     })
 }
 
@@ -518,10 +516,12 @@ fn solve_dare<'py>(
     )
 }
 
-/// Runs one of the thesis' scenarios with the PID or LQR autopilot: time-series columns,
-/// flight modes, metrics and (landing) the touchdown figures with their verdict.
+/// Runs one of the thesis' scenarios with the PID or LQR autopilot: the samples (one row
+/// per step, columns `Sample.NAMES`), their names, the flight modes, and the summary
+/// (metrics, landing, end) as JSON.
 #[pyfunction]
 #[pyo3(signature = (scenario, controller, turbulence="none", crosswind=0.0, seed=1))]
+#[allow(clippy::type_complexity)]
 fn run_scenario<'py>(
     py: Python<'py>,
     scenario: &str,
@@ -529,43 +529,18 @@ fn run_scenario<'py>(
     turbulence: &str,
     crosswind: f64,
     seed: u64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let mut config = crate::task::scenario::ScenarioConfig::new(scenario.parse()?, controller.parse()?);
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<&'static str>, Vec<&'static str>, String)> {
+    let mut config = ScenarioConfig::new(scenario.parse()?, controller.parse()?);
     config.turbulence = turbulence.parse()?;
-    config.crosswind = crate::error::require_finite("crosswind", crosswind)?;
+    config.crosswind = crosswind;
     config.seed = seed;
-    let run = py.detach(|| crate::task::scenario::run(&config))?;
-    let columns = PyDict::new(py);
-    for (i, name) in crate::task::scenario::Sample::NAMES.iter().enumerate() {
-        let column: Vec<f64> = run.samples.iter().map(|s| s.values()[i]).collect();
-        columns.set_item(*name, column.into_pyarray(py))?;
-    }
-    let modes: Vec<&'static str> = run.samples.iter().map(|s| s.mode.name()).collect();
-    let result = PyDict::new(py);
-    result.set_item("columns", columns)?;
-    result.set_item("modes", modes)?;
-    result.set_item("metrics", to_dict(py, &run.metrics.to_pairs())?)?;
-    match run.landing {
-        Some(landing) => {
-            let verdict = PyDict::new(py);
-            let outcome = match landing.verdict.outcome {
-                crate::guidance::touchdown::Outcome::Good => "good",
-                crate::guidance::touchdown::Outcome::Success => "success",
-                crate::guidance::touchdown::Outcome::Fail => "fail",
-            };
-            verdict.set_item("outcome", outcome)?;
-            verdict.set_item("success", landing.verdict.is_success())?;
-            verdict.set_item("good", landing.verdict.is_good())?;
-            verdict.set_item("reason", landing.verdict.reason.map(|r| r.name()))?;
-            verdict.set_item("not_good", landing.verdict.not_good)?;
-            let out = PyDict::new(py);
-            out.set_item("touchdown", to_dict(py, &landing.touchdown.to_pairs())?)?;
-            out.set_item("verdict", verdict)?;
-            result.set_item("landing", out)?;
-        }
-        None => result.set_item("landing", py.None())?,
-    }
-    Ok(result)
+    let run = py.detach(|| scenario::run(&config))?;
+    let values: Vec<f64> = run.samples.iter().flat_map(|s| s.values()).collect();
+    let samples = Array2::from_shape_vec((run.samples.len(), Sample::NAMES.len()), values)
+        .map_err(|e| Error::Numerical(e.to_string()))?;
+    let modes = run.samples.iter().map(|s| s.mode.name()).collect();
+    let summary = serde_json::to_string(&run.summary()).map_err(|e| Error::Numerical(e.to_string()))?;
+    Ok((samples.into_pyarray(py), Sample::NAMES.to_vec(), modes, summary))
 }
 
 /// The PID or LQR autopilot with landing guidance, acting on `ZagiLanding-v0` observations.
@@ -602,6 +577,7 @@ impl PyReferencePolicy {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ZagiError", m.py().get_type::<ZagiError>())?;
+    m.add("ResetNeeded", m.py().get_type::<ResetNeeded>())?;
     m.add_class::<PyAirframe>()?;
     m.add_class::<PyWind>()?;
     m.add_class::<PySimulator>()?;
@@ -626,11 +602,15 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 // GIL only. Numpy buffers are allocated once by the Python classes and written in place.
 
 use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2};
-use pyo3::exceptions::PyRuntimeError;
 
 use crate::guidance::touchdown::Criteria;
+use crate::task::action::{self, ACTION_NAMES};
 use crate::task::batch::{AutoReset, Batch, StepBuffers};
-use crate::task::landing::{self, LandingTask, TaskConfig};
+use crate::task::config::{self, TaskConfig, TaskOptions, MAX_EPISODE_STEPS};
+use crate::task::episode::LandingTask;
+use crate::task::observation::{self, OBSERVATION_FIELDS};
+use crate::task::outcome::{Outcome, Reason, END_FIGURES};
+use crate::task::start::WIND_FIGURES;
 
 /// The settings of the landing task (the keyword arguments of ``ZagiLandingEnv``).
 #[pyclass(name = "LandingTaskConfig", module = "zagi._core", frozen)]
@@ -658,28 +638,26 @@ impl PyLandingTaskConfig {
         substeps: Option<usize>,
         airframe: Option<PyAirframe>,
     ) -> PyResult<Self> {
-        let d = TaskConfig::default();
-        let control_rate = control_rate.unwrap_or(d.control_rate);
         let gust_model = gust_model
             .map(|g| {
                 g.parse::<GustModel>()
                     .map_err(|e| Error::invalid("gust_model", e.to_string()))
             })
             .transpose()?;
-        let inner = TaskConfig {
-            airframe: airframe.map_or(d.airframe, |a| a.inner),
-            turbulence: turbulence.map(str::parse).transpose()?.unwrap_or(d.turbulence),
-            gust_model: gust_model.unwrap_or(d.gust_model),
-            wind_speed: wind_speed.unwrap_or(d.wind_speed),
-            wind_direction: wind_direction.unwrap_or(d.wind_direction),
-            glide_slope: glide_slope.unwrap_or(d.glide_slope),
-            approach_speed: approach_speed.unwrap_or(d.approach_speed),
-            dispersion: dispersion.unwrap_or(d.dispersion),
-            start_distance: start_distance.unwrap_or(d.start_distance),
+        let inner = TaskOptions {
+            airframe: airframe.map(|a| a.inner),
+            turbulence: turbulence.map(str::parse).transpose()?,
+            gust_model,
+            wind_speed,
+            wind_direction,
+            glide_slope,
+            approach_speed,
+            dispersion,
+            start_distance,
             control_rate,
-            substeps: substeps.unwrap_or_else(|| landing::default_substeps(control_rate)),
-        };
-        inner.validate()?;
+            substeps,
+        }
+        .build()?;
         Ok(PyLandingTaskConfig { inner })
     }
 
@@ -749,7 +727,7 @@ type EndRecord = (&'static str, &'static str, bool, bool, bool, Vec<f64>, Vec<f6
 
 fn end_record(task: &LandingTask) -> Option<EndRecord> {
     let (end, figures) = (task.end()?, task.end_figures()?);
-    let (o, r) = (end.outcome.name(), end.reason);
+    let (o, r) = (end.outcome.name(), end.reason.name());
     Some((
         o,
         r,
@@ -788,12 +766,7 @@ impl PyLandingTask {
         action: PyReadonlyArray1<'_, f64>,
         mut observation: PyReadwriteArray1<'_, f32>,
     ) -> PyResult<(f64, bool)> {
-        let action = LandingTask::check_action(action.as_slice()?)?;
-        if !self.inner.is_ready() || self.inner.end().is_some() {
-            return Err(PyRuntimeError::new_err(
-                "the episode has not started or has ended: call reset() before step()",
-            ));
-        }
+        let action = action::check_action(action.as_slice()?)?;
         let r = self.inner.step(&action, observation.as_slice_mut()?)?;
         Ok((r.reward, r.terminated))
     }
@@ -827,7 +800,7 @@ impl PyLandingTask {
 
     #[getter]
     fn trim_action(&self) -> (f64, f64, f64) {
-        let a = landing::controls_to_action(&self.inner.trim().controls, &self.inner.config().airframe);
+        let a = action::controls_to_action(&self.inner.trim().controls, &self.inner.config().airframe);
         (a[0], a[1], a[2])
     }
 
@@ -907,10 +880,7 @@ impl PyLandingBatch {
             reset_wind: reset_wind.as_slice_mut()?,
         };
         let inner = &mut self.inner;
-        py.detach(|| inner.step(buffers)).map_err(|e| match e {
-            Error::InvalidInput { ref field, .. } if field == "reset" => PyRuntimeError::new_err(e.to_string()),
-            other => other.into(),
-        })
+        Ok(py.detach(|| inner.step(buffers))?)
     }
 
     fn end_record(&self, index: usize) -> PyResult<Option<EndRecord>> {
@@ -941,7 +911,7 @@ fn decode_observation<'py>(
     observation: PyReadonlyArray1<'py, f32>,
     time: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let f = landing::decode_observation(observation.as_slice()?, time)?;
+    let f = observation::decode_observation(observation.as_slice()?, time)?;
     let pairs: Vec<(&str, f64)> = crate::control::Flight::NAMES
         .iter()
         .copied()
@@ -955,7 +925,7 @@ fn decode_observation<'py>(
 #[pyo3(signature = (action, airframe=None))]
 fn action_to_controls(action: (f64, f64, f64), airframe: Option<PyAirframe>) -> (f64, f64, f64) {
     let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
-    let u = landing::action_to_controls(&[action.0, action.1, action.2], &af);
+    let u = action::action_to_controls(&[action.0, action.1, action.2], &af);
     (u.delta_e, u.delta_a, u.delta_t)
 }
 
@@ -969,7 +939,7 @@ fn controls_to_action(controls: (f64, f64, f64), airframe: Option<PyAirframe>) -
         delta_a: controls.1,
         delta_t: controls.2,
     };
-    let a = landing::controls_to_action(&u, &af);
+    let a = action::controls_to_action(&u, &af);
     (a[0], a[1], a[2])
 }
 
@@ -979,7 +949,7 @@ fn controls_to_action(controls: (f64, f64, f64), airframe: Option<PyAirframe>) -
 fn steepest_glide_slope(py: Python<'_>, va: f64, airframe: Option<PyAirframe>) -> PyResult<Option<f64>> {
     let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
     af.validate()?;
-    Ok(py.detach(|| landing::steepest_glide_slope(&SixDof::new(af), va)))
+    Ok(py.detach(|| config::steepest_glide_slope(&SixDof::new(af), va)))
 }
 
 /// Registers the landing-environment classes, functions and layout constants.
@@ -991,16 +961,13 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(action_to_controls, m)?)?;
     m.add_function(wrap_pyfunction!(controls_to_action, m)?)?;
     m.add_function(wrap_pyfunction!(steepest_glide_slope, m)?)?;
-    let fields: Vec<_> = landing::OBSERVATION_FIELDS
+    let fields: Vec<_> = OBSERVATION_FIELDS
         .iter()
         .map(|f| (f.name, f.offset, f.scale, f.low, f.high, f.description))
         .collect();
     m.add("OBSERVATION_FIELDS", pyo3::types::PyTuple::new(m.py(), fields)?)?;
-    m.add(
-        "ACTION_NAMES",
-        pyo3::types::PyTuple::new(m.py(), landing::ACTION_NAMES)?,
-    )?;
-    m.add("MAX_EPISODE_STEPS", landing::MAX_EPISODE_STEPS)?;
+    m.add("ACTION_NAMES", pyo3::types::PyTuple::new(m.py(), ACTION_NAMES)?)?;
+    m.add("MAX_EPISODE_STEPS", MAX_EPISODE_STEPS)?;
     m.add("TASK_DEFAULTS", task_defaults(m.py())?)?;
     m.add(
         "TOUCHDOWN_CRITERIA",
@@ -1020,14 +987,14 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add(
         "OUTCOMES",
-        pyo3::types::PyTuple::new(m.py(), landing::Outcome::ALL.map(|o| o.name()))?,
+        pyo3::types::PyTuple::new(m.py(), Outcome::ALL.map(|o| o.name()))?,
     )?;
-    m.add("REASONS", pyo3::types::PyTuple::new(m.py(), landing::REASONS)?)?;
-    m.add("END_FIGURES", pyo3::types::PyTuple::new(m.py(), landing::END_FIGURES)?)?;
     m.add(
-        "WIND_FIGURES",
-        pyo3::types::PyTuple::new(m.py(), landing::WIND_FIGURES)?,
+        "REASONS",
+        pyo3::types::PyTuple::new(m.py(), Reason::ALL.map(|r| r.name()))?,
     )?;
+    m.add("END_FIGURES", pyo3::types::PyTuple::new(m.py(), END_FIGURES)?)?;
+    m.add("WIND_FIGURES", pyo3::types::PyTuple::new(m.py(), WIND_FIGURES)?)?;
     m.add("TRUNCATED_CODE", crate::task::batch::TRUNCATED_CODE)?;
     Ok(())
 }

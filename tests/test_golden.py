@@ -90,9 +90,20 @@ def test_random_action_episodes_are_bit_identical():
             assert np.array_equal(value, expected), f"{level}/{key} differs"
 
 
+# The scenarios' control effort and variation are no longer the core's (RMS of u and of
+# its per-step change, in rad): they are zagi.metrics', the evaluation's one definition.
+MOVED_TO_METRICS = {f"delta_{c}_{k}" for c in "eat" for k in ("rms", "variation")}
+
+
 def test_thesis_scenarios_are_bit_identical():
     expected = json.loads((GOLDEN / "scenarios.json").read_text())
-    assert json.loads(json.dumps(scenario_metrics(), sort_keys=True)) == expected
+    now = scenario_metrics()
+    assert set(now) == set(expected)
+    for name, metrics in now.items():
+        assert set(expected[name]) - set(metrics) <= MOVED_TO_METRICS, name
+        for key, value in metrics.items():
+            if key in expected[name]:
+                assert value == expected[name][key], f"{name}: {key}"
 
 
 def test_evaluation_grid_is_bit_identical(tmp_path):

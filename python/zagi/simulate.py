@@ -1,7 +1,7 @@
 """The thesis' four simulations (straight level flight, constant-altitude turn, turn with a
 constant climb rate, landing) with the PID or LQR autopilot: CSV time series, PNG plots and
-a metrics JSON. The flying happens in Rust (``zagi._core.run_scenario``); this module
-writes the files.
+a metrics JSON. The flying happens in Rust (``zagi._core.run_scenario``, which also computes
+the metrics); this module writes the files (the plot is ``zagi.plots.plot_scenario``).
 """
 
 from __future__ import annotations
@@ -12,9 +12,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from zagi import _core
+from zagi.plots import plot_scenario
 
 SCENARIOS = ("straight", "turn", "climbing-turn", "landing")
 CONTROLLERS = ("pid", "lqr")
@@ -23,9 +22,14 @@ CONTROLLERS = ("pid", "lqr")
 def run(scenario: str, controller: str, *, turbulence: str = "none", crosswind: float = 0.0,
         seed: int = 1) -> dict[str, Any]:
     """Runs one scenario; returns ``columns`` (name -> array), ``modes``, ``metrics`` and,
-    for landings, ``landing`` (``touchdown`` figures and ``verdict``)."""
-    return _core.run_scenario(scenario.replace("-", "_"), controller, turbulence=turbulence,
-                              crosswind=crosswind, seed=seed)
+    for landings, ``landing`` (``touchdown`` figures and ``verdict``, None without a
+    touchdown) and ``end`` (the episode's ``outcome`` and ``reason``)."""
+    samples, names, modes, summary = _core.run_scenario(
+        scenario.replace("-", "_"), controller, turbulence=turbulence, crosswind=crosswind, seed=seed)
+    result: dict[str, Any] = json.loads(summary)
+    result["columns"] = {name: samples[:, i] for i, name in enumerate(names)}
+    result["modes"] = modes
+    return result
 
 
 def write_csv(result: dict[str, Any], path: Path) -> None:
@@ -51,46 +55,6 @@ def metrics_report(result: dict[str, Any], scenario: str, controller: str, turbu
     }
 
 
-def plot(result: dict[str, Any], title: str, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    c = result["columns"]
-    t = c["t"]
-    fig, ax = plt.subplots(3, 2, figsize=(12, 10))
-    ax[0, 0].plot(c["y"], c["x"])
-    ax[0, 0].set(xlabel="cross-track y [m]", ylabel="along-track x [m]", title="ground track")
-    ax[0, 0].axis("equal")
-    if result["landing"] is not None:
-        ax[0, 0].plot([0.0], [0.0], "k+", markersize=12, label="aim point")
-        ax[0, 0].legend()
-    ax[0, 1].plot(t, c["h"], label="h")
-    ax[0, 1].plot(t, c["h_ref"], "--", label="reference")
-    ax[0, 1].set(xlabel="t [s]", ylabel="h [m]", title="altitude")
-    ax[0, 1].legend()
-    ax[1, 0].plot(t, np.degrees(c["phi"]), label="roll")
-    ax[1, 0].plot(t, np.degrees(c["theta"]), label="pitch")
-    ax[1, 0].plot(t, np.degrees(c["alpha"]), label="alpha")
-    ax[1, 0].set(xlabel="t [s]", ylabel="[deg]", title="attitude")
-    ax[1, 0].legend()
-    ax[1, 1].plot(t, c["va"], label="Va")
-    ax[1, 1].plot(t, c["va_ref"], "--", label="reference")
-    ax[1, 1].set(xlabel="t [s]", ylabel="[m/s]", title="airspeed")
-    ax[1, 1].legend()
-    ax[2, 0].plot(t, np.degrees(c["delta_e"]), label="delta_e")
-    ax[2, 0].plot(t, np.degrees(c["delta_a"]), label="delta_a")
-    ax[2, 0].set(xlabel="t [s]", ylabel="[deg]", title="surfaces")
-    ax[2, 0].legend()
-    ax[2, 1].plot(t, c["delta_t"])
-    ax[2, 1].set(xlabel="t [s]", ylabel="delta_t", title="throttle", ylim=(-0.05, 1.05))
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-
-
 def simulate_to(out: Path, scenario: str, controller: str, *, turbulence: str = "none",
                 crosswind: float = 0.0, seed: int = 1) -> dict[str, Any]:
     """Runs a scenario and writes ``<scenario>_<controller>.{csv,png,json}`` under ``out``."""
@@ -107,5 +71,5 @@ def simulate_to(out: Path, scenario: str, controller: str, *, turbulence: str = 
     report = metrics_report(result, scenario, controller, turbulence, crosswind, seed)
     stem.with_suffix(".json").write_text(json.dumps(report, indent=2, allow_nan=False))
     title = f"{scenario} with {controller.upper()}, turbulence {turbulence}, crosswind {crosswind:g} m/s, seed {seed}"
-    plot(result, title, stem.with_suffix(".png"))
+    plot_scenario(result, title, stem.with_suffix(".png"))
     return report

@@ -13,7 +13,8 @@
 //! no knowledge of the wind beyond what airspeed and ground velocity together imply. A
 //! reference policy rebuilds it from an observation with [`Flight::from_values`].
 
-use crate::dynamics::models::six_dof::{AirData, State};
+use crate::dynamics::models::six_dof::{AirData, SixDof, State};
+use crate::dynamics::simulator::Simulator;
 use crate::error::{require_finite, Result};
 use crate::math::wrap_angle;
 
@@ -59,6 +60,12 @@ pub struct Flight {
 }
 
 impl Flight {
+    /// Measures the 6-DoF simulator's current state in the `runway` frame.
+    pub fn measure(sim: &Simulator<SixDof>, runway: &Runway) -> Flight {
+        let air = sim.model.air_data(sim.state(), sim.air());
+        Flight::from_state(sim.state(), &air, runway, sim.time())
+    }
+
     /// Measures a 6-DoF state: `air` is its air data (from the simulator's air mass),
     /// `runway` the frame, `time` the clock.
     pub fn from_state(state: &State, air: &AirData, runway: &Runway, time: f64) -> Flight {

@@ -29,6 +29,16 @@ pub enum DeflectionDrag {
     Absolute,
 }
 
+impl DeflectionDrag {
+    /// The name used in TOML files and by the bindings.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DeflectionDrag::Linear => "linear",
+            DeflectionDrag::Absolute => "absolute",
+        }
+    }
+}
+
 /// Rigid-body, aerodynamic, propulsion and control-limit parameters of one airframe.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -136,21 +136,38 @@ pub enum ModelKind {
     PointMass3d,
 }
 
+impl ModelKind {
+    /// Every model.
+    pub const ALL: [ModelKind; 4] = [
+        ModelKind::SixDof,
+        ModelKind::PointMass2d,
+        ModelKind::Coordinated2d,
+        ModelKind::PointMass3d,
+    ];
+
+    /// The name that [`FromStr`] accepts.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ModelKind::SixDof => "six_dof",
+            ModelKind::PointMass2d => "point_mass_2d",
+            ModelKind::Coordinated2d => "coordinated_2d",
+            ModelKind::PointMass3d => "point_mass_3d",
+        }
+    }
+}
+
 impl FromStr for ModelKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "six_dof" => Ok(ModelKind::SixDof),
-            "point_mass_2d" => Ok(ModelKind::PointMass2d),
-            "coordinated_2d" => Ok(ModelKind::Coordinated2d),
-            "point_mass_3d" => Ok(ModelKind::PointMass3d),
-            other => Err(Error::invalid(
+        ModelKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
+            Error::invalid(
                 "model",
                 format!(
-                    "unknown model '{other}'; expected one of six_dof, point_mass_2d, coordinated_2d, point_mass_3d"
+                    "unknown model '{s}'; expected one of {}",
+                    ModelKind::ALL.map(|k| k.name()).join(", ")
                 ),
-            )),
-        }
+            )
+        })
     }
 }
 

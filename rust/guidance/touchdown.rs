@@ -11,7 +11,7 @@
 //!
 //! | quantity | good | success (acceptable) | otherwise: fail, with reason |
 //! |---|---|---|---|
-//! | sink rate | ≤ 0.5 m/s | ≤ 1.0 m/s | `hard` (> 1.0; > 1.5 is hard in landing.md), `crash` (> 2.1) |
+//! | sink rate | ≤ 0.5 m/s | ≤ 1.0 m/s | `hard` (> 1.0; > 1.5 is hard in landing.md), `sink` (> 2.1, a crash) |
 //! | lateral offset | ≤ 1 m | ≤ 2 m | `off_strip` |
 //! | along-track from aim point | −5 … +15 m | −10 … +30 m | `short` / `long` |
 //! | roll | ≤ 5° | ≤ 10° | `wingtip_strike` |
@@ -136,24 +136,12 @@ pub fn detect(previous: &Flight, current: &Flight) -> Option<Touchdown> {
     contact(previous, current).map(|f| Touchdown::from_flight(&f))
 }
 
-/// Quality class of a touchdown.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// Every figure in the "good" band.
-    Good,
-    /// Every figure acceptable, at least one outside "good".
-    Success,
-    /// At least one figure unacceptable.
-    Fail,
-}
-
 /// Why a touchdown failed (the first criterion violated, in the table's order).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FailReason {
-    /// Sink rate above 2.1 m/s.
-    Crash,
+    /// Sink rate above 2.1 m/s: a crash.
+    Sink,
     /// Sink rate above the acceptable 1.0 m/s.
     Hard,
     /// Lateral offset beyond the acceptable 2 m.
@@ -176,7 +164,7 @@ impl FailReason {
     /// Lower-case name.
     pub fn name(&self) -> &'static str {
         match self {
-            FailReason::Crash => "crash",
+            FailReason::Sink => "sink",
             FailReason::Hard => "hard",
             FailReason::OffStrip => "off_strip",
             FailReason::Short => "short",
@@ -189,13 +177,11 @@ impl FailReason {
     }
 }
 
-/// The verdict: class and, for a fail, the reason; `not_good` names the first figure
-/// outside the good band (None for a good landing).
+/// The verdict: for a fail, the first criterion violated; `not_good` names the first
+/// figure outside the good band (None for a good landing).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Verdict {
-    /// Good, success or fail.
-    pub outcome: Outcome,
-    /// For a fail: the first criterion violated.
+    /// For a fail: the first criterion violated (None: acceptable).
     pub reason: Option<FailReason>,
     /// The first figure outside the good band, by name (None when good).
     pub not_good: Option<&'static str>,
@@ -204,11 +190,11 @@ pub struct Verdict {
 impl Verdict {
     /// Whether the landing is acceptable (good or success).
     pub fn is_success(&self) -> bool {
-        self.outcome != Outcome::Fail
+        self.reason.is_none()
     }
     /// Whether the landing is good.
     pub fn is_good(&self) -> bool {
-        self.outcome == Outcome::Good
+        self.reason.is_none() && self.not_good.is_none()
     }
 }
 
@@ -276,7 +262,7 @@ impl Criteria {
 pub fn judge(t: &Touchdown, c: &Criteria) -> Verdict {
     let within = |v: f64, (lo, hi): (f64, f64)| v >= lo && v <= hi;
     let reason = if !(t.sink_rate <= c.crash_sink) {
-        Some(FailReason::Crash)
+        Some(FailReason::Sink)
     } else if t.sink_rate > c.max_sink {
         Some(FailReason::Hard)
     } else if !(t.lateral.abs() <= c.max_lateral) {
@@ -311,16 +297,7 @@ pub fn judge(t: &Touchdown, c: &Criteria) -> Verdict {
     } else {
         None
     };
-    let outcome = match (reason, not_good) {
-        (Some(_), _) => Outcome::Fail,
-        (None, Some(_)) => Outcome::Success,
-        (None, None) => Outcome::Good,
-    };
-    Verdict {
-        outcome,
-        reason,
-        not_good,
-    }
+    Verdict { reason, not_good }
 }
 
 #[cfg(test)]
@@ -360,7 +337,7 @@ mod tests {
     #[test]
     fn verdict_table() {
         let c = Criteria::new(8.4);
-        assert_eq!(judge(&nominal(), &c).outcome, Outcome::Good);
+        assert!(judge(&nominal(), &c).is_good());
         let v = judge(
             &Touchdown {
                 sink_rate: 0.8,
@@ -368,7 +345,10 @@ mod tests {
             },
             &c,
         );
-        assert_eq!((v.outcome, v.not_good), (Outcome::Success, Some("sink_rate")));
+        assert_eq!(
+            (v.is_success(), v.is_good(), v.not_good),
+            (true, false, Some("sink_rate"))
+        );
         let cases = [
             (
                 Touchdown {
@@ -382,14 +362,14 @@ mod tests {
                     sink_rate: 2.5,
                     ..nominal()
                 },
-                FailReason::Crash,
+                FailReason::Sink,
             ),
             (
                 Touchdown {
                     sink_rate: f64::NAN,
                     ..nominal()
                 },
-                FailReason::Crash,
+                FailReason::Sink,
             ),
             (
                 Touchdown {
@@ -443,7 +423,7 @@ mod tests {
         ];
         for (t, reason) in cases {
             let v = judge(&t, &c);
-            assert_eq!(v.outcome, Outcome::Fail, "{t:?}");
+            assert!(!v.is_success(), "{t:?}");
             assert_eq!(v.reason, Some(reason));
         }
         // Pitch 12° is acceptable, not good.
@@ -454,7 +434,7 @@ mod tests {
             },
             &c,
         );
-        assert_eq!((v.outcome, v.not_good), (Outcome::Success, Some("pitch")));
+        assert_eq!((v.is_success(), v.is_good(), v.not_good), (true, false, Some("pitch")));
     }
 
     #[test]

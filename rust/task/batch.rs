@@ -27,7 +27,12 @@ use std::panic::AssertUnwindSafe;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 
 use crate::error::{Error, Result};
-use crate::task::landing::{LandingTask, TaskConfig, ACTION_SIZE, END_FIGURES, OBSERVATION_SIZE, WIND_FIGURES};
+use crate::task::action::{check_action, ACTION_SIZE};
+use crate::task::config::TaskConfig;
+use crate::task::episode::LandingTask;
+use crate::task::observation::OBSERVATION_SIZE;
+use crate::task::outcome::END_FIGURES;
+use crate::task::start::WIND_FIGURES;
 
 /// Values per env in the `info` buffer: [`END_FIGURES`] then [`WIND_FIGURES`].
 pub const INFO_SIZE: usize = END_FIGURES.len() + WIND_FIGURES.len();
@@ -35,7 +40,7 @@ pub const INFO_SIZE: usize = END_FIGURES.len() + WIND_FIGURES.len();
 /// Fewest envs per thread. A step of N envs takes N × ~3 µs (random actions, resets
 /// included); waking a helper costs the caller a few µs, and the helper takes 10–50 µs to
 /// join when a core is free (longer when not: the caller does not wait for it). Chosen with
-/// `cargo test --release --lib batch::tests::throughput -- --ignored --nocapture` on the
+/// a throughput sweep of 16–1024 envs on one and two threads on the
 /// shared 2-core machine (with per-step spawned threads, 32 envs per thread gained 0–13 %,
 /// 128 on 15–55 %); with another job on one core, two threads now match one from 128 envs
 /// on, where a fixed split with spawned threads lost 40–50 %.
@@ -87,7 +92,7 @@ pub struct StepBuffers<'a> {
     /// Same-step mode: the observation an env ended with [`OBSERVATION_SIZE`].
     pub final_observations: &'a mut [f32],
     /// For envs that ended: outcome code and reason code [2]
-    /// ([`crate::task::landing::Outcome::code`], [`crate::task::landing::EpisodeEnd::reason_code`];
+    /// ([`crate::task::outcome::Outcome::code`], [`crate::task::outcome::Reason::code`];
     /// a truncation in the air has outcome 255).
     pub codes: &'a mut [u8],
     /// For envs that ended: [`END_FIGURES`] then the episode's [`WIND_FIGURES`] [`INFO_SIZE`].
@@ -259,7 +264,10 @@ impl Batch {
         let n = self.len();
         let w = WIND_FIGURES.len();
         if seeds.len() != n || observations.len() != n * OBSERVATION_SIZE || wind.len() != n * w {
-            return Err(Error::invalid("reset", format!("buffers must hold {n} envs")));
+            return Err(Error::invalid(
+                "observations",
+                format!("reset buffers must hold {n} envs"),
+            ));
         }
         if mask.is_some_and(|m| m.len() != n) {
             return Err(Error::invalid("reset_mask", format!("expected {n} flags")));
@@ -288,16 +296,15 @@ impl Batch {
                 continue;
             }
             if !task.is_ready() {
-                return Err(Error::invalid("reset", "call reset() before step()"));
+                return Err(Error::ResetNeeded(format!("env {i}: call reset() before step()")));
             }
             if lane.done {
-                return Err(Error::invalid(
-                    "reset",
-                    format!("env {i} has ended: reset it (autoreset is disabled)"),
-                ));
+                return Err(Error::ResetNeeded(format!(
+                    "env {i} has ended: reset it (autoreset is disabled)"
+                )));
             }
             let a = &buffers.actions[i * ACTION_SIZE..(i + 1) * ACTION_SIZE];
-            LandingTask::check_action(a).map_err(|e| match e {
+            check_action(a).map_err(|e| match e {
                 Error::InvalidInput { field, reason } => {
                     Error::invalid(format!("actions[{i}].{}", field.trim_start_matches("action.")), reason)
                 }
@@ -413,7 +420,7 @@ fn step_chunk(
         match (task.end(), task.end_figures()) {
             (Some(end), Some(figures)) => {
                 b.codes[2 * i] = end.outcome.code();
-                b.codes[2 * i + 1] = end.reason_code();
+                b.codes[2 * i + 1] = end.reason.code();
                 info[..END_FIGURES.len()].copy_from_slice(&figures);
             }
             _ => {
@@ -613,7 +620,7 @@ impl std::fmt::Debug for Helpers {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::task::landing::OBSERVATION_SIZE as D;
+    use crate::task::observation::OBSERVATION_SIZE as D;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -797,8 +804,7 @@ mod tests {
         let n = 2;
         let mut batch = Batch::new(TaskConfig::default(), n, None, AutoReset::Disabled, 1).unwrap();
         let mut b = Owned::new(n);
-        let e = batch.step(b.buffers()).unwrap_err();
-        assert!(e.to_string().contains("reset"), "{e}");
+        assert!(matches!(batch.step(b.buffers()), Err(Error::ResetNeeded(_))));
         let mut wind = vec![0.0; n * WIND_FIGURES.len()];
         batch.reset(&[1, 2], None, &mut b.obs, &mut wind).unwrap();
         let before = batch.tasks()[0].flight().to_values();
@@ -820,47 +826,5 @@ mod tests {
             .unwrap();
         let steps: Vec<u64> = batch.episode_steps().collect();
         assert_eq!(steps, vec![1, 0]);
-    }
-
-    /// Not a test: `cargo test --release --lib batch::tests::throughput -- --ignored --nocapture`
-    /// prints steps/s against the thread count (used to choose [`MIN_ENVS_PER_THREAD`]).
-    /// One and two threads alternate, three rounds, best of each: other jobs on the cores
-    /// then weigh on both alike.
-    #[test]
-    #[ignore]
-    fn throughput() {
-        let rate = |n: usize, threads: usize| {
-            let mut batch = Batch::new(TaskConfig::default(), n, Some(3000), AutoReset::NextStep, threads).unwrap();
-            let mut b = Owned::new(n);
-            let mut wind = vec![0.0; n * WIND_FIGURES.len()];
-            batch.reset(&b.seeds.clone(), None, &mut b.obs, &mut wind).unwrap();
-            let mut rng = ChaCha8Rng::seed_from_u64(0);
-            let steps = 100_000 / n + 10;
-            let start = std::time::Instant::now();
-            for _ in 0..steps {
-                for a in b.actions.iter_mut() {
-                    *a = rng.random_range(-1.0..1.0);
-                }
-                batch.step(b.buffers()).unwrap();
-            }
-            ((steps * n) as f64 / start.elapsed().as_secs_f64(), batch.threads_used())
-        };
-        for n in [16usize, 64, 128, 256, 1024] {
-            let (mut best, mut used) = ([0f64; 2], [1usize; 2]);
-            for _ in 0..3 {
-                for threads in [1usize, 2] {
-                    let (r, u) = rate(n, threads);
-                    best[threads - 1] = best[threads - 1].max(r);
-                    used[threads - 1] = u;
-                }
-            }
-            println!(
-                "n = {n:5}: 1 thread {:9.0}, 2 threads ({} used) {:9.0} env-steps/s, ratio {:.2}",
-                best[0],
-                used[1],
-                best[1],
-                best[1] / best[0]
-            );
-        }
     }
 }

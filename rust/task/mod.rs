@@ -1,12 +1,25 @@
 //! The landing task behind `ZagiLanding-v0`, in pieces, and the thesis' scenarios flown on
 //! the same episode loop.
 //!
-//! - [`landing`]: the task: configuration, observation, reward, outcome and the episode.
+//! - [`config`]: the settings, their validation, the approach trim and the glide path.
+//! - [`start`]: the seeded draw of an episode's wind and dispersed initial state.
+//! - [`action`]: the normalized action and its physical controls.
+//! - [`observation`]: the normalized observation vector.
+//! - [`reward`]: shaping potential, action-change penalty and terminal score.
+//! - [`outcome`]: how an episode ends, and why.
+//! - [`episode`]: [`episode::LandingTask`], one landing, composed of the above.
 //! - [`batch`]: N tasks stepped in one call (the native vector env).
 //! - [`policy`]: the PID and LQR reference policies that see only the observation.
-//! - [`scenario`]: the thesis' four simulations.
+//! - [`scenario`]: the thesis' four simulations; the landing is a task episode flown by a
+//!   reference policy.
 
+pub mod action;
 pub mod batch;
-pub mod landing;
+pub mod config;
+pub mod episode;
+pub mod observation;
+pub mod outcome;
 pub mod policy;
+pub mod reward;
 pub mod scenario;
+pub mod start;

@@ -5,12 +5,14 @@
 //! autopilot controls → [`controls_to_action`] (normalized, as the env expects).
 
 use crate::analysis::trim::TrimTarget;
-use crate::control::autopilot::{AnyAutopilot, Autopilot, ControllerKind};
+use crate::control::autopilot::{AnyAutopilot, Autopilot, Commands, ControllerKind, LqrDesign, PidDesign};
 use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::params::Airframe;
 use crate::error::Result;
-use crate::guidance::landing::LandingGuidance;
-use crate::task::landing::{controls_to_action, decode_observation, TaskConfig, ACTION_SIZE};
+use crate::guidance::landing::{LandingConfig, LandingGuidance};
+use crate::task::action::{controls_to_action, ACTION_SIZE};
+use crate::task::config::TaskConfig;
+use crate::task::observation::decode_observation;
 
 /// One autopilot flying one env; [`ReferencePolicy::reset`] at every episode start.
 #[derive(Debug, Clone)]
@@ -20,21 +22,41 @@ pub struct ReferencePolicy {
     airframe: Airframe,
     dt: f64,
     steps: u64,
+    commands: Option<Commands>,
 }
 
 impl ReferencePolicy {
-    /// Designs the `kind` autopilot for the task's approach (its airspeed and glide slope).
+    /// Designs the `kind` autopilot for the task's approach (its airspeed and glide slope)
+    /// with the default design choices and the task's landing guidance.
     pub fn new(kind: ControllerKind, config: &TaskConfig) -> Result<ReferencePolicy> {
+        Self::with_designs(
+            kind,
+            config,
+            config.guidance(),
+            &PidDesign::default(),
+            &LqrDesign::default(),
+        )
+    }
+
+    /// As [`ReferencePolicy::new`] with the given guidance settings and design choices.
+    pub fn with_designs(
+        kind: ControllerKind,
+        config: &TaskConfig,
+        guidance: LandingConfig,
+        pid: &PidDesign,
+        lqr: &LqrDesign,
+    ) -> Result<ReferencePolicy> {
         config.validate()?;
         let dt = 1.0 / config.control_rate;
         let model = SixDof::new(config.airframe.clone());
         let target = TrimTarget::straight(config.approach_speed, -config.glide_slope);
         Ok(ReferencePolicy {
-            autopilot: AnyAutopilot::new(kind, &model, &target, dt)?,
-            guidance: LandingGuidance::new(config.guidance())?,
+            autopilot: AnyAutopilot::with_designs(kind, &model, &target, pid, lqr, dt)?,
+            guidance: LandingGuidance::new(guidance)?,
             airframe: config.airframe.clone(),
             dt,
             steps: 0,
+            commands: None,
         })
     }
 
@@ -43,6 +65,7 @@ impl ReferencePolicy {
         self.autopilot.reset();
         self.guidance.reset();
         self.steps = 0;
+        self.commands = None;
     }
 
     /// The normalized action for one observation.
@@ -51,6 +74,100 @@ impl ReferencePolicy {
         let commands = self.guidance.update(&flight);
         let controls = self.autopilot.update(&flight, &commands);
         self.steps += 1;
+        self.commands = Some(commands);
         Ok(controls_to_action(&controls, &self.airframe))
+    }
+
+    /// What the guidance commanded at the last [`ReferencePolicy::act`] (None before it).
+    pub fn last_commands(&self) -> Option<&Commands> {
+        self.commands.as_ref()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::wind::Turbulence;
+    use crate::task::episode::LandingTask;
+    use crate::task::observation::OBSERVATION_SIZE;
+    use crate::task::outcome::Outcome;
+
+    /// Flies both reference policies over `episodes` seeds of `config`; the outcome counts
+    /// (good + success, all) per controller.
+    fn landings(config: &TaskConfig, episodes: u64) -> Vec<(ControllerKind, usize)> {
+        let mut task = LandingTask::new(config.clone()).unwrap();
+        [ControllerKind::Pid, ControllerKind::Lqr]
+            .into_iter()
+            .map(|kind| {
+                let mut policy = ReferencePolicy::new(kind, config).unwrap();
+                let mut landed = 0;
+                for seed in 0..episodes {
+                    let mut obs = [0f32; OBSERVATION_SIZE];
+                    task.reset(seed, &mut obs).unwrap();
+                    policy.reset();
+                    for _ in 0..3000 {
+                        let action = policy.act(&obs).unwrap();
+                        if task.step(&action, &mut obs).unwrap().terminated {
+                            break;
+                        }
+                    }
+                    let end = task.end().copied();
+                    landed += usize::from(matches!(end.map(|e| e.outcome), Some(Outcome::Good | Outcome::Success)));
+                }
+                (kind, landed)
+            })
+            .collect()
+    }
+
+    /// The chain a reference policy uses works: in calm air, in the start dispersion and in
+    /// steady wind up to 4 m/s from any direction, both autopilots land every episode from
+    /// the observation alone.
+    #[test]
+    fn reference_autopilots_land_from_the_observation() {
+        let calm = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
+        let conditions = [
+            ("calm", calm.clone(), 4),
+            (
+                "dispersion",
+                TaskConfig {
+                    dispersion: 1.0,
+                    ..calm.clone()
+                },
+                8,
+            ),
+            (
+                "wind",
+                TaskConfig {
+                    wind_speed: (0.0, 4.0),
+                    ..calm.clone()
+                },
+                8,
+            ),
+        ];
+        for (name, config, episodes) in conditions {
+            for (kind, landed) in landings(&config, episodes) {
+                assert_eq!(landed as u64, episodes, "{name}, {kind:?}: {landed} of {episodes}");
+            }
+        }
+    }
+
+    #[test]
+    fn commands_are_recorded_and_cleared() {
+        let config = TaskConfig::default();
+        let mut task = LandingTask::new(config.clone()).unwrap();
+        let mut policy = ReferencePolicy::new(ControllerKind::Lqr, &config).unwrap();
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        task.reset(3, &mut obs).unwrap();
+        assert!(policy.last_commands().is_none());
+        policy.act(&obs).unwrap();
+        let c = *policy.last_commands().unwrap();
+        assert_eq!(c.airspeed, config.approach_speed);
+        policy.reset();
+        assert!(policy.last_commands().is_none());
     }
 }

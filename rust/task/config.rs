@@ -1,0 +1,318 @@
+//! The task's settings ([`TaskConfig`], the keyword arguments of `ZagiLanding-v0`), their
+//! validation, the approach trim and the glide path.
+//!
+//! The runway frame is the NED origin with heading north (x = north, y = east, h = −p_d;
+//! see [`crate::control::flight`]). The glide path is the landing guidance's
+//! ([`crate::guidance::landing::LandingConfig`] with this task's approach speed and glide
+//! slope, its other fields at their defaults): h_gs(x) = h_aim − x tan γ_gs, with h_aim
+//! chosen so that the nominal flare from 2 m lands 5 m past the aim point.
+
+use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
+use crate::dynamics::models::six_dof::SixDof;
+use crate::dynamics::params::Airframe;
+use crate::dynamics::wind::{GustModel, Turbulence};
+use crate::error::{require_finite, require_positive, Error, Result};
+use crate::guidance::landing::LandingConfig;
+
+/// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
+/// The time limit is not the task's: the registry's `max_episode_steps` truncates.
+pub const MAX_EPISODE_STEPS: u64 = 3000;
+
+/// The glide path h_gs(x) = h_aim − x tan γ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GlidePath {
+    /// Height of the path over the aim point, m.
+    pub h_aim: f64,
+    /// tan γ_gs.
+    pub tan_slope: f64,
+}
+
+impl GlidePath {
+    /// Height of the path at along-track position `x`, m.
+    #[inline]
+    pub fn height(&self, x: f64) -> f64 {
+        self.h_aim - x * self.tan_slope
+    }
+}
+
+/// The task's settings (the keyword arguments of `ZagiLandingEnv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskConfig {
+    /// The airframe.
+    pub airframe: Airframe,
+    /// Dryden turbulence level.
+    pub turbulence: Turbulence,
+    /// Dryden intensity and scale-length table.
+    pub gust_model: GustModel,
+    /// Steady wind speed range (min, max), m/s, drawn uniformly.
+    pub wind_speed: (f64, f64),
+    /// Wind direction range (min, max), rad: where it blows from, clockwise from the runway
+    /// heading, drawn uniformly.
+    pub wind_direction: (f64, f64),
+    /// Glide-slope angle γ_gs (positive), rad.
+    pub glide_slope: f64,
+    /// Approach airspeed, m/s.
+    pub approach_speed: f64,
+    /// Scale of the start dispersion ([`DISPERSION`]); 0 starts on the trim, on the path.
+    pub dispersion: f64,
+    /// Nominal start distance before the aim point, m.
+    pub start_distance: f64,
+    /// Control (action) rate, Hz.
+    pub control_rate: f64,
+    /// RK4 sub-steps per control step.
+    pub substeps: usize,
+}
+
+/// Settings over the defaults: the env's keyword arguments, `None` keeping the default
+/// (`substeps`: the fewest that integrate at 100 Hz or finer, [`default_substeps`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+#[allow(missing_docs)] // the fields are those of TaskConfig
+pub struct TaskOptions {
+    pub airframe: Option<Airframe>,
+    pub turbulence: Option<Turbulence>,
+    pub gust_model: Option<GustModel>,
+    pub wind_speed: Option<(f64, f64)>,
+    pub wind_direction: Option<(f64, f64)>,
+    pub glide_slope: Option<f64>,
+    pub approach_speed: Option<f64>,
+    pub dispersion: Option<f64>,
+    pub start_distance: Option<f64>,
+    pub control_rate: Option<f64>,
+    pub substeps: Option<usize>,
+}
+
+impl TaskOptions {
+    /// The validated configuration.
+    pub fn build(self) -> Result<TaskConfig> {
+        let d = TaskConfig::default();
+        let control_rate = self.control_rate.unwrap_or(d.control_rate);
+        let config = TaskConfig {
+            airframe: self.airframe.unwrap_or(d.airframe),
+            turbulence: self.turbulence.unwrap_or(d.turbulence),
+            gust_model: self.gust_model.unwrap_or(d.gust_model),
+            wind_speed: self.wind_speed.unwrap_or(d.wind_speed),
+            wind_direction: self.wind_direction.unwrap_or(d.wind_direction),
+            glide_slope: self.glide_slope.unwrap_or(d.glide_slope),
+            approach_speed: self.approach_speed.unwrap_or(d.approach_speed),
+            dispersion: self.dispersion.unwrap_or(d.dispersion),
+            start_distance: self.start_distance.unwrap_or(d.start_distance),
+            control_rate,
+            substeps: self.substeps.unwrap_or_else(|| default_substeps(control_rate)),
+        };
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+/// The finest RK4 step the task accepts, s (integration at 100 Hz or finer).
+pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
+
+impl Default for TaskConfig {
+    /// Light turbulence, wind 0–4 m/s from any direction, 4° glide slope at 13 m/s (the
+    /// Zagi's steepest steady descent at 13 m/s is about 4.8°), dispersion 1, 300 m out,
+    /// 50 Hz control with 2 RK4 sub-steps (100 Hz).
+    fn default() -> Self {
+        TaskConfig {
+            airframe: Airframe::zagi(),
+            turbulence: Turbulence::Light,
+            gust_model: GustModel::MilF8785c,
+            wind_speed: (0.0, 4.0),
+            wind_direction: (-std::f64::consts::PI, std::f64::consts::PI),
+            glide_slope: 4f64.to_radians(),
+            approach_speed: 13.0,
+            dispersion: 1.0,
+            start_distance: 300.0,
+            control_rate: 50.0,
+            substeps: 2,
+        }
+    }
+}
+
+/// The least number of sub-steps that integrates at 100 Hz or finer at `control_rate` Hz.
+pub fn default_substeps(control_rate: f64) -> usize {
+    if control_rate.is_finite() && control_rate > 0.0 {
+        ((100.0 / control_rate) - 1e-9).ceil().max(1.0) as usize
+    } else {
+        1
+    }
+}
+
+impl TaskConfig {
+    /// Checks every field except the trim (see [`LandingTask::new`]); errors name the field.
+    pub fn validate(&self) -> Result<()> {
+        self.airframe.validate()?;
+        let (lo, hi) = self.wind_speed;
+        require_finite("wind_speed", lo)?;
+        require_finite("wind_speed", hi)?;
+        if lo < 0.0 || hi < lo {
+            return Err(Error::invalid(
+                "wind_speed",
+                format!("need 0 <= min <= max, got ({lo}, {hi})"),
+            ));
+        }
+        require_positive("approach_speed", self.approach_speed)?;
+        if !(5.0..=30.0).contains(&self.approach_speed) {
+            return Err(Error::invalid(
+                "approach_speed",
+                format!("must lie in [5, 30] m/s, got {}", self.approach_speed),
+            ));
+        }
+        if hi > 0.6 * self.approach_speed {
+            return Err(Error::invalid(
+                "wind_speed",
+                format!(
+                    "the maximum {hi} m/s must not exceed 60 % of the approach speed ({} m/s)",
+                    0.6 * self.approach_speed
+                ),
+            ));
+        }
+        let (dlo, dhi) = self.wind_direction;
+        require_finite("wind_direction", dlo)?;
+        require_finite("wind_direction", dhi)?;
+        if dhi < dlo || dhi - dlo > 2.0 * std::f64::consts::PI + 1e-9 {
+            return Err(Error::invalid(
+                "wind_direction",
+                format!("need min <= max within 2 pi rad, got ({dlo}, {dhi})"),
+            ));
+        }
+        require_positive("glide_slope", self.glide_slope)?;
+        let (gmin, gmax) = (1f64.to_radians(), 10f64.to_radians());
+        if !(gmin..=gmax).contains(&self.glide_slope) {
+            return Err(Error::invalid(
+                "glide_slope",
+                format!(
+                    "must lie in [{gmin:.4}, {gmax:.4}] rad (1 to 10 deg), got {}",
+                    self.glide_slope
+                ),
+            ));
+        }
+        require_finite("dispersion", self.dispersion)?;
+        if !(0.0..=3.0).contains(&self.dispersion) {
+            return Err(Error::invalid(
+                "dispersion",
+                format!("must lie in [0, 3], got {}", self.dispersion),
+            ));
+        }
+        require_finite("start_distance", self.start_distance)?;
+        if !(100.0..=1000.0).contains(&self.start_distance) {
+            return Err(Error::invalid(
+                "start_distance",
+                format!("must lie in [100, 1000] m, got {}", self.start_distance),
+            ));
+        }
+        require_positive("control_rate", self.control_rate)?;
+        if !(5.0..=500.0).contains(&self.control_rate) {
+            return Err(Error::invalid(
+                "control_rate",
+                format!("must lie in [5, 500] Hz, got {}", self.control_rate),
+            ));
+        }
+        if self.substeps == 0 || self.substeps > 100 {
+            return Err(Error::invalid(
+                "substeps",
+                format!("must lie in [1, 100], got {}", self.substeps),
+            ));
+        }
+        if self.integration_step() > MAX_INTEGRATION_STEP {
+            return Err(Error::invalid(
+                "substeps",
+                format!(
+                    "RK4 must run at 100 Hz or finer: {} Hz x {} sub-steps is {:.1} Hz; use substeps >= {}",
+                    self.control_rate,
+                    self.substeps,
+                    self.control_rate * self.substeps as f64,
+                    default_substeps(self.control_rate)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The RK4 step, s.
+    pub fn integration_step(&self) -> f64 {
+        1.0 / (self.control_rate * self.substeps as f64)
+    }
+
+    /// The glide path of the landing guidance (h_aim from [`LandingConfig::glide_path_height`]);
+    /// a guidance setting that does not validate is blamed on `glide_slope`.
+    pub fn glide_path(&self) -> Result<GlidePath> {
+        let guidance = self.guidance();
+        guidance.validate().map_err(|e| match e {
+            Error::InvalidInput { reason, .. } => Error::invalid("glide_slope", reason),
+            other => other,
+        })?;
+        Ok(GlidePath {
+            h_aim: guidance.glide_path_height(),
+            tan_slope: self.glide_slope.tan(),
+        })
+    }
+
+    /// The landing-guidance settings whose glide path the task uses.
+    pub fn guidance(&self) -> LandingConfig {
+        LandingConfig {
+            approach_speed: self.approach_speed,
+            glide_slope: self.glide_slope,
+            ..LandingConfig::default()
+        }
+    }
+}
+
+/// The steepest glide slope (rad) with a steady trimmed descent at `va`, by bisection on
+/// γ ∈ [0, 10°]; None when not even level flight trims.
+pub fn steepest_glide_slope(model: &SixDof, va: f64) -> Option<f64> {
+    let feasible = |g: f64| trim_six_dof(model, &TrimTarget::straight(va, -g)).is_ok();
+    if !feasible(0.0) {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, 10f64.to_radians());
+    if feasible(hi) {
+        return Some(hi);
+    }
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if feasible(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(lo)
+}
+
+/// The trimmed descent of a configuration, with a trim failure turned into an error that
+/// names the argument to change.
+pub fn approach_trim(model: &SixDof, config: &TaskConfig) -> Result<SixDofTrim> {
+    let target = TrimTarget::straight(config.approach_speed, -config.glide_slope);
+    match trim_six_dof(model, &target) {
+        Ok(t) => Ok(t),
+        Err(Error::TrimInfeasible { limit, required, bound }) if limit == "alpha_stall" => Err(Error::invalid(
+            "approach_speed",
+            format!(
+                "{} m/s is too slow to trim a {:.2} deg descent: alpha would be {required:.3} rad (stall {bound:.3} rad)",
+                config.approach_speed,
+                config.glide_slope.to_degrees()
+            ),
+        )),
+        Err(Error::TrimInfeasible { limit, required, bound }) => {
+            let steepest = steepest_glide_slope(model, config.approach_speed);
+            let hint = match steepest {
+                Some(g) => format!(
+                    "; the steepest steady descent at {} m/s is about {g:.4} rad ({:.2} deg): use glide_slope <= {g:.4}",
+                    config.approach_speed,
+                    g.to_degrees()
+                ),
+                None => String::new(),
+            };
+            Err(Error::invalid(
+                "glide_slope",
+                format!(
+                    "the airframe cannot fly a steady {:.4} rad ({:.2} deg) descent at {} m/s: the trim needs {limit} = {required:.4} (limit {bound:.4}){hint}",
+                    config.glide_slope,
+                    config.glide_slope.to_degrees(),
+                    config.approach_speed
+                ),
+            ))
+        }
+        Err(e) => Err(e),
+    }
+}

@@ -1,0 +1,612 @@
+//! One landing: [`LandingTask`] owns the simulator and the episode's bookkeeping, and
+//! composes the task's pieces ([`config`](crate::task::config), [`start`](crate::task::start),
+//! [`action`](crate::task::action), [`observation`](crate::task::observation),
+//! [`reward`](crate::task::reward), [`outcome`](crate::task::outcome)).
+//!
+//! One action is held for `substeps` RK4 steps of 1/(`control_rate` ×
+//! `substeps`) s (default 50 Hz × 2 = 100 Hz). Ground contact is looked for after every
+//! sub-step and judged at the interpolated instant ([`touchdown::detect`],
+//! [`touchdown::judge`]); the attitude, the corridor and finiteness are checked after the
+//! control step.
+//!
+
+use crate::analysis::trim::SixDofTrim;
+use crate::control::flight::Runway;
+use crate::control::Flight;
+use crate::dynamics::models::six_dof::{Controls, SixDof, State};
+use crate::dynamics::simulator::Simulator;
+use crate::error::{Error, Result};
+use crate::guidance::touchdown::{self, Criteria, Touchdown};
+use crate::task::action::{action_to_controls, check_action, clip_action, ACTION_SIZE};
+use crate::task::config::{approach_trim, GlidePath, TaskConfig};
+use crate::task::observation::{check_observation_buffer, encode_observation};
+use crate::task::outcome::{in_flight_end, EpisodeEnd, Outcome, Reason, END_FIGURES};
+use crate::task::reward::{potential, terminal_reward, RewardWeights};
+use crate::task::start::{self, EpisodeWind, DISPERSION, WIND_FIGURES};
+
+/// What happened inside a control step (a short-lived stack value: its size is no cost).
+#[allow(clippy::large_enum_variant)]
+enum Event {
+    Diverged,
+    Contact(Touchdown, Flight),
+}
+
+/// Result of one control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    /// Reward of the step.
+    pub reward: f64,
+    /// Whether the episode ended (touchdown, crash, corridor, divergence).
+    pub terminated: bool,
+}
+
+/// One landing: configuration, simulator and episode bookkeeping.
+#[derive(Debug, Clone)]
+pub struct LandingTask {
+    config: TaskConfig,
+    model: SixDof,
+    trim: SixDofTrim,
+    glide: GlidePath,
+    criteria: Criteria,
+    weights: RewardWeights,
+    runway: Runway,
+    sim: Option<Simulator<SixDof>>,
+    flight: Flight,
+    last_action: [f64; ACTION_SIZE],
+    potential: f64,
+    wind: EpisodeWind,
+    end: Option<EpisodeEnd>,
+}
+
+impl LandingTask {
+    /// A task for a configuration: validates it, trims the approach and checks that the
+    /// dispersed start stays at least 3 m above the ground.
+    pub fn new(config: TaskConfig) -> Result<LandingTask> {
+        config.validate()?;
+        let model = SixDof::new(config.airframe.clone());
+        let trim = approach_trim(&model, &config)?;
+        let glide = config.glide_path()?;
+        let s = config.dispersion;
+        let lowest = glide.height(-config.start_distance + s * DISPERSION.x) - s * DISPERSION.h;
+        if lowest < 3.0 {
+            return Err(Error::invalid(
+                "start_distance",
+                format!(
+                    "the dispersed start can be {lowest:.2} m above the ground (at least 3 m needed): start further out or reduce the dispersion"
+                ),
+            ));
+        }
+        let criteria = Criteria::for_airframe(&config.airframe);
+        Ok(LandingTask {
+            config,
+            model,
+            trim,
+            glide,
+            criteria,
+            weights: RewardWeights::default(),
+            runway: Runway::ned(),
+            sim: None,
+            flight: Flight::default(),
+            last_action: [0.0; ACTION_SIZE],
+            potential: 0.0,
+            wind: EpisodeWind::default(),
+            end: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TaskConfig {
+        &self.config
+    }
+    /// The approach trim.
+    pub fn trim(&self) -> &SixDofTrim {
+        &self.trim
+    }
+    /// The glide path.
+    pub fn glide_path(&self) -> &GlidePath {
+        &self.glide
+    }
+    /// The touchdown criteria.
+    pub fn criteria(&self) -> &Criteria {
+        &self.criteria
+    }
+    /// The reward weights.
+    pub fn weights(&self) -> &RewardWeights {
+        &self.weights
+    }
+    /// Whether [`LandingTask::reset`] has been called.
+    pub fn is_ready(&self) -> bool {
+        self.sim.is_some()
+    }
+    /// The current measured flight (at the contact instant after a touchdown).
+    pub fn flight(&self) -> &Flight {
+        &self.flight
+    }
+    /// The simulator's 6-DoF state (None before the first reset).
+    pub fn state(&self) -> Option<&State> {
+        self.sim.as_ref().map(|s| s.state())
+    }
+    /// The episode's wind.
+    pub fn wind(&self) -> &EpisodeWind {
+        &self.wind
+    }
+    /// How the episode ended (None while it runs).
+    pub fn end(&self) -> Option<&EpisodeEnd> {
+        self.end.as_ref()
+    }
+    /// The last clipped action.
+    pub fn last_action(&self) -> &[f64; ACTION_SIZE] {
+        &self.last_action
+    }
+
+    /// Starts an episode from `seed` ([`start::draw`]) and writes the first observation
+    /// into `obs`.
+    pub fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<()> {
+        check_observation_buffer(obs)?;
+        let start = start::draw(seed, &self.config, &self.trim, &self.glide, &self.runway)?;
+        self.wind = start.record;
+        let dt = self.config.integration_step();
+        // Rebuilt every episode: the steady wind is part of the simulator.
+        let sim = Simulator::new(self.model.clone(), start.state, start.wind, dt, start.record.gust_seed)?;
+        self.flight = Flight::measure(&sim, &self.runway);
+        self.sim = Some(sim);
+        self.last_action = [0.0; ACTION_SIZE];
+        self.potential = potential(&self.flight, &self.glide, self.config.approach_speed, &self.weights);
+        self.end = None;
+        encode_observation(&self.flight, &self.last_action, &self.glide, obs);
+        Ok(())
+    }
+
+    /// One control step with a (finite) normalized `action` ([`clip_action`]); writes the
+    /// observation into `obs`. Errors: `InvalidInput` for a non-finite action,
+    /// `ResetNeeded` for a step before [`LandingTask::reset`] or after the episode ended.
+    pub fn step(&mut self, action: &[f64; ACTION_SIZE], obs: &mut [f32]) -> Result<StepOutcome> {
+        check_action(action)?;
+        check_observation_buffer(obs)?;
+        if self.sim.is_none() {
+            return Err(Error::ResetNeeded("call reset() before step()".into()));
+        }
+        if self.end.is_some() {
+            return Err(Error::ResetNeeded("the episode has ended: call reset()".into()));
+        }
+        let clipped = clip_action(action);
+        let controls = action_to_controls(&clipped, &self.config.airframe);
+        let change: f64 = clipped
+            .iter()
+            .zip(&self.last_action)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
+        let end = match self.integrate(&controls) {
+            Some(Event::Contact(td, at_contact)) => {
+                self.flight = at_contact;
+                Some(EpisodeEnd::touchdown(td, &self.criteria))
+            }
+            Some(Event::Diverged) => {
+                self.flight = self.measure();
+                Some(EpisodeEnd::in_air(Outcome::Diverged, Reason::NonFinite, &self.flight))
+            }
+            None => {
+                self.flight = self.measure();
+                in_flight_end(&self.flight, &self.glide, &self.config)
+            }
+        };
+        let new_potential = potential(&self.flight, &self.glide, self.config.approach_speed, &self.weights);
+        let mut reward = new_potential - self.potential - self.weights.action_change * change;
+        self.potential = new_potential;
+        self.last_action = clipped;
+        if let Some(e) = end {
+            reward += terminal_reward(&e, &self.criteria, &self.weights);
+            self.end = Some(e);
+        }
+        encode_observation(&self.flight, &self.last_action, &self.glide, obs);
+        if !reward.is_finite() {
+            reward = self.weights.crash;
+        }
+        Ok(StepOutcome {
+            reward,
+            terminated: self.end.is_some(),
+        })
+    }
+
+    fn measure(&self) -> Flight {
+        Flight::measure(self.sim.as_ref().expect("measure after reset"), &self.runway)
+    }
+
+    /// The RK4 sub-steps of one control step, looking for ground contact after each.
+    fn integrate(&mut self, controls: &Controls) -> Option<Event> {
+        let sim = self.sim.as_mut().expect("checked by step");
+        let mut previous = self.flight;
+        for k in 0..self.config.substeps {
+            let h_before = -sim.state().pd;
+            if sim.step(controls).is_err() {
+                return Some(Event::Diverged);
+            }
+            let h_after = -sim.state().pd;
+            if h_before > 0.0 && h_after <= 0.0 {
+                let next = Flight::measure(sim, &self.runway);
+                if let Some(at_contact) = touchdown::contact(&previous, &next) {
+                    return Some(Event::Contact(Touchdown::from_flight(&at_contact), at_contact));
+                }
+            }
+            if k + 1 < self.config.substeps {
+                // The sample before a contact must be exact for the interpolation; far
+                // above the ground (no contact possible within one sub-step) only h is.
+                if h_after <= 5.0 {
+                    previous = Flight::measure(sim, &self.runway);
+                } else {
+                    previous.h = h_after;
+                }
+            }
+        }
+        None
+    }
+
+    /// The end record's numbers in [`END_FIGURES`] order (None while the episode runs).
+    pub fn end_figures(&self) -> Option<[f64; END_FIGURES.len()]> {
+        self.end.map(|e| e.figures.values())
+    }
+
+    /// The wind record in [`WIND_FIGURES`] order.
+    pub fn wind_figures(&self) -> [f64; WIND_FIGURES.len()] {
+        self.wind.values()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::params::Airframe;
+    use crate::dynamics::wind::Turbulence;
+    use crate::math::wrap_angle;
+    use crate::task::action::controls_to_action;
+    use crate::task::config::{default_substeps, steepest_glide_slope};
+    use crate::task::observation::{decode_observation, Observed, OBSERVATION_FIELDS, OBSERVATION_SIZE};
+    use approx::assert_relative_eq;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn task(config: TaskConfig) -> LandingTask {
+        LandingTask::new(config).unwrap()
+    }
+
+    fn field_of(e: Error) -> String {
+        match e {
+            Error::InvalidInput { field, .. } => field,
+            other => panic!("{other}"),
+        }
+    }
+
+    #[test]
+    fn observation_round_trips_to_flight() {
+        let mut t = task(TaskConfig::default());
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        t.reset(7, &mut obs).unwrap();
+        let f = *t.flight();
+        let back = decode_observation(&obs, f.time).unwrap();
+        let (a, b) = (f.to_values(), back.to_values());
+        for (i, name) in Flight::NAMES.iter().enumerate() {
+            let tol = 1e-5 * (1.0 + a[i].abs());
+            assert!((a[i] - b[i]).abs() <= tol, "{name}: {} vs {}", a[i], b[i]);
+        }
+        for (o, f) in obs.iter().zip(OBSERVATION_FIELDS) {
+            assert!(*o >= f.low && *o <= f.high, "{}", f.name);
+        }
+    }
+
+    #[test]
+    fn initial_conditions_stay_within_the_stated_dispersion() {
+        let config = TaskConfig {
+            wind_speed: (1.0, 3.0),
+            wind_direction: (0.2, 0.8),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
+        let mut t = task(config.clone());
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        let trim = *t.trim();
+        let d = DISPERSION;
+        for seed in 0..300 {
+            t.reset(seed, &mut obs).unwrap();
+            let f = *t.flight();
+            let w = *t.wind();
+            assert!((1.0..=3.0).contains(&w.speed), "{w:?}");
+            assert!((0.2..=0.8).contains(&w.direction), "{w:?}");
+            assert_relative_eq!(w.north.hypot(w.east), w.speed, epsilon = 1e-12);
+            assert!((f.x + config.start_distance).abs() <= d.x, "x {}", f.x);
+            assert!(f.y.abs() <= d.y);
+            assert!((f.h - t.glide_path().height(f.x)).abs() <= d.h + 1e-9);
+            assert!(f.phi.abs() <= d.phi + 1e-9);
+            assert!((f.theta - trim.theta).abs() <= d.theta + 1e-9);
+            let crab = (w.crosswind / (f.va * config.glide_slope.cos())).asin();
+            // ψ dispersion about the crab (the crab uses the dispersed airspeed).
+            assert!(
+                wrap_angle(f.psi - crab).abs() <= d.psi + 1e-9,
+                "psi {} crab {crab}",
+                f.psi
+            );
+            assert!((f.va - config.approach_speed).abs() <= d.va + 1e-9, "va {}", f.va);
+            for rate in [f.p, f.q, f.r] {
+                assert!(rate.abs() <= d.rate + 1e-9);
+            }
+        }
+        // No dispersion, calm: exactly the trim on the glide path, tracking the centreline.
+        let calm = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
+        let mut t = task(calm.clone());
+        t.reset(3, &mut obs).unwrap();
+        let f = *t.flight();
+        assert_relative_eq!(f.x, -calm.start_distance);
+        assert_relative_eq!(f.y, 0.0);
+        assert_relative_eq!(f.h, t.glide_path().height(f.x), epsilon = 1e-9);
+        assert_relative_eq!(f.va, calm.approach_speed, epsilon = 1e-9);
+        assert_relative_eq!(f.h_dot, -calm.approach_speed * calm.glide_slope.sin(), epsilon = 1e-6);
+        assert!(f.course.abs() < 1e-9);
+    }
+
+    #[test]
+    fn trimmed_start_holds_the_glide_path_open_loop() {
+        let calm = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
+        let mut t = task(calm);
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        t.reset(0, &mut obs).unwrap();
+        let a = controls_to_action(&t.trim().controls, &t.config().airframe);
+        for _ in 0..250 {
+            let r = t.step(&a, &mut obs).unwrap();
+            assert!(!r.terminated);
+        }
+        // 5 s on the trim: still on the path, still on the centreline.
+        let f = *t.flight();
+        assert!(
+            (f.h - t.glide_path().height(f.x)).abs() < 0.05,
+            "height error {}",
+            f.h - t.glide_path().height(f.x)
+        );
+        assert!(f.y.abs() < 1e-6);
+    }
+
+    #[test]
+    fn same_seed_same_episode_and_different_seeds_differ() {
+        let run = |seed: u64| {
+            let mut t = task(TaskConfig {
+                turbulence: Turbulence::Moderate,
+                ..TaskConfig::default()
+            });
+            let mut obs = [0f32; OBSERVATION_SIZE];
+            t.reset(seed, &mut obs).unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(99);
+            let mut trace = obs.iter().map(|v| v.to_bits() as u64).collect::<Vec<_>>();
+            for _ in 0..200 {
+                let a = [
+                    rng.random_range(-0.3..0.1),
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-1.0..1.0),
+                ];
+                let r = t.step(&a, &mut obs).unwrap();
+                trace.extend(obs.iter().map(|v| v.to_bits() as u64));
+                trace.push(r.reward.to_bits());
+                if r.terminated {
+                    break;
+                }
+            }
+            trace
+        };
+        assert_eq!(run(11), run(11));
+        assert_ne!(run(11), run(12));
+    }
+
+    #[test]
+    fn bad_configurations_name_the_argument() {
+        let cases: Vec<(TaskConfig, &str)> = vec![
+            (
+                TaskConfig {
+                    wind_speed: (3.0, 1.0),
+                    ..TaskConfig::default()
+                },
+                "wind_speed",
+            ),
+            (
+                TaskConfig {
+                    wind_speed: (-1.0, 1.0),
+                    ..TaskConfig::default()
+                },
+                "wind_speed",
+            ),
+            (
+                TaskConfig {
+                    wind_speed: (0.0, 20.0),
+                    ..TaskConfig::default()
+                },
+                "wind_speed",
+            ),
+            (
+                TaskConfig {
+                    wind_direction: (1.0, 0.0),
+                    ..TaskConfig::default()
+                },
+                "wind_direction",
+            ),
+            (
+                TaskConfig {
+                    wind_direction: (f64::NAN, 0.0),
+                    ..TaskConfig::default()
+                },
+                "wind_direction",
+            ),
+            (
+                TaskConfig {
+                    glide_slope: -0.1,
+                    ..TaskConfig::default()
+                },
+                "glide_slope",
+            ),
+            (
+                TaskConfig {
+                    glide_slope: 0.5,
+                    ..TaskConfig::default()
+                },
+                "glide_slope",
+            ),
+            (
+                TaskConfig {
+                    approach_speed: 0.0,
+                    ..TaskConfig::default()
+                },
+                "approach_speed",
+            ),
+            (
+                TaskConfig {
+                    approach_speed: 50.0,
+                    ..TaskConfig::default()
+                },
+                "approach_speed",
+            ),
+            (
+                TaskConfig {
+                    dispersion: -1.0,
+                    ..TaskConfig::default()
+                },
+                "dispersion",
+            ),
+            (
+                TaskConfig {
+                    dispersion: 5.0,
+                    ..TaskConfig::default()
+                },
+                "dispersion",
+            ),
+            (
+                TaskConfig {
+                    control_rate: 0.0,
+                    ..TaskConfig::default()
+                },
+                "control_rate",
+            ),
+            (
+                TaskConfig {
+                    substeps: 0,
+                    ..TaskConfig::default()
+                },
+                "substeps",
+            ),
+            (
+                TaskConfig {
+                    substeps: 1,
+                    ..TaskConfig::default()
+                },
+                "substeps",
+            ),
+            (
+                TaskConfig {
+                    start_distance: 100.0,
+                    dispersion: 3.0,
+                    ..TaskConfig::default()
+                },
+                "start_distance",
+            ),
+            (
+                TaskConfig {
+                    start_distance: 5.0,
+                    ..TaskConfig::default()
+                },
+                "start_distance",
+            ),
+        ];
+        for (config, name) in cases {
+            assert_eq!(
+                field_of(LandingTask::new(config.clone()).unwrap_err()),
+                name,
+                "{config:?}"
+            );
+        }
+        assert_eq!(default_substeps(50.0), 2);
+        assert_eq!(default_substeps(100.0), 1);
+        assert_eq!(default_substeps(30.0), 4);
+    }
+
+    #[test]
+    fn infeasible_glide_slope_names_the_needed_value() {
+        // 12 m/s: no steady descent steeper than about 3.2 deg exists.
+        let config = TaskConfig {
+            approach_speed: 12.0,
+            glide_slope: 5f64.to_radians(),
+            ..TaskConfig::default()
+        };
+        let e = LandingTask::new(config).unwrap_err();
+        let text = e.to_string();
+        assert!(text.contains("glide_slope"), "{text}");
+        assert!(text.contains("steepest"), "{text}");
+        let model = SixDof::new(Airframe::zagi());
+        let g = steepest_glide_slope(&model, 12.0).unwrap().to_degrees();
+        assert!((2.5..4.0).contains(&g), "steepest at 12 m/s: {g} deg");
+        let g13 = steepest_glide_slope(&model, 13.0).unwrap().to_degrees();
+        assert!(g13 > 4.0, "the default 4 deg at 13 m/s must trim ({g13})");
+        let slow = TaskConfig {
+            approach_speed: 6.0,
+            glide_slope: 2f64.to_radians(),
+            wind_speed: (0.0, 2.0),
+            ..TaskConfig::default()
+        };
+        assert_eq!(field_of(LandingTask::new(slow).unwrap_err()), "approach_speed");
+    }
+
+    #[test]
+    fn step_rules() {
+        let mut t = task(TaskConfig::default());
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        assert!(matches!(t.step(&[0.0; 3], &mut obs), Err(Error::ResetNeeded(_))));
+        t.reset(1, &mut obs).unwrap();
+        assert_eq!(
+            field_of(t.step(&[f64::NAN, 0.0, 0.0], &mut obs).unwrap_err()),
+            "action.delta_e"
+        );
+        // A nose-down dive ends the episode with a stated reason, and no more steps.
+        let mut ended = None;
+        for _ in 0..3000 {
+            if t.step(&[1.0, 0.0, 1.0], &mut obs).unwrap().terminated {
+                ended = t.end().copied();
+                break;
+            }
+        }
+        let e = ended.expect("a full-down dive ends");
+        assert!(matches!(e.outcome, Outcome::Crash | Outcome::Fail), "{e:?}");
+        assert!(obs.iter().all(|v| v.is_finite()));
+        assert!(matches!(t.step(&[0.0; 3], &mut obs), Err(Error::ResetNeeded(_))));
+    }
+
+    #[test]
+    fn touchdown_is_judged_at_the_interpolated_instant() {
+        // Calm, no dispersion, throttle cut and a slightly nose-up elevator from the trim:
+        // the aircraft glides into the ground; the record is at h = 0 exactly.
+        let calm = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
+        let mut t = task(calm);
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        t.reset(0, &mut obs).unwrap();
+        let mut a = controls_to_action(&t.trim().controls, &t.config().airframe);
+        a[0] += 0.01;
+        let mut steps = 0;
+        while !t.step(&a, &mut obs).unwrap().terminated {
+            steps += 1;
+            assert!(steps < 5000);
+        }
+        let e = *t.end().unwrap();
+        assert!(e.touched_down, "{e:?}");
+        assert_relative_eq!(t.flight().h, 0.0, epsilon = 1e-9);
+        assert!(Observed::decode(&obs).unwrap().h.abs() < 1e-6);
+        assert_relative_eq!(e.figures.sink_rate, -t.flight().h_dot, epsilon = 1e-12);
+        assert!(e.figures.time > 0.0 && e.figures.time < steps as f64 * 0.02 + 0.02);
+    }
+}
