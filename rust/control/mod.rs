@@ -3,14 +3,25 @@
 //! - [`pid`]: the discrete PID loop (Tustin integrator, dirty derivative, anti-windup).
 //! - [`lqr`]: Riccati solvers and LQR gains.
 //! - [`flight`]: [`Flight`], the autopilot's measurement record.
-//! - [`autopilot`]: the mode logic and the two inner-law families (PID by successive loop
-//!   closure, LQR with integral action), both designed from the airframe's trim and linear
-//!   model at an operating point.
+//! - [`commands`]: what guidance asks for ([`commands::Commands`]).
+//! - [`schedule`]: the trim feed-forward both families share.
+//! - [`design`]: operating point, tracking coordinates and stability checks of the designs.
+//! - [`pid_autopilot`], [`lqr_autopilot`]: the two inner-law families (PID by successive
+//!   loop closure, LQR with integral action), both designed from the airframe's trim and
+//!   linear model at an operating point.
+//! - [`autopilot`]: the [`autopilot::Autopilot`] interface both families implement.
+//! - [`kind`]: [`kind::ControllerKind`] and [`kind::AnyAutopilot`], either family by name.
 
 pub mod autopilot;
+pub mod commands;
+pub mod design;
 pub mod flight;
+pub mod kind;
 pub mod lqr;
+pub mod lqr_autopilot;
 pub mod pid;
+pub mod pid_autopilot;
+pub mod schedule;
 pub mod wind_estimate;
 
 pub use flight::Flight;

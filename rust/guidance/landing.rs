@@ -43,7 +43,7 @@
 //! the aim point: h_aim = h_f + (x_td − L) tan γ_gs, the glide path then meets the ground
 //! L − x_td before the aim point (it "aims" at the flare, as a pilot does).
 
-use crate::control::autopilot::{Commands, FlightMode, PathTrack};
+use crate::control::commands::{Commands, FlightMode, PathTrack};
 use crate::control::Flight;
 use crate::error::{require_positive, Error, Result};
 use crate::guidance::path::StraightLine;

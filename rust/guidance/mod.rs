@@ -7,7 +7,7 @@
 //!   verdict of `landing.md` (a pure function the RL environment reuses).
 //!
 //! Everything works in the runway frame of [`Runway`] (x along, y right, h up), on the
-//! measured [`crate::control::Flight`], and returns [`crate::control::autopilot::Commands`].
+//! measured [`crate::control::Flight`], and returns [`crate::control::commands::Commands`].
 
 pub mod landing;
 pub mod path;

@@ -5,7 +5,11 @@
 //! autopilot controls → [`controls_to_action`] (normalized, as the env expects).
 
 use crate::analysis::trim::TrimTarget;
-use crate::control::autopilot::{AnyAutopilot, Autopilot, Commands, ControllerKind, LqrDesign, PidDesign};
+use crate::control::autopilot::Autopilot;
+use crate::control::commands::Commands;
+use crate::control::kind::{AnyAutopilot, ControllerKind};
+use crate::control::lqr_autopilot::LqrDesign;
+use crate::control::pid_autopilot::PidDesign;
 use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::params::Airframe;
 use crate::error::Result;

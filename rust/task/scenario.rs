@@ -27,8 +27,12 @@
 use std::str::FromStr;
 
 use crate::analysis::trim::{trim_six_dof, TrimTarget};
-use crate::control::autopilot::{AnyAutopilot, Autopilot, Commands, ControllerKind, FlightMode, LqrDesign, PidDesign};
+use crate::control::autopilot::Autopilot;
+use crate::control::commands::{Commands, FlightMode};
 use crate::control::flight::Runway;
+use crate::control::kind::{AnyAutopilot, ControllerKind};
+use crate::control::lqr_autopilot::LqrDesign;
+use crate::control::pid_autopilot::PidDesign;
 use crate::control::Flight;
 use crate::dynamics::models::six_dof::{self, Controls, SixDof};
 use crate::dynamics::models::Model;
