@@ -302,19 +302,19 @@ impl PyTrim {
     }
     #[getter]
     fn alpha(&self) -> Option<f64> {
-        self.inner.angles()[0]
+        self.inner.angles().alpha
     }
     #[getter]
     fn beta(&self) -> Option<f64> {
-        self.inner.angles()[1]
+        self.inner.angles().beta
     }
     #[getter]
     fn phi(&self) -> Option<f64> {
-        self.inner.angles()[2]
+        self.inner.angles().phi
     }
     #[getter]
     fn theta(&self) -> Option<f64> {
-        self.inner.angles()[3]
+        self.inner.angles().theta
     }
     #[getter]
     fn residual(&self) -> f64 {
@@ -592,6 +592,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_dare, m)?)?;
     m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
     m.add_class::<PyReferencePolicy>()?;
+    m.add(
+        "SCENARIOS",
+        pyo3::types::PyTuple::new(m.py(), scenario::ScenarioKind::ALL.map(|s| s.name()))?,
+    )?;
+    m.add(
+        "CONTROLLERS",
+        pyo3::types::PyTuple::new(m.py(), crate::control::kind::ControllerKind::ALL.map(|c| c.name()))?,
+    )?;
     register_landing(m)?;
     Ok(())
 }

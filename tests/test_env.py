@@ -67,7 +67,12 @@ def test_spaces_and_observation_layout():
     # The Python defaults are the core's.
     core, ours = _core.LandingTaskConfig().to_dict(), make_task_config().to_dict()
     assert core == ours
+    assert DEFAULTS == _core.TASK_DEFAULTS and DEFAULTS is not _core.TASK_DEFAULTS
     assert DEFAULTS["glide_slope"] == pytest.approx(math.radians(4.0))
+    # wind_direction=None is any direction, the default.
+    assert make_task_config(wind_direction=None).to_dict() == ours
+    assert gym.make("ZagiLanding-v0", wind_direction=None).unwrapped.task_config.to_dict() == ours
+    assert MAX_EPISODE_STEPS == _core.MAX_EPISODE_STEPS
 
 
 def test_same_seed_is_bit_identical_and_different_seeds_differ():
@@ -202,7 +207,18 @@ def test_unknown_arguments_and_infeasible_glide_slopes():
     assert "0.05" in str(e.value)  # the steepest value, in rad (about 0.056)
     steepest = zagi.steepest_glide_slope(13.0)
     assert math.radians(4.0) < steepest < math.radians(5.5)
-    ZagiLandingEnv(approach_speed=14.0, glide_slope=math.radians(6.0))
+    # Faster, a steeper path is feasible (about 6.8 deg at 14 m/s): the env flies the 6 deg asked for.
+    assert zagi.steepest_glide_slope(14.0) > math.radians(6.0)
+    env = ZagiLandingEnv(approach_speed=14.0, glide_slope=math.radians(6.0), dispersion=0.0, turbulence="none",
+                         wind_speed=0.0)
+    assert env.glide_path[1] == pytest.approx(math.tan(math.radians(6.0)))
+    assert env.action_space.contains(np.array(env.unwrapped.trim_action, dtype=np.float32))
+    obs, _ = env.reset(seed=0)
+    start = zagi.decode_observation(obs)
+    h_aim, tan_gs = env.glide_path
+    # Undispersed: on the path, at the approach speed.
+    assert start["va"] == pytest.approx(14.0, abs=1e-3)
+    assert start["h"] == pytest.approx(h_aim - start["x"] * tan_gs, abs=1e-3)
 
 
 settings_fuzz = settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -408,9 +424,27 @@ def test_human_render_runs_headless():
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     env = ZagiLandingEnv(render_mode="human")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # Agg cannot show a window
         env.reset(seed=0)
         env.step(np.zeros(3, dtype=np.float32))
+        # Human mode draws at every reset and step into one pyplot figure; render returns nothing.
+        assert env.render() is None
+    fig = env._figure
+    assert fig is not None and plt.fignum_exists(fig.number)
+    side, top, attitude = fig.axes
+    (flight,) = [line for line in side.get_lines() if line.get_label() == "flight"]
+    assert len(flight.get_xdata()) == 2  # the reset and one step
+    assert side.get_title().startswith(f"t = {1 / 50:.2f} s")
+    # The top view shades the criteria's success zone: the strip's width about the centreline
+    # and the along-track window.
+    criteria = _core.TOUCHDOWN_CRITERIA
+    spans = [p.get_extents().transformed(top.transData.inverted()) for p in top.patches]
+    lateral = (-criteria["max_lateral"], criteria["max_lateral"])
+    assert any(np.allclose(sorted(b.intervaly), lateral, atol=1e-6) for b in spans)
+    assert any(np.allclose(sorted(b.intervalx), criteria["along"], atol=1e-6) for b in spans)
     env.close()
+    assert env._figure is None and not plt.fignum_exists(fig.number)

@@ -11,8 +11,9 @@ import pytest
 import zagi
 from zagi import cli
 from zagi.env import ZagiLandingEnv
-from zagi.evaluate import TOUCHDOWN_FIGURES, Cell, cell_kwargs, run_episodes
+from zagi.metrics import wilson_interval
 from zagi.policies import LqrPolicy, PidPolicy
+from zagi.rollout import TOUCHDOWN_FIGURES, Cell, cell_kwargs, run_episodes
 
 pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
@@ -55,6 +56,12 @@ def test_evaluate_writes_the_table_json_csv_and_plots(grid, capsys):
     assert len(rows) == 2 * 2 * 3
     assert "success" in table.splitlines()[0] and "sink p95" in table.splitlines()[0]
     assert {r.split("|")[3].strip() for r in rows} == {"pid", "lqr", "ppo"}
+    # Each rate with its 95 % Wilson interval: that of the JSON's rate of 3 episodes.
+    doc = json.loads((grid / "results.json").read_text())
+    first = doc["cells"][0]["policies"]["pid"]
+    k = round(first["success_rate"] * 3)
+    lo, hi = wilson_interval(k, 3)
+    assert rows[0].split("|")[4].strip() == f"{k / 3:.0%} ({100 * lo:.0f}–{100 * hi:.0f})"
 
 
 def test_the_json_schema(grid):

@@ -7,7 +7,8 @@ import sys
 
 import pytest
 
-from zagi import simulate
+import zagi
+from zagi import metrics, simulate
 
 
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
@@ -19,6 +20,16 @@ def test_calm_landing_meets_the_touchdown_criteria(controller):
     assert -5.0 <= td["along_track"] <= 15.0
     assert abs(math.degrees(td["roll"])) <= 5.0
     assert result["landing"]["verdict"]["success"]
+
+
+def test_control_effort_and_variation_are_the_evaluations():
+    # The commands as normalized actions, through zagi.metrics: the figures zagi evaluate gives.
+    result = simulate.run("landing", "lqr", turbulence="light", seed=2)
+    c = result["columns"]
+    actions = [zagi.controls_to_action(u) for u in zip(c["delta_e"], c["delta_a"], c["delta_t"])]
+    assert result["metrics"]["control_effort"] == metrics.control_effort(actions)
+    assert result["metrics"]["control_variation"] == metrics.control_variation(actions)
+    assert 0.0 < result["metrics"]["control_variation"] < result["metrics"]["control_effort"] <= 1.0
 
 
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
@@ -36,7 +47,7 @@ def test_cli_writes_csv_png_and_metrics_json(tmp_path):
     assert out.returncode == 0, out.stderr
     report = json.loads((tmp_path / "landing_lqr.json").read_text())
     assert {"scenario", "controller", "turbulence", "crosswind", "seed", "metrics", "landing"} <= set(report)
-    assert {"altitude_rms", "airspeed_rms", "delta_e_rms", "delta_a_variation"} <= set(report["metrics"])
+    assert {"altitude_rms", "airspeed_rms", "control_effort", "control_variation"} <= set(report["metrics"])
     assert {"sink_rate", "along_track", "lateral", "roll", "pitch", "airspeed"} <= set(report["landing"]["touchdown"])
     assert report["landing"]["verdict"]["outcome"] in ("good", "success", "fail")
     header = (tmp_path / "landing_lqr.csv").read_text().splitlines()[0].split(",")

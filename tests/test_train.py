@@ -13,8 +13,9 @@ pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
 from zagi import cli  # noqa: E402
-from zagi.evaluate import run_episodes  # noqa: E402
-from zagi.train import DEFAULT_CONFIG, SHIPPED_MODEL, PpoPolicy, load_config  # noqa: E402
+from zagi.policies import SHIPPED_MODEL, PpoPolicy  # noqa: E402
+from zagi.rollout import run_episodes  # noqa: E402
+from zagi.train import DEFAULT_CONFIG, load_config  # noqa: E402
 
 from conftest import TINY, train_cli  # noqa: E402
 
@@ -125,10 +126,31 @@ def test_init_refuses_a_missing_model_or_another_network(tiny_model, tmp_path, c
     assert "init: the model at" in capsys.readouterr().err
 
 
-def test_the_shipped_config_is_complete_and_repeatable():
-    config = load_config(DEFAULT_CONFIG)
-    assert config.normalize and config.torch_threads == 1 and config.device == "cpu"
-    assert (config.n_steps * config.n_envs) % config.batch_size == 0
+def test_the_trained_model_is_what_its_config_says(tiny_model):
+    # The tiny run's effective config (agents/ppo.toml with the TINY overrides) against the
+    # model, its statistics and its record: each setting must reach the PPO it trains.
+    import torch
+
+    config = load_config(DEFAULT_CONFIG, TINY)
+    policy = PpoPolicy.load(tiny_model)
+    model, normalizer = policy.model, policy.normalizer
+    assert model.n_envs == config.n_envs and model.n_steps == config.n_steps
+    assert model.batch_size == config.batch_size and model.n_epochs == config.n_epochs
+    for name in ("gamma", "gae_lambda", "ent_coef", "vf_coef", "max_grad_norm"):
+        assert getattr(model, name) == getattr(config, name), name
+    assert model.target_kl == (config.target_kl or None) and model.seed == config.seed
+    activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[config.activation]
+    for net, widths in ((model.policy.mlp_extractor.policy_net, config.net_arch_pi),
+                        (model.policy.mlp_extractor.value_net, config.net_arch_vf)):
+        assert [m.out_features for m in net if isinstance(m, torch.nn.Linear)] == widths
+        assert all(isinstance(m, (torch.nn.Linear, activation)) for m in net)
+    assert normalizer is not None and config.normalize
+    assert (normalizer.norm_obs, normalizer.norm_reward) == (config.norm_obs, config.norm_reward)
+    assert (normalizer.clip_obs, normalizer.clip_reward, normalizer.gamma) == (config.clip_obs, config.clip_reward, config.gamma)
+    record = json.loads((tiny_model / "training.json").read_text())
+    assert record["device"] == config.device and record["timesteps"] >= config.total_timesteps
+    assert record["final_eval"]["episodes"] == config.eval_episodes
+    assert record["kept"]["model"] == ("best" if config.keep == "best" else "final")
 
 
 @pytest.mark.parametrize(

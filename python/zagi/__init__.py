@@ -9,7 +9,12 @@ import gymnasium as _gymnasium
 from zagi._core import (
     ACTION_NAMES,
     FLIGHT_NAMES,
+    GUST_MODELS,
+    MAX_EPISODE_STEPS,
     OBSERVATION_FIELDS,
+    TASK_DEFAULTS,
+    TOUCHDOWN_CRITERIA,
+    TURBULENCE_LEVELS,
     Airframe,
     Linearization,
     Simulator,
@@ -43,6 +48,12 @@ __all__ = [
     "solve_care",
     "solve_dare",
     "trim",
+    # the task's spec
+    "GUST_MODELS",
+    "MAX_EPISODE_STEPS",
+    "TASK_DEFAULTS",
+    "TOUCHDOWN_CRITERIA",
+    "TURBULENCE_LEVELS",
     # landing environment
     "ACTION_NAMES",
     "FLIGHT_NAMES",
@@ -56,13 +67,13 @@ __version__ = "0.1.0"
 
 # ---- landing environment: ZagiLanding-v0 (zagi.env, zagi.vector) ----
 if "ZagiLanding-v0" not in _gymnasium.registry:
-    # max_episode_steps = 3000 is 60 s at the default 50 Hz (zagi.env.MAX_EPISODE_STEPS).
+    # The core's time limit: 3000 steps, 60 s at the default 50 Hz.
     _gymnasium.register(
         id="ZagiLanding-v0",
         entry_point="zagi.env:ZagiLandingEnv",
         vector_entry_point="zagi.vector:ZagiLandingVectorEnv",
-        max_episode_steps=3000,
+        max_episode_steps=MAX_EPISODE_STEPS,
     )
 
-# The reference policies (zagi.policies.PidPolicy, zagi.policies.LqrPolicy).
+# The policies (zagi.policies.PidPolicy, LqrPolicy and PpoPolicy).
 from zagi import policies  # noqa: E402

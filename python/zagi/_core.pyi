@@ -4,7 +4,7 @@ Frames: NED inertial (altitude h = -pd), body forward-right-down. Units: SI, rad
 """
 
 from os import PathLike
-from typing import Any, Mapping, final
+from typing import Any, Mapping, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -17,12 +17,15 @@ __all__ = [
     "StateSpace",
     "Trim",
     "Wind",
+    "ResetNeeded",
     "ZagiError",
     "dryden_gusts",
     "dryden_parameters",
     "linearize",
     "ReferencePolicy",
     "run_scenario",
+    "CONTROLLERS",
+    "SCENARIOS",
     "solve_care",
     "solve_dare",
     "trim",
@@ -30,13 +33,18 @@ __all__ = [
     "ACTION_NAMES",
     "END_FIGURES",
     "FLIGHT_NAMES",
+    "GUST_MODELS",
     "LandingBatch",
     "LandingTask",
     "LandingTaskConfig",
+    "MAX_EPISODE_STEPS",
     "OBSERVATION_FIELDS",
     "OUTCOMES",
     "REASONS",
+    "TASK_DEFAULTS",
+    "TOUCHDOWN_CRITERIA",
     "TRUNCATED_CODE",
+    "TURBULENCE_LEVELS",
     "WIND_FIGURES",
     "action_to_controls",
     "controls_to_action",
@@ -46,6 +54,14 @@ __all__ = [
 
 class ZagiError(Exception):
     """A numerical failure in the core (e.g. a state that became non-finite)."""
+
+class ResetNeeded(RuntimeError):
+    """An episode was stepped before its first reset or after it ended."""
+
+#: The thesis' simulations ``run_scenario`` flies, by name.
+SCENARIOS: tuple[str, ...]
+#: The autopilot families, by name.
+CONTROLLERS: tuple[str, ...]
 
 @final
 class Airframe:
@@ -260,6 +276,54 @@ WIND_FIGURES: tuple[str, ...]
 """Names of the episode's wind figures."""
 TRUNCATED_CODE: int
 """Outcome and reason code of an episode truncated in the air (LandingBatch)."""
+MAX_EPISODE_STEPS: int
+"""Steps of the registered time limit of ZagiLanding-v0 (3000: 60 s at the default 50 Hz)."""
+TURBULENCE_LEVELS: tuple[str, ...]
+"""Dryden turbulence levels: ("none", "light", "moderate", "severe")."""
+GUST_MODELS: tuple[str, ...]
+"""Gust intensity models: ("mil-f-8785c", "beard")."""
+
+class _TaskDefaults(TypedDict):
+    turbulence: str
+    gust_model: str
+    wind_speed: tuple[float, float]
+    wind_direction: tuple[float, float]
+    glide_slope: float
+    approach_speed: float
+    dispersion: float
+    start_distance: float
+    control_rate: float
+    substeps: int | None
+    airframe: Airframe | None
+
+TASK_DEFAULTS: _TaskDefaults
+"""The landing task's keyword arguments and their defaults (SI units, radians), as
+``LandingTaskConfig()`` takes them: wind_speed (m/s) and wind_direction (rad) as (min, max)
+ranges; substeps None (the fewest RK4 sub-steps at 100 Hz or finer) and airframe None (the
+Zagi)."""
+
+class _TouchdownCriteria(TypedDict):
+    stall_speed: float
+    good_sink: float
+    max_sink: float
+    crash_sink: float
+    good_lateral: float
+    max_lateral: float
+    good_roll: float
+    max_roll: float
+    good_speed_ratio: float
+    good_along: tuple[float, float]
+    along: tuple[float, float]
+    good_pitch: tuple[float, float]
+    pitch: tuple[float, float]
+
+TOUCHDOWN_CRITERIA: _TouchdownCriteria
+"""The touchdown criteria of the Zagi (``reference/landing.md``), SI units and radians: sink
+rates good_sink, max_sink (success) and crash_sink (m/s); |lateral| limits good_lateral and
+max_lateral (m); along-track ranges good_along and along (m, (lo, hi) from the aim point);
+|roll| limits good_roll and max_roll (rad); pitch ranges good_pitch and pitch (rad, (lo,
+hi)); good_speed_ratio (the top of the good airspeed band, a multiple of stall_speed) and
+stall_speed (m/s). ``LandingTask.criteria`` gives them for a task's airframe."""
 
 @final
 class LandingTaskConfig:
@@ -308,6 +372,9 @@ class LandingTask:
     @property
     def glide_path(self) -> tuple[float, float]:
         """(h_aim, tan(glide_slope))."""
+    @property
+    def criteria(self) -> _TouchdownCriteria:
+        """The touchdown criteria for the task's airframe (as ``TOUCHDOWN_CRITERIA``)."""
     @property
     def stall_speed(self) -> float: ...
     @property
@@ -381,11 +448,13 @@ def run_scenario(
     turbulence: str = "none",
     crosswind: float = 0.0,
     seed: int = 1,
-) -> dict[str, Any]:
-    """Runs "straight", "turn", "climbing_turn" or "landing" with the "pid" or "lqr"
-    autopilot. Returns ``columns`` (name -> float64 array; SI, radians, runway frame),
-    ``modes`` (flight mode per sample), ``metrics`` (RMS tracking errors, control effort
-    and variation) and ``landing`` (None, or ``touchdown`` figures and ``verdict``)."""
+) -> tuple[npt.NDArray[np.float64], list[str], list[str], str]:
+    """Runs one of ``SCENARIOS`` with one of ``CONTROLLERS``. Returns the samples (one row
+    per step; SI, radians, runway frame), their column names, the flight mode per sample
+    and a JSON summary: ``metrics`` (RMS tracking errors), ``landing`` (None, or
+    ``touchdown`` figures and ``verdict``) and ``end`` (None, or the landing episode's
+    ``outcome`` and ``reason``). The landing is a ``ZagiLanding-v0`` episode without
+    dispersion flown by the reference policy."""
 
 @final
 class ReferencePolicy:

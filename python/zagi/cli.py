@@ -19,6 +19,8 @@ from pathlib import Path
 from typing import TypeVar
 
 import zagi
+from zagi import evaluate, simulate
+from zagi.metrics import count, format_rate
 
 T = TypeVar("T")
 
@@ -78,8 +80,6 @@ def cmd_trim(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from zagi import simulate
-
     scenarios = simulate.SCENARIOS if args.scenario == "all" else (args.scenario,)
     controllers = simulate.CONTROLLERS if args.controller == "all" else (args.controller,)
     out = Path(args.out)
@@ -116,9 +116,11 @@ def cmd_train(args: argparse.Namespace) -> int:
                          progress=not args.no_progress, verbose=not args.quiet, command=command,
                          init=None if args.init is None else Path(args.init))
     final = record["final_eval"]
+    n = final["episodes"]
     print(f"trained {record['timesteps']} steps in {record['wall_time_s']:.0f} s "
-          f"({record['train_steps_per_s']:.0f} steps/s); final evaluation on {final['episodes']} episodes: "
-          f"success {final['success_rate']:.0%}, good {final['good_rate']:.0%}, return {final['return_mean']:.2f}")
+          f"({record['train_steps_per_s']:.0f} steps/s); final evaluation on {n} episodes: "
+          f"success {format_rate(count(final['success_rate'], n), n)} (95 % interval), good {final['good_rate']:.0%}, "
+          f"return {final['return_mean']:.2f}")
     print(f"wrote the model, its normalization statistics, config and learning curve to {args.out}")
     return 0
 
@@ -131,8 +133,6 @@ def _list(text: str, convert: Callable[[str], T], name: str) -> list[T]:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from zagi import evaluate
-
     document = evaluate.evaluate(
         Path(args.out),
         policies=_list(args.policies, str, "policies"),
@@ -159,9 +159,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=cmd_demo)
 
     sim = sub.add_parser("simulate", help="the thesis' simulations with the PID or LQR autopilot")
-    sim.add_argument("--scenario", required=True, choices=["straight", "turn", "climbing-turn", "landing", "all"])
-    sim.add_argument("--controller", required=True, choices=["pid", "lqr", "all"])
-    sim.add_argument("--turbulence", default="none", choices=["none", "light", "moderate", "severe"])
+    sim.add_argument("--scenario", required=True, choices=[*simulate.SCENARIOS, "all"])
+    sim.add_argument("--controller", required=True, choices=[*simulate.CONTROLLERS, "all"])
+    sim.add_argument("--turbulence", default="none", choices=zagi.TURBULENCE_LEVELS)
     sim.add_argument("--crosswind", type=float, default=0.0, help="steady crosswind from the right, m/s")
     sim.add_argument("--seed", type=int, default=1)
     sim.add_argument("--out", required=True, help="folder for the CSV, PNG and JSON files")
@@ -189,10 +189,12 @@ def build_parser() -> argparse.ArgumentParser:
     tr.set_defaults(func=cmd_train)
 
     ev = sub.add_parser("evaluate", help="PID, LQR and PPO on identical seeded landings over a condition grid")
-    ev.add_argument("--policies", default="pid,lqr,ppo", help="comma-separated: pid, lqr, ppo")
+    ev.add_argument("--policies", default=",".join(evaluate.POLICIES), help=f"comma-separated: {', '.join(evaluate.POLICIES)}")
     ev.add_argument("--episodes", type=int, default=100, help="episodes per cell and policy")
-    ev.add_argument("--turbulence", default="none,light,moderate", help="level(s), comma-separated: none, light, moderate, severe")
-    ev.add_argument("--crosswind", default="0,2,4,6", help="steady crosswind(s) from the right, m/s, comma-separated")
+    ev.add_argument("--turbulence", default=",".join(evaluate.TURBULENCE),
+                    help=f"level(s), comma-separated: {', '.join(zagi.TURBULENCE_LEVELS)}")
+    ev.add_argument("--crosswind", default=",".join(f"{w:g}" for w in evaluate.CROSSWINDS),
+                    help="steady crosswind(s) from the right, m/s, comma-separated")
     ev.add_argument("--seed", type=int, default=0, help="episode k of every cell is reset with seed + k")
     ev.add_argument("--model", default=None, help="PPO model folder (default: the shipped agents/ppo_zagi_landing)")
     ev.add_argument("--trajectories", type=int, default=3, help="episodes per policy drawn in trajectories.png")

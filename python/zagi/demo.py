@@ -1,4 +1,4 @@
-"""The demo: the Zagi released from its level trim into light Dryden turbulence, then
+"""``zagi demo``: the Zagi released from its level trim into light Dryden turbulence, then
 the PID and LQR autolands compared on the same seeds.
 
 The first part is open loop (trim controls held), 60 s at 100 Hz, so the summary shows how
@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 import zagi
+from zagi.metrics import distribution, format_rate
+from zagi.plots import plot_flight
 
 VA, DURATION, DT = 13.0, 60.0, 0.01
 
@@ -48,48 +51,26 @@ def summarize(data: np.ndarray, names: list[str]) -> dict[str, float]:
     }
 
 
-def plot(data: np.ndarray, names: list[str], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    col = {n: data[:, i] for i, n in enumerate(names)}
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7))
-    ax[0, 0].plot(col["pe"], col["pn"])
-    ax[0, 0].set(xlabel="east [m]", ylabel="north [m]", title="ground track")
-    ax[0, 0].axis("equal")
-    ax[0, 1].plot(col["t"], col["h"])
-    ax[0, 1].set(xlabel="t [s]", ylabel="h [m]", title="altitude")
-    ax[1, 0].plot(col["t"], col["va"])
-    ax[1, 0].set(xlabel="t [s]", ylabel="Va [m/s]", title="airspeed")
-    for key in ("alpha", "phi", "theta"):
-        ax[1, 1].plot(col["t"], np.degrees(col[key]), label=key)
-    ax[1, 1].set(xlabel="t [s]", ylabel="[deg]", title="attitude")
-    ax[1, 1].legend()
-    fig.suptitle(f"Zagi from level trim at {VA:g} m/s, open loop, light MIL-F-8785C turbulence")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def landing_table(seeds: range) -> None:
     from zagi import simulate
 
-    print(f"\nAutoland, {len(seeds)} seeds per row (touchdown means; success per landing.md):")
-    print(f"  {'controller':<10} {'conditions':<30} {'success':>8} {'sink m/s':>9} {'x m':>7} {'|y| m':>7} {'|roll| deg':>11}")
+    print(f"\nAutoland, {len(seeds)} seeds per row (success per landing.md with its 95 % interval; touchdown means):")
+    print(f"  {'controller':<10} {'conditions':<30} {'success':>13} {'sink m/s':>9} {'x m':>7} {'|y| m':>7} {'|roll| deg':>11}")
     for controller in simulate.CONTROLLERS:
         for turbulence, crosswind in (("none", 0.0), ("light", 4.0)):
-            tds, ok = [], 0
+            tds, success = [], []
             for s in seeds:
                 landing = simulate.run("landing", controller, turbulence=turbulence, crosswind=crosswind, seed=s)["landing"]
+                success.append(landing is not None and bool(landing["verdict"]["success"]))
                 if landing is not None:
                     tds.append(landing["touchdown"])
-                    ok += landing["verdict"]["success"]
-            def mean(key, f=lambda v: v):
-                return float(np.mean([f(t[key]) for t in tds])) if tds else math.nan
+
+            def mean(key: str, f: Callable[[float], float] = lambda v: v) -> float:
+                value = distribution([f(t[key]) for t in tds])["mean"]
+                return math.nan if value is None else float(value)
+
             cond = f"turbulence {turbulence}, crosswind {crosswind:g}"
-            print(f"  {controller:<10} {cond:<30} {ok / len(seeds):>8.0%} {mean('sink_rate'):>9.2f} "
+            print(f"  {controller:<10} {cond:<30} {format_rate(sum(success), len(success)):>13} {mean('sink_rate'):>9.2f} "
                   f"{mean('along_track'):>7.1f} {mean('lateral', abs):>7.2f} {mean('roll', lambda v: abs(math.degrees(v))):>11.1f}")
 
 
@@ -107,6 +88,7 @@ def run_demo(out: Path, seed: int = 1) -> None:
         writer = csv.writer(f)
         writer.writerow(names)
         writer.writerows(data.tolist())
-    plot(data, names, out / "flight.png")
+    title = f"Zagi from level trim at {VA:g} m/s, open loop, light MIL-F-8785C turbulence"
+    plot_flight(data, names, title, out / "flight.png")
     print(f"wrote {out / 'flight.csv'} and {out / 'flight.png'}")
     landing_table(range(seed, seed + 10))

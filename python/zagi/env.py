@@ -1,12 +1,13 @@
 """``ZagiLanding-v0``: land the Zagi flying wing on a runway in wind and turbulence.
 
 The numerics (initial conditions, observation, reward, touchdown and episode end) live in
-the Rust core (``rust/landing.rs``); this module is the Gymnasium face of it.
+the Rust core (``rust/landing.rs``); this module is the Gymnasium face of it: the task's
+keyword arguments and their defaults (the core's ``TASK_DEFAULTS``), the observation and
+action spaces (shared with ``zagi.vector``), the single env and its rendering.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any, SupportsFloat
 
@@ -23,31 +24,37 @@ __all__ = [
     "OBSERVATION_NAMES",
     "ResetNeededError",
     "ZagiLandingEnv",
+    "action_space",
     "as_actions",
     "draw_seed",
     "make_task_config",
+    "observation_space",
 ]
 
-#: Steps of the registered time limit: 60 s at the default 50 Hz control rate.
-MAX_EPISODE_STEPS = 3000
+#: Steps of the registered time limit: 60 s at the default 50 Hz control rate (the core's).
+MAX_EPISODE_STEPS: int = _core.MAX_EPISODE_STEPS
 
-#: The keyword arguments of the task and their defaults (SI units, radians).
-DEFAULTS: dict[str, Any] = {
-    "turbulence": "light",
-    "gust_model": "mil-f-8785c",
-    "wind_speed": (0.0, 4.0),
-    "wind_direction": None,
-    "glide_slope": math.radians(4.0),
-    "approach_speed": 13.0,
-    "dispersion": 1.0,
-    "start_distance": 300.0,
-    "control_rate": 50.0,
-    "substeps": None,
-    "airframe": None,
-}
+#: The keyword arguments of the task and their defaults (SI units, radians): the core's
+#: ``TASK_DEFAULTS``. ``wind_direction`` (-pi, pi) is any direction, which ``None`` also means.
+DEFAULTS: dict[str, Any] = dict(_core.TASK_DEFAULTS)
 
 #: Observation field names, in order (see ``zagi._core.OBSERVATION_FIELDS`` for scales).
 OBSERVATION_NAMES: tuple[str, ...] = tuple(f[0] for f in _core.OBSERVATION_FIELDS)
+
+
+def observation_space() -> spaces.Box[np.float32]:
+    """The observation box of one env: each field's (low, high) of ``OBSERVATION_FIELDS``."""
+    fields = _core.OBSERVATION_FIELDS
+    return spaces.Box(
+        low=np.array([f[3] for f in fields], dtype=np.float32),
+        high=np.array([f[4] for f in fields], dtype=np.float32),
+        dtype=np.float32,
+    )
+
+
+def action_space() -> spaces.Box[np.float32]:
+    """The action box of one env: the normalized ``ACTION_NAMES`` in [-1, 1]."""
+    return spaces.Box(-1.0, 1.0, shape=(len(_core.ACTION_NAMES),), dtype=np.float32)
 
 
 class ResetNeededError(gym.error.ResetNeeded, RuntimeError):
@@ -102,7 +109,7 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
         turbulence=a["turbulence"],
         gust_model=a["gust_model"],
         wind_speed=_range("wind_speed", a["wind_speed"]),
-        wind_direction=_range("wind_direction", a["wind_direction"], (-math.pi, math.pi)),
+        wind_direction=_range("wind_direction", a["wind_direction"], _core.TASK_DEFAULTS["wind_direction"]),
         glide_slope=_number("glide_slope", a["glide_slope"]),
         approach_speed=_number("approach_speed", a["approach_speed"]),
         dispersion=_number("dispersion", a["dispersion"]),
@@ -240,15 +247,17 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     headwind, crosswind (from the right), turbulence. ``reset`` returns the wind part.
 
     ## Arguments
-    ``gym.make("ZagiLanding-v0", **kwargs)`` (SI units, radians):
+    ``gym.make("ZagiLanding-v0", **kwargs)`` (SI units, radians; the defaults are
+    ``zagi.env.DEFAULTS``, the core's ``TASK_DEFAULTS``):
     - ``render_mode``: None, "rgb_array" (side view, top view and attitude as an RGB
       array) or "human" (a matplotlib window).
     - ``turbulence="light"``: "none", "light", "moderate" or "severe" (Dryden, MIL-F-8785C).
     - ``gust_model="mil-f-8785c"``: or "beard" (Beard & McLain Table 4.1 intensities).
     - ``wind_speed=(0.0, 4.0)``: a speed or a (min, max) range, m/s, at most 60 % of
       the approach speed.
-    - ``wind_direction=None``: None (any direction), a direction or a (min, max) range,
-      rad, where the wind blows from, clockwise from the runway heading (0 headwind).
+    - ``wind_direction=(-pi, pi)``: any direction (so is None), a direction or a (min,
+      max) range, rad, where the wind blows from, clockwise from the runway heading (0
+      headwind).
     - ``glide_slope=math.radians(4)``: the glide-slope angle, rad, 1 to 10 deg, and one
       that the airframe can fly in a steady descent at the approach speed (the Zagi's
       steepest is about 3.2 deg at 12 m/s, 4.8 at 13, 6.8 at 14); otherwise ``ValueError``
@@ -284,15 +293,10 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         settings: dict[str, Any] = self.task_config.to_dict()
         self._turbulence = str(settings["turbulence"])
         self.metadata = {**self.metadata, "render_fps": float(settings["control_rate"])}
-        fields = _core.OBSERVATION_FIELDS
-        self.observation_space = spaces.Box(
-            low=np.array([f[3] for f in fields], dtype=np.float32),
-            high=np.array([f[4] for f in fields], dtype=np.float32),
-            dtype=np.float32,
-        )
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-        self._obs = np.zeros(len(fields), dtype=np.float32)
-        self._action = np.zeros(3, dtype=np.float64)
+        self.observation_space = observation_space()
+        self.action_space = action_space()
+        self._obs = np.zeros(len(_core.OBSERVATION_FIELDS), dtype=np.float32)
+        self._action = np.zeros(len(_core.ACTION_NAMES), dtype=np.float64)
         self._needs_reset = True
         self._trajectory: list[list[float]] = []
         self._figure: Any = None
@@ -338,7 +342,7 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     ) -> tuple[npt.NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
         if self._needs_reset:
             raise ResetNeededError("call reset() before step() (the episode has not started or has ended)")
-        as_actions(action, (3,), self._action)
+        as_actions(action, self._action.shape, self._action)
         reward, terminated = self._task.step(self._action, self._obs)
         info: dict[str, Any] = {}
         if terminated:
@@ -373,7 +377,7 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
             return None
         if self._figure is None:
             self._figure = _make_figure(interactive=self.render_mode == "human")
-        _draw(self._figure, self._trajectory, self.glide_path)
+        _draw(self._figure, self._trajectory, self.glide_path, self._task.criteria)
         if self.render_mode == "human":
             import matplotlib.pyplot as plt
 
@@ -416,7 +420,7 @@ def _make_figure(interactive: bool) -> Any:
     return fig
 
 
-def _draw(fig: Any, trajectory: list[list[float]], glide_path: tuple[float, float]) -> None:
+def _draw(fig: Any, trajectory: list[list[float]], glide_path: tuple[float, float], criteria: Mapping[str, Any]) -> None:
     side, top, attitude = fig.axes
     for ax in fig.axes:
         ax.clear()
@@ -436,9 +440,10 @@ def _draw(fig: Any, trajectory: list[list[float]], glide_path: tuple[float, floa
     side.set(xlim=(x_lo, 60.0), ylim=(-1.0, max(float(h.max()), 5.0) + 3.0), xlabel="x (m)", ylabel="h (m)")
     side.set_title(f"t = {now[_F['time']]:.2f} s   Va = {now[_F['va']]:.1f} m/s   h_dot = {now[_F['h_dot']]:.2f} m/s", fontsize=9)
     side.legend(loc="upper right", fontsize=8)
-    top.axhspan(-2.0, 2.0, xmin=0.0, xmax=1.0, color="0.85")
+    # The success zone of the touchdown criteria: the strip's width, the along-track window.
+    top.axhspan(-criteria["max_lateral"], criteria["max_lateral"], xmin=0.0, xmax=1.0, color="0.85")
     top.axhline(0.0, color="0.4", lw=1, ls="--")
-    top.axvspan(-10.0, 30.0, color="tab:green", alpha=0.15)
+    top.axvspan(*criteria["along"], color="tab:green", alpha=0.15)
     top.plot(x, y, color="tab:blue", lw=1.5)
     top.plot(now[_F["x"]], now[_F["y"]], "o", color="tab:red")
     y_span = max(float(np.abs(y).max()), 5.0) + 3.0

@@ -1,15 +1,22 @@
-"""PID and LQR reference policies for ``ZagiLanding-v0`` with stable-baselines3's
-``predict`` protocol, so one evaluation path scores them and a learned policy alike.
+"""The policies that fly ``ZagiLanding-v0``: the PID and LQR reference autopilots and the
+learned PPO policy, all with stable-baselines3's ``predict`` protocol (:class:`Policy`), so
+one evaluation path scores them alike.
 
-They see only the observation (as PPO does): the Rust core decodes it, runs the landing
-guidance and the autopilot, and returns the normalized action. Controller state
-(integrators, filters, flare) lives in Rust, one instance per env of a batch, and is reset
-where ``episode_start`` is true.
+The reference policies see only the observation (as PPO does): the Rust core decodes it,
+runs the landing guidance and the autopilot, and returns the normalized action. Controller
+state (integrators, filters, flare) lives in Rust, one instance per env of a batch, and is
+reset where ``episode_start`` is true.
+
+:class:`PpoPolicy` loads a trained model folder (``model.zip`` and, if present,
+``vecnormalize.pkl``); stable-baselines3 (and torch) are imported only when one is loaded,
+so this module imports without them.
 """
 
 from __future__ import annotations
 
-from typing import Any
+import pickle
+from pathlib import Path
+from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
@@ -17,6 +24,39 @@ import numpy.typing as npt
 
 from zagi import _core
 from zagi.env import make_task_config
+
+__all__ = [
+    "MODEL_FILE",
+    "NAMES",
+    "NORMALIZE_FILE",
+    "SHIPPED_MODEL",
+    "LqrPolicy",
+    "PidPolicy",
+    "Policy",
+    "PpoPolicy",
+    "check_model_dir",
+    "make_policy",
+]
+
+#: The shipped model's folder (model.zip, vecnormalize.pkl, config.toml, training.json).
+SHIPPED_MODEL = Path(__file__).resolve().parents[2] / "agents" / "ppo_zagi_landing"
+#: A model folder's files: the SB3 model and its VecNormalize statistics.
+MODEL_FILE = "model.zip"
+NORMALIZE_FILE = "vecnormalize.pkl"
+#: The policies by name, as ``zagi evaluate --policies`` takes them.
+NAMES: tuple[str, ...] = ("pid", "lqr", "ppo")
+
+_OBS_SIZE = len(_core.OBSERVATION_FIELDS)
+_ACTION_SIZE = len(_core.ACTION_NAMES)
+
+
+class Policy(Protocol):
+    """stable-baselines3's ``predict`` protocol (PidPolicy, LqrPolicy, PpoPolicy, a PPO model):
+    actions for one observation or a batch, and the recurrent state (None here)."""
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = False
+    ) -> tuple[np.ndarray, Any]: ...
 
 
 class _ReferencePolicy:
@@ -53,7 +93,8 @@ class _ReferencePolicy:
         episode_start: npt.ArrayLike | None = None,
         deterministic: bool = False,
     ) -> tuple[np.ndarray, None]:
-        """Actions for one observation (shape (23,)) or a batch (shape (n, 23)).
+        """Actions for one observation (shape (23,)) or a batch (shape (n, 23)), float32 (3,)
+        or (n, 3).
 
         ``episode_start`` (bool per env) resets those envs' controllers; a single
         observation with no ``episode_start`` continues the current episode. The policy is
@@ -64,11 +105,11 @@ class _ReferencePolicy:
         single = obs.ndim == 1
         batch = obs[None, :] if single else obs
         if batch.ndim != 2:
-            raise ValueError(f"observation must have shape (23,) or (n, 23), got {obs.shape}")
+            raise ValueError(f"observation must have shape ({_OBS_SIZE},) or (n, {_OBS_SIZE}), got {obs.shape}")
         starts = np.zeros(len(batch), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1)
         if starts.shape != (len(batch),):
             raise ValueError(f"episode_start must have one entry per observation, got {starts.shape}")
-        actions = np.empty((len(batch), 3), dtype=np.float32)
+        actions = np.empty((len(batch), _ACTION_SIZE), dtype=np.float32)
         for i, row in enumerate(batch):
             policy = self._policy(i)
             if starts[i]:
@@ -89,3 +130,59 @@ class LqrPolicy(_ReferencePolicy):
     guidance."""
 
     controller = "lqr"
+
+
+def check_model_dir(path: Path, name: str = "model") -> None:
+    """ValueError naming the argument ``name`` unless ``path`` holds a trained model."""
+    if not (Path(path) / MODEL_FILE).is_file():
+        raise ValueError(f"{name}: no trained PPO model at {path} ({MODEL_FILE} missing); train one with `zagi train`")
+
+
+class PpoPolicy:
+    """A trained PPO policy with stable-baselines3's ``predict`` protocol, applying the
+    observation normalization it was trained with; so ``zagi evaluate`` scores it on the
+    path it scores PidPolicy and LqrPolicy on."""
+
+    def __init__(self, model: Any, normalizer: Any = None) -> None:
+        """``model``: an SB3 PPO model; ``normalizer``: its ``VecNormalize`` (or None)."""
+        self.model = model
+        self.normalizer = normalizer
+
+    @classmethod
+    def load(cls, path: Path = SHIPPED_MODEL, device: str = "cpu") -> PpoPolicy:
+        """Loads ``model.zip`` and, if present, ``vecnormalize.pkl`` from the folder ``path``."""
+        from stable_baselines3 import PPO
+
+        check_model_dir(path)
+        # The schedules are only for training; replacing them avoids unpickling closures
+        # that may not load across Python versions.
+        custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
+        model = PPO.load(Path(path) / MODEL_FILE, device=device, custom_objects=custom)
+        normalizer = None
+        stats = Path(path) / NORMALIZE_FILE
+        if stats.is_file():
+            with open(stats, "rb") as f:
+                normalizer = pickle.load(f)
+        return cls(model, normalizer)
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, Any]:
+        """Actions for one observation (23,) or a batch (n, 23); deterministic by default."""
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is not None:
+            obs = self.normalizer.normalize_obs(obs)
+        action, state = self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        return action.astype(np.float32), state
+
+
+def make_policy(name: str, env_kwargs: dict[str, Any], model: Path | None = None) -> Policy:
+    """``pid`` and ``lqr`` designed for the task of ``env_kwargs``; ``ppo`` loaded from the
+    model folder ``model`` (default: the shipped one)."""
+    if name == "pid":
+        return PidPolicy(**env_kwargs)
+    if name == "lqr":
+        return LqrPolicy(**env_kwargs)
+    if name == "ppo":
+        return PpoPolicy.load(SHIPPED_MODEL if model is None else model)
+    raise ValueError(f"policies: unknown policy {name!r}; expected one of {', '.join(NAMES)}")

@@ -1,7 +1,9 @@
 """The thesis' four simulations (straight level flight, constant-altitude turn, turn with a
 constant climb rate, landing) with the PID or LQR autopilot: CSV time series, PNG plots and
 a metrics JSON. The flying happens in Rust (``zagi._core.run_scenario``, which also computes
-the metrics); this module writes the files (the plot is ``zagi.plots.plot_scenario``).
+the tracking metrics); the control effort and variation are ``zagi.metrics``' (the
+evaluation's definitions); this module writes the files (the plot is
+``zagi.plots.plot_scenario``).
 """
 
 from __future__ import annotations
@@ -12,11 +14,15 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from zagi import _core
+from zagi.metrics import control_effort, control_variation
 from zagi.plots import plot_scenario
 
-SCENARIOS = ("straight", "turn", "climbing-turn", "landing")
-CONTROLLERS = ("pid", "lqr")
+#: The core's scenarios, spelled for the command line (``climbing-turn``).
+SCENARIOS: tuple[str, ...] = tuple(s.replace("_", "-") for s in _core.SCENARIOS)
+CONTROLLERS: tuple[str, ...] = _core.CONTROLLERS
 
 
 def run(scenario: str, controller: str, *, turbulence: str = "none", crosswind: float = 0.0,
@@ -29,6 +35,12 @@ def run(scenario: str, controller: str, *, turbulence: str = "none", crosswind: 
     result: dict[str, Any] = json.loads(summary)
     result["columns"] = {name: samples[:, i] for i, name in enumerate(names)}
     result["modes"] = modes
+    # Control effort and variation as the evaluation defines them (zagi.metrics), of the
+    # commands as normalized actions, one per sample.
+    c = result["columns"]
+    actions = np.array([_core.controls_to_action(u) for u in zip(c["delta_e"], c["delta_a"], c["delta_t"])])
+    result["metrics"]["control_effort"] = control_effort(actions)
+    result["metrics"]["control_variation"] = control_variation(actions)
     return result
 
 

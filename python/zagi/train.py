@@ -1,4 +1,4 @@
-"""PPO training on ``ZagiLanding-v0`` (``zagi train``) and the learned policy's loader.
+"""``zagi train``: trains PPO on ``ZagiLanding-v0`` from a checked TOML config.
 
 PPO (stable-baselines3) trains on the native vector env through the SB3 adapter
 (``zagi.vector.sb3_vec_env``), wrapped in ``VecMonitor`` (episode returns for the logs) and,
@@ -14,8 +14,9 @@ checkpoints (``checkpoints/``) and the best evaluated model (``best/``).
 
 Evaluation during training flies ``eval.episodes`` landings with the deterministic policy
 on a separate vector env reset with seeds ``eval.seed + k``, the same episodes at every
-evaluation, through ``zagi.evaluate.run_episodes`` (the path ``zagi evaluate`` scores PPO
-on); the success rate is the share of ``info["success"]`` at the episodes' ends.
+evaluation, through ``zagi.rollout.run_episodes`` (the path ``zagi evaluate`` scores PPO
+on); the success rate is the share of ``info["success"]`` at the episodes' ends
+(``zagi.metrics``). The learned policy's loader is ``zagi.policies.PpoPolicy``.
 
 Repeatability: ``run.seed`` seeds PPO (Python, numpy and torch generators, the action
 space) and the training envs (env i gets ``seed + i``); with ``run.torch_threads = 1`` on
@@ -39,6 +40,13 @@ from typing import Any
 
 import numpy as np
 
+from zagi import _core
+from zagi.env import make_task_config
+from zagi.metrics import count, format_rate
+from zagi.plots import plot_learning_curve
+from zagi.policies import MODEL_FILE, NORMALIZE_FILE, PpoPolicy, check_model_dir
+from zagi.rollout import run_episodes
+
 try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10
@@ -46,10 +54,7 @@ except ModuleNotFoundError:  # Python 3.10
 
 __all__ = [
     "DEFAULT_CONFIG",
-    "SHIPPED_MODEL",
-    "PpoPolicy",
     "TrainConfig",
-    "check_model_dir",
     "config_from_dict",
     "config_to_toml",
     "load_config",
@@ -57,14 +62,8 @@ __all__ = [
     "train",
 ]
 
-_ROOT = Path(__file__).resolve().parents[2]
-#: The config of the shipped model.
-DEFAULT_CONFIG = _ROOT / "agents" / "ppo.toml"
-#: The shipped model's folder (model.zip, vecnormalize.pkl, config.toml, training.json).
-SHIPPED_MODEL = _ROOT / "agents" / "ppo_zagi_landing"
-
-MODEL_FILE = "model.zip"
-NORMALIZE_FILE = "vecnormalize.pkl"
+#: The config of the shipped model (``zagi.policies.SHIPPED_MODEL``).
+DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "agents" / "ppo.toml"
 
 
 @dataclass(frozen=True)
@@ -154,7 +153,6 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
 }
 _SECTIONS = {s for s, _ in _FIELDS} | {"env"}
 _ACTIVATIONS = ("tanh", "relu")
-_LEVELS = ("none", "light", "moderate", "severe")
 _SCHEDULES = ("constant", "linear")
 
 
@@ -187,8 +185,9 @@ def _check(name: str, kind: str, value: Any) -> Any:
             raise ValueError(f"{name} must be true or false, got {value!r}")
         return value
     if kind == "levels":
-        if not isinstance(value, list) or any(v not in _LEVELS for v in value):
-            raise ValueError(f"{name} must be a list of turbulence levels ({', '.join(_LEVELS)}), got {value!r}")
+        levels = _core.TURBULENCE_LEVELS
+        if not isinstance(value, list) or any(v not in levels for v in value):
+            raise ValueError(f"{name} must be a list of turbulence levels ({', '.join(levels)}), got {value!r}")
         return list(value)
     if kind == "layers":
         if not isinstance(value, list) or not value or any(isinstance(v, bool) or not isinstance(v, int) or v < 1 for v in value):
@@ -234,8 +233,6 @@ def config_from_dict(data: dict[str, Any]) -> TrainConfig:
 
 
 def _check_env(env: dict[str, Any]) -> None:
-    from zagi.env import make_task_config
-
     if "airframe" in env:
         raise ValueError("env.airframe: a config file cannot give an airframe (only the default Zagi)")
     try:
@@ -299,51 +296,6 @@ def config_to_toml(config: TrainConfig) -> str:
     return "\n".join(lines) + "\n"
 
 
-# -- the learned policy ---------------------------------------------------------------------
-def check_model_dir(path: Path, name: str = "model") -> None:
-    """ValueError naming the argument ``name`` unless ``path`` holds a trained model."""
-    if not (Path(path) / MODEL_FILE).is_file():
-        raise ValueError(f"{name}: no trained PPO model at {path} ({MODEL_FILE} missing); train one with `zagi train`")
-
-
-class PpoPolicy:
-    """A trained PPO policy with stable-baselines3's ``predict`` protocol, applying the
-    observation normalization it was trained with; so ``zagi evaluate`` scores it on the
-    path it scores PidPolicy and LqrPolicy on."""
-
-    def __init__(self, model: Any, normalizer: Any = None) -> None:
-        """``model``: an SB3 PPO model; ``normalizer``: its ``VecNormalize`` (or None)."""
-        self.model = model
-        self.normalizer = normalizer
-
-    @classmethod
-    def load(cls, path: Path = SHIPPED_MODEL, device: str = "cpu") -> PpoPolicy:
-        """Loads ``model.zip`` and, if present, ``vecnormalize.pkl`` from the folder ``path``."""
-        from stable_baselines3 import PPO
-
-        check_model_dir(path)
-        # The schedules are only for training; replacing them avoids unpickling closures
-        # that may not load across Python versions.
-        custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
-        model = PPO.load(Path(path) / MODEL_FILE, device=device, custom_objects=custom)
-        normalizer = None
-        stats = Path(path) / NORMALIZE_FILE
-        if stats.is_file():
-            with open(stats, "rb") as f:
-                normalizer = pickle.load(f)
-        return cls(model, normalizer)
-
-    def predict(
-        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[np.ndarray, Any]:
-        """Actions for one observation (23,) or a batch (n, 23); deterministic by default."""
-        obs = np.asarray(observation, dtype=np.float32)
-        if self.normalizer is not None:
-            obs = self.normalizer.normalize_obs(obs)
-        action, state = self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
-        return action.astype(np.float32), state
-
-
 # -- training -------------------------------------------------------------------------------
 _CURVE_COLUMNS = ("timesteps", "wall_time_s", "success_rate", "good_rate", "return_mean", "return_std",
                   "steps_mean", "train_return_mean")
@@ -351,8 +303,6 @@ _CURVE_COLUMNS = ("timesteps", "wall_time_s", "success_rate", "good_rate", "retu
 
 def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: bool) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
-
-    from zagi.evaluate import run_episodes
 
     class LandingEvalCallback(BaseCallback):  # type: ignore[misc, unused-ignore]
         """Evaluates at the start, every ``eval.freq`` steps and at the end; writes the
@@ -382,20 +332,7 @@ def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: boo
 
         def _evaluate(self) -> None:
             t0 = time.perf_counter()
-            policy = PpoPolicy(self.model, self.model.get_vec_normalize_env())
-            seeds = range(config.eval_seed, config.eval_seed + config.eval_episodes)
-            e = run_episodes(policy, list(seeds), config.env, max_episode_steps=config.max_episode_steps)
-            buffer = self.model.ep_info_buffer
-            row = {
-                "timesteps": float(self.num_timesteps),
-                "wall_time_s": time.perf_counter() - self._start,
-                "success_rate": e.success_rate,
-                "good_rate": e.good_rate,
-                "return_mean": float(e.returns.mean()),
-                "return_std": float(e.returns.std()),
-                "steps_mean": float(e.steps.mean()),
-                "train_return_mean": float(np.mean([ep["r"] for ep in buffer])) if buffer else math.nan,
-            }
+            row = _evaluation_row(config, self.model, self.num_timesteps, self._start)
             self.rows.append(row)
             for key in ("success_rate", "good_rate", "return_mean", "steps_mean"):
                 self.logger.record(f"eval/{key}", row[key])
@@ -404,13 +341,10 @@ def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: boo
             if score > self._best:
                 self._best = score
                 self.best_row = row
-                best.mkdir(parents=True, exist_ok=True)
-                self.model.save(best / MODEL_FILE)
-                normalizer = self.model.get_vec_normalize_env()
-                if normalizer is not None:
-                    normalizer.save(str(best / NORMALIZE_FILE))
+                _save_best(self.model, best)
             if verbose:
-                print(f"eval at {self.num_timesteps} steps: success {row['success_rate']:.0%}, good "
+                n = config.eval_episodes
+                print(f"eval at {self.num_timesteps} steps: success {format_rate(count(row['success_rate'], n), n)}, good "
                       f"{row['good_rate']:.0%}, return {row['return_mean']:.2f}", flush=True)
             self._next = (self.num_timesteps // config.eval_freq + 1) * config.eval_freq
             self.eval_time += time.perf_counter() - t0
@@ -418,34 +352,39 @@ def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: boo
     return LandingEvalCallback()
 
 
+def _evaluation_row(config: TrainConfig, model: Any, timesteps: int, start: float) -> dict[str, float]:
+    """One evaluation of the model being trained: its learning-curve row (wall time since
+    ``start``, a ``time.perf_counter`` reading)."""
+    policy = PpoPolicy(model, model.get_vec_normalize_env())
+    seeds = range(config.eval_seed, config.eval_seed + config.eval_episodes)
+    e = run_episodes(policy, list(seeds), config.env, max_episode_steps=config.max_episode_steps)
+    buffer = model.ep_info_buffer
+    return {
+        "timesteps": float(timesteps),
+        "wall_time_s": time.perf_counter() - start,
+        "success_rate": e.success_rate,
+        "good_rate": e.good_rate,
+        "return_mean": float(e.returns.mean()),
+        "return_std": float(e.returns.std()),
+        "steps_mean": float(e.steps.mean()),
+        "train_return_mean": float(np.mean([ep["r"] for ep in buffer])) if buffer else math.nan,
+    }
+
+
+def _save_best(model: Any, best: Path) -> None:
+    """Saves the model and its normalization statistics to the folder ``best``."""
+    best.mkdir(parents=True, exist_ok=True)
+    model.save(best / MODEL_FILE)
+    normalizer = model.get_vec_normalize_env()
+    if normalizer is not None:
+        normalizer.save(str(best / NORMALIZE_FILE))
+
+
 def _write_curve(path: Path, rows: list[dict[str, float]]) -> None:
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=_CURVE_COLUMNS)
         writer.writeheader()
         writer.writerows(rows)
-
-
-def plot_learning_curve(path: Path, rows: list[dict[str, float]]) -> None:
-    """Success and good-landing rates, and the evaluation return, against training steps."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(10, 3.8), layout="constrained")
-    FigureCanvasAgg(fig)
-    rate, ret = fig.subplots(1, 2)
-    steps = np.array([r["timesteps"] for r in rows]) / 1e6
-    rate.plot(steps, [100 * r["success_rate"] for r in rows], "o-", label="success")
-    rate.plot(steps, [100 * r["good_rate"] for r in rows], "s--", label="good landing")
-    rate.set(xlabel="training steps (millions)", ylabel="% of evaluation episodes", ylim=(-3, 103), title="evaluation rates")
-    rate.legend()
-    mean = np.array([r["return_mean"] for r in rows])
-    std = np.array([r["return_std"] for r in rows])
-    ret.plot(steps, mean, "o-", label="evaluation (deterministic)")
-    ret.fill_between(steps, mean - std, mean + std, alpha=0.2)
-    ret.plot(steps, [r["train_return_mean"] for r in rows], "--", label="training episodes")
-    ret.set(xlabel="training steps (millions)", ylabel="episode return", title="return")
-    ret.legend()
-    fig.savefig(path, dpi=110)
 
 
 def _versions() -> dict[str, str]:
@@ -476,9 +415,7 @@ def train(
     normalization statistics replace the fresh ones; the network must match the config's.
     """
     import torch
-    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
-    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     out = Path(out)
     logs = Path("out") / "train" / out.name if logs is None else Path(logs)
@@ -486,14 +423,50 @@ def train(
     logs.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(config.torch_threads)
 
+    venv = _monitored_vec_env(config)
+    model = _make_ppo(config, venv, logs)
+    init_record = None if init is None else _start_from(model, venv, Path(init), config)
+    evaluation = _make_eval_callback(config, out, logs / "best", verbose)
+    checkpoints = CheckpointCallback(
+        save_freq=max(config.checkpoint_freq // config.n_envs, 1),
+        save_path=str(logs / "checkpoints"),
+        name_prefix="ppo",
+        save_vecnormalize=config.normalize,
+    )
+    start = time.perf_counter()
+    model.learn(config.total_timesteps, callback=CallbackList([evaluation, checkpoints]), progress_bar=progress,
+                tb_log_name="ppo")
+    wall = time.perf_counter() - start
+
+    kept = _save_model(config, model, venv, evaluation.best_row, out, logs / "best")
+    (out / "config.toml").write_text(config_to_toml(config))
+    plot_learning_curve(out / "learning_curve.png", evaluation.rows, config.eval_episodes)
+    record = _training_record(config, model, evaluation, kept, wall, command, init_record)
+    (out / "training.json").write_text(json.dumps(record, indent=1, allow_nan=False, default=str) + "\n")
+    return record
+
+
+def _monitored_vec_env(config: TrainConfig) -> Any:
+    """The training VecEnv in ``VecMonitor`` (episode returns for the logs) and, if the
+    config normalizes, ``VecNormalize``."""
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
     venv: Any = VecMonitor(training_vec_env(config))
     if config.normalize:
         venv = VecNormalize(venv, norm_obs=config.norm_obs, norm_reward=config.norm_reward, clip_obs=config.clip_obs,
                             clip_reward=config.clip_reward, gamma=config.gamma)
+    return venv
+
+
+def _make_ppo(config: TrainConfig, venv: Any, logs: Path) -> Any:
+    """A fresh SB3 PPO model of the config on ``venv`` (seeded with ``run.seed``)."""
+    import torch
+    from stable_baselines3 import PPO
+
     lr: Any = config.learning_rate
     if config.learning_rate_schedule == "linear":
         lr = _linear(config.learning_rate)
-    model = PPO(
+    return PPO(
         "MlpPolicy",
         venv,
         learning_rate=lr,
@@ -517,36 +490,33 @@ def train(
         device=config.device,
         verbose=0,
     )
-    init_record = None if init is None else _start_from(model, venv, Path(init), config)
-    evaluation = _make_eval_callback(config, out, logs / "best", verbose)
-    checkpoints = CheckpointCallback(
-        save_freq=max(config.checkpoint_freq // config.n_envs, 1),
-        save_path=str(logs / "checkpoints"),
-        name_prefix="ppo",
-        save_vecnormalize=config.normalize,
-    )
-    start = time.perf_counter()
-    model.learn(config.total_timesteps, callback=CallbackList([evaluation, checkpoints]), progress_bar=progress,
-                tb_log_name="ppo")
-    wall = time.perf_counter() - start
 
-    # The kept model is the last one or the best evaluated one (with its statistics).
-    kept = evaluation.best_row if config.keep == "best" else None
+
+def _save_model(config: TrainConfig, model: Any, venv: Any, best_row: dict[str, float] | None, out: Path,
+                best: Path) -> dict[str, float] | None:
+    """Writes the kept model and its statistics to ``out``: the last one, or with
+    ``run.keep = "best"`` the best evaluated one (saved in ``best``). Returns the best
+    evaluation's row when that one is kept, else None."""
+    kept = best_row if config.keep == "best" else None
     if kept is not None:
-        shutil.copyfile(logs / "best" / MODEL_FILE, out / MODEL_FILE)
+        shutil.copyfile(best / MODEL_FILE, out / MODEL_FILE)
     else:
         model.save(out / MODEL_FILE)
     if not config.normalize:
         # PpoPolicy.load applies any statistics it finds: none may survive from an earlier run.
         (out / NORMALIZE_FILE).unlink(missing_ok=True)
     elif kept is not None:
-        shutil.copyfile(logs / "best" / NORMALIZE_FILE, out / NORMALIZE_FILE)
+        shutil.copyfile(best / NORMALIZE_FILE, out / NORMALIZE_FILE)
     else:
         venv.save(str(out / NORMALIZE_FILE))
-    (out / "config.toml").write_text(config_to_toml(config))
-    plot_learning_curve(out / "learning_curve.png", evaluation.rows)
+    return kept
+
+
+def _training_record(config: TrainConfig, model: Any, evaluation: Any, kept: dict[str, float] | None, wall: float,
+                     command: str | None, init_record: dict[str, Any] | None) -> dict[str, Any]:
+    """The training record (``training.json``)."""
     final = evaluation.rows[-1]
-    record = {
+    return {
         "command": command or f"{Path(sys.argv[0]).name} {' '.join(sys.argv[1:])}".strip(),
         "timesteps": int(model.num_timesteps),
         "wall_time_s": round(wall, 1),
@@ -562,8 +532,6 @@ def train(
         "versions": _versions(),
         "config": asdict(config),
     }
-    (out / "training.json").write_text(json.dumps(record, indent=1, allow_nan=False, default=str) + "\n")
-    return record
 
 
 def _start_from(model: Any, venv: Any, init: Path, config: TrainConfig) -> dict[str, Any]:
@@ -593,7 +561,7 @@ def training_vec_env(config: TrainConfig) -> Any:
     (the same ``[env]`` otherwise), side by side in one VecEnv."""
     from zagi.vector import sb3_vec_env
 
-    levels = config.turbulence_mix or [None]
+    levels: list[str | None] = [*config.turbulence_mix] or [None]
     share = config.n_envs // len(levels)
     parts = [
         sb3_vec_env(share, max_episode_steps=config.max_episode_steps, threads=config.threads,

@@ -26,13 +26,20 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import numpy.typing as npt
-from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from zagi import _core
-from zagi.env import MAX_EPISODE_STEPS, ResetNeededError, as_actions, draw_seed, make_task_config
+from zagi.env import (
+    MAX_EPISODE_STEPS,
+    ResetNeededError,
+    action_space,
+    as_actions,
+    draw_seed,
+    make_task_config,
+    observation_space,
+)
 
 __all__ = ["ZagiLandingVectorEnv", "ZagiSB3VecEnv", "sb3_vec_env"]
 
@@ -48,6 +55,7 @@ _GOOD_CODE, _SUCCESS_CODE, _FAIL_CODE = (_core.OUTCOMES.index(o) for o in ("good
 # Crashes judged at a touchdown (the others happen in the air).
 _SINK_CODE, _STALL_CODE = (_core.REASONS.index(r) for r in ("sink", "stall"))
 _N_END = len(_core.END_FIGURES)
+_N_ACTIONS = len(_core.ACTION_NAMES)
 # Gymnasium info keys of an env that ended, and their masks.
 _END_KEYS = ("outcome", "reason", "touchdown", "success", "good_landing", *_core.END_FIGURES)
 _END_MASKS = tuple(f"_{k}" for k in _END_KEYS)
@@ -81,7 +89,7 @@ class _NativeBatch:
             self.config, n, None if max_episode_steps is None else int(max_episode_steps), autoreset, int(threads)
         )
         d, w = len(_core.OBSERVATION_FIELDS), len(_core.WIND_FIGURES)
-        self.actions = np.zeros((n, 3), dtype=np.float64)
+        self.actions = np.zeros((n, _N_ACTIONS), dtype=np.float64)
         self.seeds = np.zeros(n, dtype=np.uint64)
         self.obs = np.zeros((n, d), dtype=np.float32)
         self.rewards = np.zeros(n, dtype=np.float64)
@@ -131,7 +139,7 @@ class _NativeBatch:
     def step(self, actions: Any) -> None:
         if not self.started:
             raise ResetNeededError("call reset() before step()")
-        as_actions(actions, (self.n, 3), self.actions)
+        as_actions(actions, self.actions.shape, self.actions)
         self.core.step(
             self.actions,
             self.seeds,
@@ -228,11 +236,12 @@ def _merge_info(info: dict[str, Any], columns: dict[str, npt.NDArray[Any]], idx:
 class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[Any]]):
     """N ``ZagiLanding-v0`` landings stepped in one Rust call, with next-step autoreset.
 
-    Keyword arguments: ``num_envs``; ``max_episode_steps`` (truncation, 3000 by default as
-    in the registration; None for none); ``copy`` (True: return copies of the buffers;
-    False: return the buffers themselves, overwritten by the next call); ``threads`` (0: as
-    many as the machine has, used only when each gets at least 64 envs); and every keyword
-    argument of :class:`zagi.env.ZagiLandingEnv` except ``render_mode`` (None only).
+    Keyword arguments: ``num_envs``; ``max_episode_steps`` (truncation, by default the
+    registration's ``MAX_EPISODE_STEPS``, 3000; None for none); ``copy`` (True: return
+    copies of the buffers; False: return the buffers themselves, overwritten by the next
+    call); ``threads`` (0: as many as the machine has, used only when each gets at least 64
+    envs); and every keyword argument of :class:`zagi.env.ZagiLandingEnv` except
+    ``render_mode`` (None only).
 
     Autoreset (Gymnasium's next-step mode): after an env ends (terminated or truncated),
     the next ``step`` resets it, ignoring its action, and reports its reset observation,
@@ -263,13 +272,8 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
         self.render_mode = None
         self.copy = bool(copy)
         self.max_episode_steps = max_episode_steps
-        fields = _core.OBSERVATION_FIELDS
-        self.single_observation_space = spaces.Box(
-            low=np.array([f[3] for f in fields], dtype=np.float32),
-            high=np.array([f[4] for f in fields], dtype=np.float32),
-            dtype=np.float32,
-        )
-        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self.single_observation_space = observation_space()
+        self.single_action_space = action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.task_config = self._batch.config
@@ -345,14 +349,7 @@ def _sb3_class() -> type:
         ) -> None:
             self._batch = _NativeBatch(num_envs, max_episode_steps, "same_step", threads, env_kwargs)
             self.render_mode = None
-            fields = _core.OBSERVATION_FIELDS
-            observation_space = spaces.Box(
-                low=np.array([f[3] for f in fields], dtype=np.float32),
-                high=np.array([f[4] for f in fields], dtype=np.float32),
-                dtype=np.float32,
-            )
-            action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-            super().__init__(self._batch.n, observation_space, action_space)
+            super().__init__(self._batch.n, observation_space(), action_space())
             self._pending: Any = None
 
         def reset(self) -> npt.NDArray[np.float32]:
@@ -370,7 +367,7 @@ def _sb3_class() -> type:
 
         def step_wait(self) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.bool_], list[dict[str, Any]]]:
             b = self._batch
-            b.step(np.reshape(np.asarray(self._pending), (self.num_envs, 3)))
+            b.step(np.reshape(np.asarray(self._pending), b.actions.shape))
             dones = b.terminated | b.truncated
             infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
             if b.eventful:

@@ -13,6 +13,19 @@ use crate::dynamics::params::Airframe;
 use crate::dynamics::simulator::{to_named, ModelKind};
 use crate::error::Result;
 
+/// The attitude and aerodynamic angles of a trim, where its model has them (rad).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TrimAngles {
+    /// Angle of attack α.
+    pub alpha: Option<f64>,
+    /// Sideslip β.
+    pub beta: Option<f64>,
+    /// Roll φ.
+    pub phi: Option<f64>,
+    /// Pitch θ.
+    pub theta: Option<f64>,
+}
+
 /// A trim of one model.
 #[derive(Debug, Clone)]
 pub enum ModelTrim {
@@ -84,12 +97,24 @@ impl ModelTrim {
     }
 
     /// (α, β, φ, θ) where the model has them (α and β only in the 6-DoF).
-    pub fn angles(&self) -> [Option<f64>; 4] {
+    pub fn angles(&self) -> TrimAngles {
+        let none = TrimAngles::default();
         match self {
-            ModelTrim::SixDof(t) => [Some(t.alpha), Some(t.beta), Some(t.phi), Some(t.theta)],
-            ModelTrim::PointMass3d(x, _) => [None, None, Some(x.phi), None],
-            ModelTrim::Coordinated2d(x, _) => [None, None, Some(x.phi), None],
-            ModelTrim::PointMass2d(..) => [None, None, None, None],
+            ModelTrim::SixDof(t) => TrimAngles {
+                alpha: Some(t.alpha),
+                beta: Some(t.beta),
+                phi: Some(t.phi),
+                theta: Some(t.theta),
+            },
+            ModelTrim::PointMass3d(x, _) => TrimAngles {
+                phi: Some(x.phi),
+                ..none
+            },
+            ModelTrim::Coordinated2d(x, _) => TrimAngles {
+                phi: Some(x.phi),
+                ..none
+            },
+            ModelTrim::PointMass2d(..) => none,
         }
     }
 

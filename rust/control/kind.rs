@@ -23,17 +23,27 @@ pub enum ControllerKind {
     Lqr,
 }
 
+impl ControllerKind {
+    /// Both families.
+    pub const ALL: [ControllerKind; 2] = [ControllerKind::Pid, ControllerKind::Lqr];
+
+    /// The lower-case name that [`std::str::FromStr`] accepts.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerKind::Pid => "pid",
+            ControllerKind::Lqr => "lqr",
+        }
+    }
+}
+
 impl std::str::FromStr for ControllerKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "pid" => Ok(ControllerKind::Pid),
-            "lqr" => Ok(ControllerKind::Lqr),
-            _ => Err(Error::invalid(
-                "controller",
-                format!("unknown controller '{s}'; expected pid or lqr"),
-            )),
-        }
+        let wanted = s.trim().to_ascii_lowercase();
+        ControllerKind::ALL
+            .into_iter()
+            .find(|k| k.name() == wanted)
+            .ok_or_else(|| Error::invalid("controller", format!("unknown controller '{s}'; expected pid or lqr")))
     }
 }
 

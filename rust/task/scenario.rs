@@ -65,6 +65,14 @@ pub enum ScenarioKind {
 }
 
 impl ScenarioKind {
+    /// The four simulations, in the thesis' order.
+    pub const ALL: [ScenarioKind; 4] = [
+        ScenarioKind::Straight,
+        ScenarioKind::Turn,
+        ScenarioKind::ClimbingTurn,
+        ScenarioKind::Landing,
+    ];
+
     /// Lower-case name.
     pub fn name(&self) -> &'static str {
         match self {

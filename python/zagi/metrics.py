@@ -1,0 +1,166 @@
+"""The figures that score landings, each defined once: success and good-landing rates with
+their 95 % Wilson interval, control effort and control variation, and the distribution
+figures of one quantity over episodes.
+
+- rate: the share of true flags (``info["success"]``, ``info["good_landing"]``, ...) over
+  the episodes; NaN for no episode.
+- Wilson score interval of a rate (``wilson_interval``): the 95 % interval (z = 1.959964)
+  of k successes in n episodes; it stays inside [0, 1] and is not empty at 0 or n of n.
+- control effort: the RMS over an episode's steps and the three channels of the command in
+  physical fractions (elevator and aileron in [-1, 1] of full throw, throttle in [0, 1]);
+- control variation: the mean over steps (from the second: the first has no previous
+  command of the policy's own) and channels of |u_k - u_{k-1}| in the same units;
+- distribution figures (``distribution``): n, mean, std, 5th/50th/95th percentiles and the
+  mean and 95th percentile of the magnitude; None where there is no value.
+
+Only numpy and the core's action layout are needed here.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from zagi import _core
+
+__all__ = [
+    "Z95",
+    "ControlTally",
+    "command_units",
+    "control_effort",
+    "control_variation",
+    "count",
+    "distribution",
+    "format_rate",
+    "rate",
+    "wilson_interval",
+]
+
+#: The two-sided 95 % quantile of the standard normal distribution.
+Z95 = 1.959964
+
+_THROTTLE = _core.ACTION_NAMES.index("delta_t")
+_N_ACTIONS = len(_core.ACTION_NAMES)
+
+
+# -- rates ------------------------------------------------------------------------------------
+def rate(flags: npt.ArrayLike) -> float:
+    """The share of true ``flags`` (one per episode); NaN for none."""
+    values = np.asarray(flags)
+    return float(np.mean(values)) if values.size else math.nan
+
+
+def count(share: float, n: int) -> int:
+    """The count behind a rate ``share`` of ``n`` episodes (a rate is k / n)."""
+    return int(round(share * n))
+
+
+def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """The Wilson score interval (lo, hi) of ``successes`` in ``n`` trials, 95 % by default.
+
+    ``ValueError`` unless n >= 1, 0 <= successes <= n (integers) and z > 0.
+    """
+    for name, value in (("successes", successes), ("n", n)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise ValueError(f"{name} must be an integer, got {value!r}")
+    if n < 1:
+        raise ValueError(f"n must be at least 1, got {n}")
+    if not 0 <= successes <= n:
+        raise ValueError(f"successes must be in [0, n = {n}], got {successes}")
+    if not (math.isfinite(z) and z > 0):
+        raise ValueError(f"z must be a positive number, got {z!r}")
+    p = successes / n
+    z2 = z * z
+    denominator = 1.0 + z2 / n
+    centre = (p + z2 / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z2 / (4 * n * n))
+    lo = 0.0 if successes == 0 else max(centre - half, 0.0)
+    hi = 1.0 if successes == n else min(centre + half, 1.0)
+    return lo, hi
+
+
+def format_rate(successes: int, n: int) -> str:
+    """``"84% (76–90)"``: the rate and its 95 % Wilson interval in percent."""
+    lo, hi = wilson_interval(successes, n)
+    return f"{successes / n:.0%} ({100 * lo:.0f}–{100 * hi:.0f})"
+
+
+# -- control effort and variation -------------------------------------------------------------
+def command_units(actions: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """Normalized actions (n, 3), clipped, as physical fractions: elevator and aileron in
+    [-1, 1] of full throw, throttle (a + 1) / 2 in [0, 1]."""
+    u = np.clip(actions, -1.0, 1.0)
+    u[:, _THROTTLE] = (u[:, _THROTTLE] + 1.0) / 2.0
+    return u
+
+
+class ControlTally:
+    """Control effort and variation of n episodes flown side by side, step by step.
+
+    ``add(actions, live)`` after each step with the n actions sent and the mask of the
+    episodes still running (the others' commands are not counted); ``effort(steps)`` and
+    ``variation(steps)`` with each episode's step count once all have ended.
+    """
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+        self._sum_sq = np.zeros(n)
+        self._sum_delta = np.zeros(n)
+        self._previous: npt.NDArray[np.float64] | None = None
+
+    def add(self, actions: Any, live: npt.NDArray[np.bool_]) -> None:
+        """Counts one step's actions (float32 as sent, n x 3) of the ``live`` episodes."""
+        u = command_units(np.asarray(actions, dtype=np.float32).astype(np.float64).reshape(self.n, _N_ACTIONS))
+        self._sum_sq[live] += (u[live] ** 2).mean(axis=1)
+        if self._previous is not None:
+            self._sum_delta[live] += np.abs(u[live] - self._previous[live]).mean(axis=1)
+        self._previous = u
+
+    def effort(self, steps: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
+        """RMS of the command over each episode's ``steps`` and the channels."""
+        return np.sqrt(self._sum_sq / np.maximum(steps, 1))
+
+    def variation(self, steps: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
+        """Mean |u_k - u_{k-1}| over each episode's steps from the second and the channels."""
+        return self._sum_delta / np.maximum(steps - 1, 1)
+
+
+def control_effort(actions: npt.ArrayLike) -> float:
+    """Control effort of one episode's normalized actions (steps, 3): the same figure, bit
+    for bit, as ``ControlTally`` (whose sums run step by step, as ``np.cumsum`` does)."""
+    u = _episode_units(actions)
+    total = np.cumsum((u**2).mean(axis=1))[-1] if len(u) else 0.0
+    return float(np.sqrt(total / max(len(u), 1)))
+
+
+def control_variation(actions: npt.ArrayLike) -> float:
+    """Control variation of one episode's normalized actions (steps, 3), as ``ControlTally``."""
+    u = _episode_units(actions)
+    total = np.cumsum(np.abs(u[1:] - u[:-1]).mean(axis=1))[-1] if len(u) > 1 else 0.0
+    return float(total / max(len(u) - 1, 1))
+
+
+def _episode_units(actions: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    return command_units(np.asarray(actions, dtype=np.float32).astype(np.float64).reshape(-1, _N_ACTIONS))
+
+
+# -- distributions ----------------------------------------------------------------------------
+def distribution(values: npt.ArrayLike) -> dict[str, float | int | None]:
+    """Distribution figures of one quantity over episodes; None where there is no value."""
+    v = np.asarray(values, dtype=np.float64)
+    if v.size == 0:
+        return {"n": 0, "mean": None, "std": None, "p5": None, "p50": None, "p95": None, "abs_mean": None, "abs_p95": None}
+    p5, p50, p95 = np.percentile(v, [5, 50, 95])
+    return {
+        "n": int(v.size),
+        "mean": float(v.mean()),
+        "std": float(v.std()),
+        "p5": float(p5),
+        "p50": float(p50),
+        "p95": float(p95),
+        "abs_mean": float(np.abs(v).mean()),
+        "abs_p95": float(np.percentile(np.abs(v), 95)),
+    }

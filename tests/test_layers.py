@@ -1,0 +1,98 @@
+"""The package's module layers: imports between python/zagi modules point one way (no
+circle), lower layers never import higher ones, and the lower layers import without torch."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1] / "python" / "zagi"
+
+# Each module may import only modules of lower layers (and of its own layer where listed
+# together below, as long as there is no circle): the spec in the core, then the env, the
+# policies, the figures and rollouts, the plots, the commands and the command line.
+LAYERS = [
+    {"env", "metrics"},
+    {"vector", "policies"},
+    {"__init__", "rollout"},
+    {"plots"},
+    {"simulate", "evaluate", "train", "demo"},
+    {"cli"},
+]
+
+
+def package_imports() -> dict[str, set[str]]:
+    """Module -> the package modules it imports (anywhere in the file, lazily too); the
+    native ``zagi._core`` is below them all and not counted."""
+    modules = {p.stem for p in PACKAGE.glob("*.py")}
+    graph: dict[str, set[str]] = {}
+    for module in modules:
+        tree = ast.parse((PACKAGE / f"{module}.py").read_text(), filename=f"{module}.py")
+        deps: set[str] = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                for alias in node.names:
+                    parts = alias.name.split(".")
+                    if parts[0] == "zagi":
+                        deps.add(parts[1] if len(parts) > 1 else "__init__")
+            elif isinstance(node, ast.ImportFrom):
+                parts = (node.module or "").split(".")
+                if node.level == 0 and parts[0] != "zagi":
+                    continue
+                sub = parts[1] if node.level == 0 and len(parts) > 1 else (parts[0] if node.level and parts[0] else None)
+                if sub is not None:
+                    deps.add(sub)
+                else:  # from zagi import x: a module, the native core, or a name of the package
+                    named = {alias.name for alias in node.names}
+                    deps |= named & modules
+                    if named - modules - {"_core"}:
+                        deps.add("__init__")
+        graph[module] = {d for d in deps if d in modules and d != module}
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Every import circle, as a path that returns to its start (depth-first search)."""
+    found, state = [], {}
+
+    def visit(node: str, path: list[str]) -> None:
+        state[node] = "open"
+        for dep in sorted(graph[node]):
+            if state.get(dep) == "open":
+                found.append(path[path.index(dep):] + [dep])
+            elif dep not in state:
+                visit(dep, path + [dep])
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    return found
+
+
+def test_the_parser_sees_the_known_imports():
+    graph = package_imports()
+    assert {"env", "metrics", "policies"} <= graph["rollout"]
+    assert "policies" in graph["__init__"] and "__init__" in graph["cli"]
+    # A circle is found where there is one.
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c", "a"]]
+
+
+def test_the_module_graph_has_no_circle():
+    assert cycles(package_imports()) == []
+
+
+def test_every_module_imports_only_lower_layers():
+    graph = package_imports()
+    rank = {m: i for i, layer in enumerate(LAYERS) for m in layer}
+    assert set(graph) == set(rank), "a module of python/zagi is missing from LAYERS"
+    upward = [(m, d) for m, deps in graph.items() for d in deps if rank[d] > rank[m]]
+    assert upward == []
+
+
+def test_policies_rollout_and_evaluate_import_without_torch():
+    # stable-baselines3 and torch are imported only where a PPO model is loaded or trained.
+    code = ("import sys; sys.modules['torch'] = None; sys.modules['stable_baselines3'] = None; "
+            "import zagi.policies, zagi.rollout, zagi.metrics, zagi.plots, zagi.evaluate, zagi.train, zagi.cli")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr

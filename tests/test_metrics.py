@@ -1,0 +1,106 @@
+"""The figures of zagi.metrics: rates and their Wilson interval, control effort and
+variation, distribution figures."""
+
+import math
+
+import numpy as np
+import pytest
+
+from zagi.metrics import (
+    ControlTally,
+    command_units,
+    control_effort,
+    control_variation,
+    count,
+    distribution,
+    format_rate,
+    rate,
+    wilson_interval,
+)
+
+
+def test_wilson_interval_known_values():
+    # 8 of 10 at 95 %: the textbook (0.4902, 0.9433).
+    lo, hi = wilson_interval(8, 10)
+    assert lo == pytest.approx(0.4902, abs=5e-5) and hi == pytest.approx(0.9433, abs=5e-5)
+    # 1 of 2: symmetric about 0.5.
+    lo, hi = wilson_interval(1, 2)
+    assert lo == pytest.approx(1 - hi) and lo == pytest.approx(0.0945, abs=5e-5)
+    # A wider z widens it.
+    lo99, hi99 = wilson_interval(8, 10, z=2.575829)
+    assert lo99 < wilson_interval(8, 10)[0] and hi99 > wilson_interval(8, 10)[1]
+
+
+def test_wilson_interval_edges():
+    # 0 of n and n of n: not empty, closed at the bound (0 of 100: about 0 to 3.7 %).
+    lo, hi = wilson_interval(0, 100)
+    assert lo == 0.0 and hi == pytest.approx(0.0370, abs=5e-5)
+    lo, hi = wilson_interval(100, 100)
+    assert hi == 1.0 and lo == pytest.approx(0.9630, abs=5e-5)
+    assert wilson_interval(0, 1) == (0.0, pytest.approx(0.7935, abs=5e-5))
+    for k in range(11):
+        lo, hi = wilson_interval(k, 10)
+        assert 0.0 <= lo <= k / 10 <= hi <= 1.0
+
+
+@pytest.mark.parametrize("successes, n", [(0, 0), (1, 0), (-1, 10), (11, 10), (1.5, 10), (True, 10), (1, 2.0)])
+def test_wilson_interval_refuses_bad_counts(successes, n):
+    with pytest.raises(ValueError):
+        wilson_interval(successes, n)
+
+
+@pytest.mark.parametrize("z", [0.0, -1.96, math.nan, math.inf])
+def test_wilson_interval_refuses_bad_z(z):
+    with pytest.raises(ValueError, match="z"):
+        wilson_interval(1, 2, z=z)
+
+
+def test_rates_and_their_text():
+    assert rate([True, False, True, True]) == 0.75
+    assert math.isnan(rate([]))
+    assert count(0.75, 4) == 3 and count(0.29, 100) == 29 and count(rate([True] * 7 + [False] * 93), 100) == 7
+    assert format_rate(8, 10) == "80% (49–94)"
+    assert format_rate(0, 5) == "0% (0–43)"
+
+
+def test_control_effort_and_variation():
+    # Two episodes: one holds a command for 3 steps; one alternates elevator +-1 and stops
+    # after 2 steps (its third action is not counted).
+    tally = ControlTally(2)
+    held = [0.5, -0.5, 0.0]  # throttle 0 is 0.5 of full
+    for k in range(3):
+        swing = [1.0 if k % 2 == 0 else -1.0, 0.0, -1.0]
+        tally.add(np.array([held, swing], dtype=np.float32), np.array([True, k < 2]))
+    steps = np.array([3, 2])
+    effort, variation = tally.effort(steps), tally.variation(steps)
+    assert effort[0] == pytest.approx(0.5) and variation[0] == 0.0
+    # Elevator 1, aileron 0, throttle 0: RMS sqrt(1/3); from the second step |2 - 0| / 3 per channel.
+    assert effort[1] == pytest.approx(math.sqrt(1 / 3)) and variation[1] == pytest.approx(2 / 3)
+    # Clipped, throttle in [0, 1].
+    np.testing.assert_array_equal(command_units(np.array([[2.0, -3.0, 1.0], [0.0, 0.0, -5.0]])),
+                                  [[1.0, -1.0, 1.0], [0.0, 0.0, 0.0]])
+
+
+def test_one_episode_figures_are_the_tallys_bit_for_bit():
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1.5, 1.5, (2, 500, 3)).astype(np.float32)
+    tally = ControlTally(2)
+    for k in range(500):
+        tally.add(actions[:, k], np.array([True, k < 300]))
+    steps = np.array([500, 300])
+    for i, n in enumerate(steps):
+        assert control_effort(actions[i, :n]) == tally.effort(steps)[i]
+        assert control_variation(actions[i, :n]) == tally.variation(steps)[i]
+    # One step: its effort, no variation; none: nothing.
+    assert control_effort([[0.5, -0.5, 0.0]]) == pytest.approx(0.5) and control_variation([[0.5, -0.5, 0.0]]) == 0.0
+    assert control_effort(np.zeros((0, 3))) == 0.0 and control_variation(np.zeros((0, 3))) == 0.0
+
+
+def test_distribution():
+    figures = distribution(np.array([-2.0, -1.0, 0.0, 1.0, 2.0]))
+    assert figures["n"] == 5 and figures["mean"] == 0.0 and figures["p50"] == 0.0
+    assert figures["std"] == pytest.approx(math.sqrt(2.0)) and figures["abs_mean"] == pytest.approx(1.2)
+    assert figures["p5"] == pytest.approx(-1.8) and figures["p95"] == pytest.approx(1.8)
+    assert figures["abs_p95"] == pytest.approx(2.0)
+    empty = distribution(np.array([]))
+    assert empty["n"] == 0 and all(v is None for k, v in empty.items() if k != "n")
