@@ -28,6 +28,7 @@ test: build lint
 lint:
 	cargo fmt --check
 	PYO3_PYTHON=$(abspath $(BIN)/python) cargo clippy --all-targets --features python -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
 
 bench: build
 	cargo bench --bench flight_core

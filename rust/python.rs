@@ -41,6 +41,28 @@ impl From<Error> for PyErr {
     }
 }
 
+/// Runs one entry point, turning a Rust panic into `zagi.ZagiError`: pyo3 would raise
+/// `PanicException`, a `BaseException` that `except Exception` does not catch. A panic is
+/// a bug in the core; the message says so.
+fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        Err(ZagiError::new_err(format!(
+            "internal error in the zagi core (please report it): {message}"
+        )))
+    })
+}
+
+/// Panics inside [`guard`] (for the test that no panic reaches Python).
+#[pyfunction]
+fn _provoke_panic(message: &str) -> PyResult<()> {
+    guard(|| panic!("{message}"))
+}
+
 fn to_dict<'py>(py: Python<'py>, pairs: &[(&str, f64)]) -> PyResult<Bound<'py, PyDict>> {
     let dict = PyDict::new(py);
     for (k, v) in pairs {
@@ -61,21 +83,23 @@ impl PyAirframe {
     #[new]
     #[pyo3(signature = (**fields))]
     fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut overrides = Vec::new();
-        for (key, value) in fields.into_iter().flatten() {
-            let name: String = key.extract()?;
-            let value = if let Ok(text) = value.extract::<String>() {
-                toml::Value::String(text)
-            } else {
-                let number: f64 = value
-                    .extract()
-                    .map_err(|_| Error::invalid(format!("airframe.{name}"), "must be a number"))?;
-                toml::Value::Float(number)
-            };
-            overrides.push((name, value));
-        }
-        Ok(PyAirframe {
-            inner: Airframe::zagi().with_overrides(overrides)?,
+        guard(|| {
+            let mut overrides = Vec::new();
+            for (key, value) in fields.into_iter().flatten() {
+                let name: String = key.extract()?;
+                let value = if let Ok(text) = value.extract::<String>() {
+                    toml::Value::String(text)
+                } else {
+                    let number: f64 = value
+                        .extract()
+                        .map_err(|_| Error::invalid(format!("airframe.{name}"), "must be a number"))?;
+                    toml::Value::Float(number)
+                };
+                overrides.push((name, value));
+            }
+            Ok(PyAirframe {
+                inner: Airframe::zagi().with_overrides(overrides)?,
+            })
         })
     }
 
@@ -88,13 +112,20 @@ impl PyAirframe {
 
     #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Self> {
-        Ok(PyAirframe {
-            inner: Airframe::from_toml_file(&path)?,
+        guard(|| {
+            Ok(PyAirframe {
+                inner: Airframe::from_toml_file(&path)?,
+            })
         })
     }
 
     fn to_toml(&self, path: PathBuf) -> PyResult<()> {
         Ok(self.inner.to_toml_file(&path)?)
+    }
+
+    /// Pickle and copy support: the constructor's keyword arguments.
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<((), Bound<'py, PyDict>)> {
+        Ok(((), self.to_dict(py)?))
     }
 
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -127,9 +158,11 @@ impl PyWind {
     #[new]
     #[pyo3(signature = (steady_ned=(0.0, 0.0, 0.0), turbulence="none", model="mil-f-8785c"))]
     fn new(steady_ned: (f64, f64, f64), turbulence: &str, model: &str) -> PyResult<Self> {
-        let steady = Vector3::new(steady_ned.0, steady_ned.1, steady_ned.2);
-        Ok(PyWind {
-            inner: Wind::new(steady, turbulence.parse()?, model.parse()?)?,
+        guard(|| {
+            let steady = Vector3::new(steady_ned.0, steady_ned.1, steady_ned.2);
+            Ok(PyWind {
+                inner: Wind::new(steady, turbulence.parse()?, model.parse()?)?,
+            })
         })
     }
 
@@ -147,6 +180,27 @@ impl PyWind {
     #[getter]
     fn model(&self) -> &'static str {
         self.inner.model.name()
+    }
+
+    /// Pickle and copy support: the constructor's arguments.
+    #[allow(clippy::type_complexity)]
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> ((Bound<'py, PyAny>, &'static str, &'static str), Bound<'py, PyDict>) {
+        let s = self.inner.steady_ned;
+        let steady = (s.x, s.y, s.z)
+            .into_pyobject(py)
+            .expect("a tuple of floats converts")
+            .into_any();
+        (
+            (steady, self.inner.turbulence.name(), self.inner.model.name()),
+            PyDict::new(py),
+        )
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
     }
 
     fn __repr__(&self) -> String {
@@ -179,22 +233,24 @@ impl PySimulator {
         dt: f64,
         seed: Option<u64>,
     ) -> PyResult<Self> {
-        let kind: ModelKind = model.parse()?;
-        let airframe = airframe.map_or_else(Airframe::zagi, |a| a.inner);
-        let wind = wind.map_or_else(Wind::calm, |w| w.inner);
-        let seed = seed.unwrap_or_else(rand::random);
-        Ok(PySimulator {
-            inner: AnySimulator::new(kind, airframe, wind, dt, seed)?,
+        guard(|| {
+            let kind: ModelKind = model.parse()?;
+            let airframe = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+            let wind = wind.map_or_else(Wind::calm, |w| w.inner);
+            let seed = seed.unwrap_or_else(rand::random);
+            Ok(PySimulator {
+                inner: AnySimulator::new(kind, airframe, wind, dt, seed)?,
+            })
         })
     }
 
     #[pyo3(signature = (state, seed=None))]
     fn reset(&mut self, state: BTreeMap<String, f64>, seed: Option<u64>) -> PyResult<()> {
-        Ok(self.inner.reset(&state, seed)?)
+        guard(|| Ok(self.inner.reset(&state, seed)?))
     }
 
     fn step(&mut self, controls: BTreeMap<String, f64>) -> PyResult<()> {
-        Ok(self.inner.step(&controls)?)
+        guard(|| Ok(self.inner.step(&controls)?))
     }
 
     #[getter]
@@ -238,12 +294,14 @@ fn dryden_gusts<'py>(
     seed: u64,
     model: &str,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (level, model): (Turbulence, GustModel) = (turbulence.parse()?, model.parse()?);
-    let series = py.detach(|| wind::gust_series(level, model, va, altitude, duration, dt, seed))?;
-    let n = series.len();
-    let flat: Vec<f64> = series.into_iter().flatten().collect();
-    let array = Array2::from_shape_vec((n, 3), flat).expect("n rows of 3 values");
-    Ok(array.into_pyarray(py))
+    guard(|| {
+        let (level, model): (Turbulence, GustModel) = (turbulence.parse()?, model.parse()?);
+        let series = py.detach(|| wind::gust_series(level, model, va, altitude, duration, dt, seed))?;
+        let n = series.len();
+        let flat: Vec<f64> = series.into_iter().flatten().collect();
+        let array = Array2::from_shape_vec((n, 3), flat).expect("n rows of 3 values");
+        Ok(array.into_pyarray(py))
+    })
 }
 
 /// The σ (m/s) and scale lengths (m) of the Dryden model at an altitude.
@@ -255,22 +313,24 @@ fn dryden_parameters<'py>(
     altitude: f64,
     model: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let p = wind::gust_params(
-        turbulence.parse()?,
-        model.parse()?,
-        crate::error::require_finite("altitude", altitude)?,
-    );
-    to_dict(
-        py,
-        &[
-            ("sigma_u", p.sigma_u),
-            ("sigma_v", p.sigma_v),
-            ("sigma_w", p.sigma_w),
-            ("l_u", p.l_u),
-            ("l_v", p.l_v),
-            ("l_w", p.l_w),
-        ],
-    )
+    guard(|| {
+        let p = wind::gust_params(
+            turbulence.parse()?,
+            model.parse()?,
+            crate::error::require_finite("altitude", altitude)?,
+        );
+        to_dict(
+            py,
+            &[
+                ("sigma_u", p.sigma_u),
+                ("sigma_v", p.sigma_v),
+                ("sigma_w", p.sigma_w),
+                ("l_u", p.l_u),
+                ("l_v", p.l_v),
+                ("l_w", p.l_w),
+            ],
+        )
+    })
 }
 
 fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
@@ -343,15 +403,17 @@ fn trim_py(
     model: &str,
     airframe: Option<PyAirframe>,
 ) -> PyResult<PyTrim> {
-    let kind: ModelKind = model.parse()?;
-    let airframe = airframe.map_or_else(Airframe::zagi, |a| a.inner);
-    let target = TrimTarget { va, gamma, radius };
-    let inner = py.detach(|| trim_model(kind, &airframe, &target))?;
-    Ok(PyTrim {
-        inner,
-        airframe,
-        target,
-        model: kind.name(),
+    guard(|| {
+        let kind: ModelKind = model.parse()?;
+        let airframe = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+        let target = TrimTarget { va, gamma, radius };
+        let inner = py.detach(|| trim_model(kind, &airframe, &target))?;
+        Ok(PyTrim {
+            inner,
+            airframe,
+            target,
+            model: kind.name(),
+        })
     })
 }
 
@@ -448,7 +510,7 @@ impl PyLinearization {
 /// Linearizes the 6-DoF model about a 6-DoF trim.
 #[pyfunction(name = "linearize")]
 fn linearize_trim(trim: &PyTrim) -> PyResult<PyLinearization> {
-    match &trim.inner {
+    guard(|| match &trim.inner {
         ModelTrim::SixDof(t) => {
             let model = SixDof::new(trim.airframe.clone());
             Ok(PyLinearization {
@@ -456,7 +518,7 @@ fn linearize_trim(trim: &PyTrim) -> PyResult<PyLinearization> {
             })
         }
         _ => Err(Error::invalid("trim", format!("linearize needs a six_dof trim, got {}", trim.model)).into()),
-    }
+    })
 }
 
 fn to_dmatrix(name: &str, array: &PyReadonlyArray2<'_, f64>) -> Result<DMatrix<f64>, Error> {
@@ -476,10 +538,12 @@ fn riccati<'py>(
     solver: RiccatiSolver,
     matrices: [(&str, PyReadonlyArray2<'py, f64>); 4],
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let [a, b, q, r] = matrices.map(|(name, m)| to_dmatrix(name, &m));
-    let (a, b, q, r) = (a?, b?, q?, r?);
-    let x = py.detach(|| solver(&a, &b, &q, &r))?;
-    Ok(matrix(py, &x))
+    guard(|| {
+        let [a, b, q, r] = matrices.map(|(name, m)| to_dmatrix(name, &m));
+        let (a, b, q, r) = (a?, b?, q?, r?);
+        let x = py.detach(|| solver(&a, &b, &q, &r))?;
+        Ok(matrix(py, &x))
+    })
 }
 
 /// Stabilizing solution X of the continuous algebraic Riccati equation
@@ -530,17 +594,19 @@ fn run_scenario<'py>(
     crosswind: f64,
     seed: u64,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<&'static str>, Vec<&'static str>, String)> {
-    let mut config = ScenarioConfig::new(scenario.parse()?, controller.parse()?);
-    config.turbulence = turbulence.parse()?;
-    config.crosswind = crosswind;
-    config.seed = seed;
-    let run = py.detach(|| scenario::run(&config))?;
-    let values: Vec<f64> = run.samples.iter().flat_map(|s| s.values()).collect();
-    let samples = Array2::from_shape_vec((run.samples.len(), Sample::NAMES.len()), values)
-        .map_err(|e| Error::Numerical(e.to_string()))?;
-    let modes = run.samples.iter().map(|s| s.mode.name()).collect();
-    let summary = serde_json::to_string(&run.summary()).map_err(|e| Error::Numerical(e.to_string()))?;
-    Ok((samples.into_pyarray(py), Sample::NAMES.to_vec(), modes, summary))
+    guard(|| {
+        let mut config = ScenarioConfig::new(scenario.parse()?, controller.parse()?);
+        config.turbulence = turbulence.parse()?;
+        config.crosswind = crosswind;
+        config.seed = seed;
+        let run = py.detach(|| scenario::run(&config))?;
+        let values: Vec<f64> = run.samples.iter().flat_map(|s| s.values()).collect();
+        let samples = Array2::from_shape_vec((run.samples.len(), Sample::NAMES.len()), values)
+            .map_err(|e| Error::Numerical(e.to_string()))?;
+        let modes = run.samples.iter().map(|s| s.mode.name()).collect();
+        let summary = serde_json::to_string(&run.summary()).map_err(|e| Error::Numerical(e.to_string()))?;
+        Ok((samples.into_pyarray(py), Sample::NAMES.to_vec(), modes, summary))
+    })
 }
 
 /// The PID or LQR autopilot with landing guidance, acting on `ZagiLanding-v0` observations.
@@ -553,8 +619,10 @@ pub struct PyReferencePolicy {
 impl PyReferencePolicy {
     #[new]
     fn new(controller: &str, config: &PyLandingTaskConfig) -> PyResult<Self> {
-        let inner = crate::task::policy::ReferencePolicy::new(controller.parse()?, &config.inner)?;
-        Ok(PyReferencePolicy { inner })
+        guard(|| {
+            let inner = crate::task::policy::ReferencePolicy::new(controller.parse()?, &config.inner)?;
+            Ok(PyReferencePolicy { inner })
+        })
     }
 
     fn reset(&mut self) {
@@ -566,11 +634,13 @@ impl PyReferencePolicy {
         py: Python<'py>,
         observation: numpy::PyReadonlyArray1<'py, f32>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f32>>> {
-        let obs = observation
-            .as_slice()
-            .map_err(|_| Error::invalid("observation", "must be contiguous"))?;
-        let action = self.inner.act(obs)?;
-        Ok(action.map(|a| a as f32).to_vec().into_pyarray(py))
+        guard(|| {
+            let obs = observation
+                .as_slice()
+                .map_err(|_| Error::invalid("observation", "must be contiguous"))?;
+            let action = self.inner.act(obs)?;
+            Ok(action.map(|a| a as f32).to_vec().into_pyarray(py))
+        })
     }
 }
 
@@ -591,6 +661,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_care, m)?)?;
     m.add_function(wrap_pyfunction!(solve_dare, m)?)?;
     m.add_function(wrap_pyfunction!(run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(_provoke_panic, m)?)?;
     m.add_class::<PyReferencePolicy>()?;
     m.add(
         "SCENARIOS",
@@ -646,31 +717,46 @@ impl PyLandingTaskConfig {
         substeps: Option<usize>,
         airframe: Option<PyAirframe>,
     ) -> PyResult<Self> {
-        let gust_model = gust_model
-            .map(|g| {
-                g.parse::<GustModel>()
-                    .map_err(|e| Error::invalid("gust_model", e.to_string()))
-            })
-            .transpose()?;
-        let inner = TaskOptions {
-            airframe: airframe.map(|a| a.inner),
-            turbulence: turbulence.map(str::parse).transpose()?,
-            gust_model,
-            wind_speed,
-            wind_direction,
-            glide_slope,
-            approach_speed,
-            dispersion,
-            start_distance,
-            control_rate,
-            substeps,
-        }
-        .build()?;
-        Ok(PyLandingTaskConfig { inner })
+        guard(|| {
+            let gust_model = gust_model
+                .map(|g| {
+                    g.parse::<GustModel>()
+                        .map_err(|e| Error::invalid("gust_model", e.to_string()))
+                })
+                .transpose()?;
+            let inner = TaskOptions {
+                airframe: airframe.map(|a| a.inner),
+                turbulence: turbulence.map(str::parse).transpose()?,
+                gust_model,
+                wind_speed,
+                wind_direction,
+                glide_slope,
+                approach_speed,
+                dispersion,
+                start_distance,
+                control_rate,
+                substeps,
+            }
+            .build()?;
+            Ok(PyLandingTaskConfig { inner })
+        })
     }
 
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         task_config_dict(py, &self.inner)
+    }
+
+    /// Pickle and copy support: the constructor's keyword arguments.
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<((), Bound<'py, PyDict>)> {
+        Ok(((), self.to_dict(py)?))
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+
+    fn __repr__(&self) -> String {
+        format!("LandingTaskConfig({:?})", self.inner)
     }
 }
 
@@ -757,15 +843,17 @@ pub struct PyLandingTask {
 impl PyLandingTask {
     #[new]
     fn new(py: Python<'_>, config: &PyLandingTaskConfig) -> PyResult<Self> {
-        let config = config.inner.clone();
-        Ok(PyLandingTask {
-            inner: py.detach(|| LandingTask::new(config))?,
+        guard(|| {
+            let config = config.inner.clone();
+            Ok(PyLandingTask {
+                inner: py.detach(|| LandingTask::new(config))?,
+            })
         })
     }
 
     /// Starts an episode from `seed`, writing the first observation into `observation`.
     fn reset(&mut self, seed: u64, mut observation: PyReadwriteArray1<'_, f32>) -> PyResult<()> {
-        Ok(self.inner.reset(seed, observation.as_slice_mut()?)?)
+        guard(|| Ok(self.inner.reset(seed, observation.as_slice_mut()?)?))
     }
 
     /// One control step (no GIL release: it takes about as long as a thread switch).
@@ -774,9 +862,11 @@ impl PyLandingTask {
         action: PyReadonlyArray1<'_, f64>,
         mut observation: PyReadwriteArray1<'_, f32>,
     ) -> PyResult<(f64, bool)> {
-        let action = action::check_action(action.as_slice()?)?;
-        let r = self.inner.step(&action, observation.as_slice_mut()?)?;
-        Ok((r.reward, r.terminated))
+        guard(|| {
+            let action = action::check_action(action.as_slice()?)?;
+            let r = self.inner.step(&action, observation.as_slice_mut()?)?;
+            Ok((r.reward, r.terminated))
+        })
     }
 
     fn end_record(&self) -> Option<EndRecord> {
@@ -838,9 +928,11 @@ impl PyLandingBatch {
         autoreset: &str,
         threads: usize,
     ) -> PyResult<Self> {
-        let (config, mode) = (config.inner.clone(), autoreset.parse::<AutoReset>()?);
-        Ok(PyLandingBatch {
-            inner: py.detach(|| Batch::new(config, num_envs, max_episode_steps, mode, threads))?,
+        guard(|| {
+            let (config, mode) = (config.inner.clone(), autoreset.parse::<AutoReset>()?);
+            Ok(PyLandingBatch {
+                inner: py.detach(|| Batch::new(config, num_envs, max_episode_steps, mode, threads))?,
+            })
         })
     }
 
@@ -853,9 +945,11 @@ impl PyLandingBatch {
         mut wind: PyReadwriteArray2<'_, f64>,
         mask: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
-        let (seeds, obs, wind) = (seeds.as_slice()?, observations.as_slice_mut()?, wind.as_slice_mut()?);
-        let mask = mask.as_ref().map(|m| m.as_slice()).transpose()?;
-        Ok(py.detach(|| self.inner.reset(seeds, mask, obs, wind))?)
+        guard(|| {
+            let (seeds, obs, wind) = (seeds.as_slice()?, observations.as_slice_mut()?, wind.as_slice_mut()?);
+            let mask = mask.as_ref().map(|m| m.as_slice()).transpose()?;
+            Ok(py.detach(|| self.inner.reset(seeds, mask, obs, wind))?)
+        })
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -874,30 +968,34 @@ impl PyLandingBatch {
         mut info: PyReadwriteArray2<'_, f64>,
         mut reset_wind: PyReadwriteArray2<'_, f64>,
     ) -> PyResult<()> {
-        let buffers = StepBuffers {
-            actions: actions.as_slice()?,
-            seeds: seeds.as_slice()?,
-            observations: observations.as_slice_mut()?,
-            rewards: rewards.as_slice_mut()?,
-            terminated: terminated.as_slice_mut()?,
-            truncated: truncated.as_slice_mut()?,
-            reset: reset.as_slice_mut()?,
-            final_observations: final_observations.as_slice_mut()?,
-            codes: codes.as_slice_mut()?,
-            info: info.as_slice_mut()?,
-            reset_wind: reset_wind.as_slice_mut()?,
-        };
-        let inner = &mut self.inner;
-        Ok(py.detach(|| inner.step(buffers))?)
+        guard(|| {
+            let buffers = StepBuffers {
+                actions: actions.as_slice()?,
+                seeds: seeds.as_slice()?,
+                observations: observations.as_slice_mut()?,
+                rewards: rewards.as_slice_mut()?,
+                terminated: terminated.as_slice_mut()?,
+                truncated: truncated.as_slice_mut()?,
+                reset: reset.as_slice_mut()?,
+                final_observations: final_observations.as_slice_mut()?,
+                codes: codes.as_slice_mut()?,
+                info: info.as_slice_mut()?,
+                reset_wind: reset_wind.as_slice_mut()?,
+            };
+            let inner = &mut self.inner;
+            Ok(py.detach(|| inner.step(buffers))?)
+        })
     }
 
     fn end_record(&self, index: usize) -> PyResult<Option<EndRecord>> {
-        let task = self
-            .inner
-            .tasks()
-            .get(index)
-            .ok_or_else(|| Error::invalid("index", "out of range"))?;
-        Ok(end_record(task))
+        guard(|| {
+            let task = self
+                .inner
+                .tasks()
+                .get(index)
+                .ok_or_else(|| Error::invalid("index", "out of range"))?;
+            Ok(end_record(task))
+        })
     }
 
     #[getter]
@@ -919,45 +1017,50 @@ fn decode_observation<'py>(
     observation: PyReadonlyArray1<'py, f32>,
     time: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let f = observation::decode_observation(observation.as_slice()?, time)?;
-    let pairs: Vec<(&str, f64)> = crate::control::Flight::NAMES
-        .iter()
-        .copied()
-        .zip(f.to_values())
-        .collect();
-    to_dict(py, &pairs)
+    guard(|| {
+        let f = observation::decode_observation(observation.as_slice()?, time)?;
+        let pairs: Vec<(&str, f64)> = crate::control::Flight::NAMES
+            .iter()
+            .copied()
+            .zip(f.to_values())
+            .collect();
+        to_dict(py, &pairs)
+    })
 }
 
-/// Physical controls (delta_e, delta_a in rad, delta_t) of a normalized action.
+/// Physical controls (delta_e, delta_a in rad, delta_t) of a normalized action (three
+/// finite values, any sequence; clipped to [-1, 1]).
 #[pyfunction]
 #[pyo3(signature = (action, airframe=None))]
-fn action_to_controls(action: (f64, f64, f64), airframe: Option<PyAirframe>) -> (f64, f64, f64) {
-    let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
-    let u = action::action_to_controls(&[action.0, action.1, action.2], &af);
-    (u.delta_e, u.delta_a, u.delta_t)
+fn action_to_controls(action: Vec<f64>, airframe: Option<PyAirframe>) -> PyResult<(f64, f64, f64)> {
+    guard(|| {
+        let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+        let u = action::action_to_controls(&action::check_action(&action)?, &af);
+        Ok((u.delta_e, u.delta_a, u.delta_t))
+    })
 }
 
-/// The normalized action of physical controls (delta_e, delta_a in rad, delta_t).
+/// The normalized action of physical controls (delta_e, delta_a in rad, delta_t; three
+/// finite values, any sequence).
 #[pyfunction]
 #[pyo3(signature = (controls, airframe=None))]
-fn controls_to_action(controls: (f64, f64, f64), airframe: Option<PyAirframe>) -> (f64, f64, f64) {
-    let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
-    let u = crate::dynamics::models::six_dof::Controls {
-        delta_e: controls.0,
-        delta_a: controls.1,
-        delta_t: controls.2,
-    };
-    let a = action::controls_to_action(&u, &af);
-    (a[0], a[1], a[2])
+fn controls_to_action(controls: Vec<f64>, airframe: Option<PyAirframe>) -> PyResult<(f64, f64, f64)> {
+    guard(|| {
+        let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+        let a = action::controls_to_action(&action::check_controls(&controls)?, &af);
+        Ok((a[0], a[1], a[2]))
+    })
 }
 
 /// The steepest glide slope (rad) that the airframe trims at airspeed `va` (None if none).
 #[pyfunction]
 #[pyo3(signature = (va, airframe=None))]
 fn steepest_glide_slope(py: Python<'_>, va: f64, airframe: Option<PyAirframe>) -> PyResult<Option<f64>> {
-    let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
-    af.validate()?;
-    Ok(py.detach(|| config::steepest_glide_slope(&SixDof::new(af), va)))
+    guard(|| {
+        let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
+        af.validate()?;
+        Ok(py.detach(|| config::steepest_glide_slope(&SixDof::new(af), va)))
+    })
 }
 
 /// Registers the landing-environment classes, functions and layout constants.

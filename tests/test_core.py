@@ -39,7 +39,8 @@ def test_airframe_toml_round_trip(tmp_path):
         ({"jx": -0.1}, "airframe.jx"),
         ({"wing_area": math.nan}, "airframe.wing_area"),
         ({"c_l_alpha": math.inf}, "airframe.c_l_alpha"),
-        ({"jxz": 0.3}, "airframe.jxz"),
+        ({"jxz": 0.3}, r"airframe\.jx/jz/jxz.*jxz = 0\.3"),
+        ({"jx": 1e-12}, r"airframe\.jx/jz/jxz.*jx = 1e-12"),
         ({"span_typo": 1.0}, "airframe.span_typo"),
         ({"mass": "heavy"}, "airframe"),
     ],
@@ -79,6 +80,7 @@ def test_unknown_names_are_value_errors():
 
 def test_bad_controls_and_states_are_value_errors():
     sim = zagi.Simulator(seed=0)
+    sim.reset(LEVEL_STATE)
     with pytest.raises(ValueError, match="controls.delta_t"):
         sim.step({"delta_e": 0.0, "delta_a": 0.0, "delta_t": math.nan})
     with pytest.raises(ValueError, match="controls.delta_a"):

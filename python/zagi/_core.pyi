@@ -4,7 +4,7 @@ Frames: NED inertial (altitude h = -pd), body forward-right-down. Units: SI, rad
 """
 
 from os import PathLike
-from typing import Any, Mapping, TypedDict, final
+from typing import Any, Mapping, Sequence, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -24,6 +24,7 @@ __all__ = [
     "linearize",
     "ReferencePolicy",
     "run_scenario",
+    "_provoke_panic",
     "CONTROLLERS",
     "SCENARIOS",
     "solve_care",
@@ -71,6 +72,8 @@ class Airframe:
     deflection_drag="absolute")``; unknown names or invalid values raise ``ValueError``
     naming the field.
     """
+    def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Pickle and copy support: the constructor's arguments."""
 
     def __new__(cls, **fields: float | str) -> Self: ...
     @staticmethod
@@ -93,6 +96,8 @@ class Wind:
     (low-altitude MIL-F-8785C, sigma and L shrinking near the ground; the default) or
     "beard" (Beard & McLain Table 4.1).
     """
+    def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Pickle and copy support: the constructor's arguments."""
 
     def __new__(
         cls,
@@ -257,7 +262,7 @@ def solve_dare(
 ) -> npt.NDArray[np.float64]:
     """Stabilizing X of X = A'XA - A'XB(R + B'XB)^-1 B'XA + Q (solved in Rust)."""
 
-# ---- landing environment (rust/landing.rs, rust/batch.rs; wrapped by zagi.env, zagi.vector) ----
+# ---- landing environment (rust/task/episode.rs, rust/task/batch.rs; wrapped by zagi.env, zagi.vector) ----
 
 OBSERVATION_FIELDS: tuple[tuple[str, float, float, float, float, str], ...]
 """The observation layout: (name, offset, scale, low, high, description) per field; the
@@ -331,6 +336,8 @@ class LandingTaskConfig:
     (light turbulence, wind 0-4 m/s from anywhere, 4 deg glide slope at 13 m/s, dispersion
     1, 300 m out, 50 Hz with RK4 sub-steps at 100 Hz). Bad values raise ``ValueError``
     naming the argument."""
+    def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Pickle and copy support: the constructor's arguments."""
 
     def __new__(
         cls,
@@ -418,7 +425,7 @@ class LandingBatch:
         info: npt.NDArray[np.float64],
         reset_wind: npt.NDArray[np.float64],
     ) -> None:
-        """One step of every env, writing every buffer in place (see rust/batch.rs)."""
+        """One step of every env, writing every buffer in place (see rust/task/batch.rs)."""
     def end_record(self, index: int) -> tuple[str, str, bool, bool, bool, list[float], list[float]] | None: ...
     @property
     def num_envs(self) -> int: ...
@@ -430,14 +437,19 @@ def decode_observation(observation: npt.NDArray[np.float32], time: float = 0.0) 
     """The measured flight (FLIGHT_NAMES, SI units, radians) that an observation encodes."""
 
 def action_to_controls(
-    action: tuple[float, float, float], airframe: Airframe | None = None
+    action: Sequence[float] | npt.NDArray[Any], airframe: Airframe | None = None
 ) -> tuple[float, float, float]:
-    """(delta_e, delta_a, delta_t) of a normalized action (clipped to [-1, 1])."""
+    """(delta_e, delta_a, delta_t) of a normalized action: three finite values (else
+    ``ValueError`` naming ``action.<name>``), clipped to [-1, 1]."""
 
 def controls_to_action(
-    controls: tuple[float, float, float], airframe: Airframe | None = None
+    controls: Sequence[float] | npt.NDArray[Any], airframe: Airframe | None = None
 ) -> tuple[float, float, float]:
-    """The normalized action of (delta_e, delta_a, delta_t) (clipped to [-1, 1])."""
+    """The normalized action of (delta_e, delta_a, delta_t): three finite values (else
+    ``ValueError`` naming ``controls.<name>``), clipped to [-1, 1]."""
+
+def _provoke_panic(message: str) -> None:
+    """Panics inside the boundary's guard: raises ``ZagiError`` (for the tests)."""
 
 def steepest_glide_slope(va: float, airframe: Airframe | None = None) -> float | None:
     """The steepest glide slope (rad) with a steady trimmed descent at ``va`` m/s."""

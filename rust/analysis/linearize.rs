@@ -82,7 +82,7 @@ pub fn linearize(model: &SixDof, trim: &SixDofTrim) -> Linearization {
     linearize_unchecked(model, trim, DEFAULT_STEP_SCALE)
 }
 
-/// Linearizes with the relative step `scale` (see [`step_size`]); errors unless `scale` is
+/// Linearizes with the relative step `scale` (see [`step_size`](crate::analysis::numerics::step_size)); errors unless `scale` is
 /// finite and positive.
 pub fn linearize_with_step(model: &SixDof, trim: &SixDofTrim, scale: f64) -> Result<Linearization> {
     if !(scale.is_finite() && scale > 0.0) {

@@ -231,7 +231,7 @@ impl Default for LqrDesign {
 
 /// The lateral LQR law with integral action on the course (module docs), shared by both
 /// autopilots: the book's lateral successive loop closure is unstable on this airframe
-/// (see [`PidAutopilot`]).
+/// (see [`PidAutopilot`](crate::control::pid_autopilot::PidAutopilot)).
 #[derive(Debug, Clone)]
 pub struct LateralLqr {
     /// Gain row K (1×6): course tracking.

@@ -314,11 +314,16 @@ impl Airframe {
         // The inertia tensor [[jx, 0, -jxz], [0, jy, 0], [-jxz, 0, jz]] is positive
         // definite iff its diagonal is positive (checked above) and jx jz > jxz².
         if self.jx * self.jz - self.jxz * self.jxz <= 0.0 {
+            // Any of the three can be the culprit: name them all, with their values.
             return Err(Error::invalid(
-                "airframe.jxz",
+                "airframe.jx/jz/jxz",
                 format!(
-                    "inertia tensor is not positive definite: jx*jz - jxz^2 = {} <= 0",
-                    self.jx * self.jz - self.jxz * self.jxz
+                    "the inertia tensor is not positive definite: jx*jz = {:e} must exceed jxz^2 = {:e} (jx = {:?}, jz = {:?}, jxz = {:?})",
+                    self.jx * self.jz,
+                    self.jxz * self.jxz,
+                    self.jx,
+                    self.jz,
+                    self.jxz
                 ),
             ));
         }
@@ -463,7 +468,7 @@ mod tests {
             jxz: 0.2,
             ..Airframe::zagi()
         };
-        assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.jxz");
+        assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.jx/jz/jxz");
     }
 
     #[test]

@@ -200,9 +200,17 @@ pub fn to_named<S: StateVector>(x: &S) -> Vec<(&'static str, f64)> {
     S::NAMES.iter().copied().zip(x.to_vec()).collect()
 }
 
-/// A simulator of any of the four models, driven by named values (the Python binding's view).
+/// A simulator of any of the four models, driven by named values (the Python binding's
+/// view). It must be [`AnySimulator::reset`] to a state before it steps.
 #[derive(Debug, Clone)]
-pub enum AnySimulator {
+pub struct AnySimulator {
+    model: ModelSimulator,
+    started: bool,
+}
+
+/// The simulator of one model kind.
+#[derive(Debug, Clone)]
+enum ModelSimulator {
     /// 6-DoF.
     SixDof(Simulator<SixDof>),
     /// 2D point mass.
@@ -217,21 +225,21 @@ pub enum AnySimulator {
 macro_rules! each {
     ($self:expr, $sim:ident => $body:expr) => {
         match $self {
-            AnySimulator::SixDof($sim) => $body,
-            AnySimulator::PointMass2d($sim) => $body,
-            AnySimulator::Coordinated2d($sim) => $body,
-            AnySimulator::PointMass3d($sim) => $body,
+            ModelSimulator::SixDof($sim) => $body,
+            ModelSimulator::PointMass2d($sim) => $body,
+            ModelSimulator::Coordinated2d($sim) => $body,
+            ModelSimulator::PointMass3d($sim) => $body,
         }
     };
 }
 
 impl AnySimulator {
-    /// A simulator of `kind` at its default state (level, 12 m/s north at 100 m where
-    /// altitude applies); the airframe is validated.
+    /// A simulator of `kind` (holding a placeholder state — level, 12 m/s north at 100 m
+    /// where altitude applies — until the first reset); the airframe is validated.
     pub fn new(kind: ModelKind, airframe: Airframe, wind: Wind, dt: f64, seed: u64) -> Result<Self> {
         airframe.validate()?;
         let v0 = 12.0;
-        Ok(match kind {
+        let model = match kind {
             ModelKind::SixDof => {
                 let x0 = six_dof::State {
                     pn: 0.0,
@@ -248,7 +256,7 @@ impl AnySimulator {
                     q: 0.0,
                     r: 0.0,
                 };
-                AnySimulator::SixDof(Simulator::new(SixDof::new(airframe), x0, wind, dt, seed)?)
+                ModelSimulator::SixDof(Simulator::new(SixDof::new(airframe), x0, wind, dt, seed)?)
             }
             ModelKind::PointMass2d => {
                 let x0 = point_mass_2d::State {
@@ -257,7 +265,7 @@ impl AnySimulator {
                     v: v0,
                     psi: 0.0,
                 };
-                AnySimulator::PointMass2d(Simulator::new(PointMass2d, x0, wind, dt, seed)?)
+                ModelSimulator::PointMass2d(Simulator::new(PointMass2d, x0, wind, dt, seed)?)
             }
             ModelKind::Coordinated2d => {
                 let x0 = coordinated_2d::State {
@@ -270,7 +278,7 @@ impl AnySimulator {
                 let model = Coordinated2d {
                     gravity: airframe.gravity,
                 };
-                AnySimulator::Coordinated2d(Simulator::new(model, x0, wind, dt, seed)?)
+                ModelSimulator::Coordinated2d(Simulator::new(model, x0, wind, dt, seed)?)
             }
             ModelKind::PointMass3d => {
                 let x0 = point_mass_3d::State {
@@ -282,9 +290,10 @@ impl AnySimulator {
                     psi: 0.0,
                     v: v0,
                 };
-                AnySimulator::PointMass3d(Simulator::new(PointMass3d { airframe }, x0, wind, dt, seed)?)
+                ModelSimulator::PointMass3d(Simulator::new(PointMass3d { airframe }, x0, wind, dt, seed)?)
             }
-        })
+        };
+        Ok(AnySimulator { model, started: false })
     }
 
     /// Names of the state fields.
@@ -292,7 +301,7 @@ impl AnySimulator {
         fn names<M: Model>(_: &Simulator<M>) -> &'static [&'static str] {
             M::State::NAMES
         }
-        each!(self, s => names(s))
+        each!(&self.model, s => names(s))
     }
 
     /// Names of the control fields.
@@ -300,19 +309,25 @@ impl AnySimulator {
         fn names<M: Model>(_: &Simulator<M>) -> &'static [&'static str] {
             M::Controls::NAMES
         }
-        each!(self, s => names(s))
+        each!(&self.model, s => names(s))
     }
 
     /// The state as `name → value` pairs.
     pub fn state(&self) -> Vec<(&'static str, f64)> {
-        each!(self, s => to_named(s.state()))
+        each!(&self.model, s => to_named(s.state()))
     }
 
     /// Resets to a named state. The 6-DoF model also accepts `phi`, `theta`, `psi` in
     /// place of the quaternion `e0`…`e3`.
     pub fn reset(&mut self, values: &BTreeMap<String, f64>, seed: Option<u64>) -> Result<()> {
-        match self {
-            AnySimulator::SixDof(s) => {
+        self.reset_model(values, seed)?;
+        self.started = true;
+        Ok(())
+    }
+
+    fn reset_model(&mut self, values: &BTreeMap<String, f64>, seed: Option<u64>) -> Result<()> {
+        match &mut self.model {
+            ModelSimulator::SixDof(s) => {
                 let euler = ["phi", "theta", "psi"];
                 let state = if euler.iter().any(|k| values.contains_key(*k)) {
                     let mut v = values.clone();
@@ -336,27 +351,31 @@ impl AnySimulator {
                 };
                 s.reset(state, seed)
             }
-            AnySimulator::PointMass2d(s) => s.reset(from_named("state", values)?, seed),
-            AnySimulator::Coordinated2d(s) => s.reset(from_named("state", values)?, seed),
-            AnySimulator::PointMass3d(s) => s.reset(from_named("state", values)?, seed),
+            ModelSimulator::PointMass2d(s) => s.reset(from_named("state", values)?, seed),
+            ModelSimulator::Coordinated2d(s) => s.reset(from_named("state", values)?, seed),
+            ModelSimulator::PointMass3d(s) => s.reset(from_named("state", values)?, seed),
         }
     }
 
     /// One step with named controls (every control required).
+    /// Errors with [`Error::ResetNeeded`] before the first [`AnySimulator::reset`].
     pub fn step(&mut self, controls: &BTreeMap<String, f64>) -> Result<()> {
-        each!(self, s => { let u = from_named("controls", controls)?; s.step(&u).map(|_| ()) })
+        if !self.started {
+            return Err(Error::ResetNeeded("call reset(state) before step()".into()));
+        }
+        each!(&mut self.model, s => { let u = from_named("controls", controls)?; s.step(&u).map(|_| ()) })
     }
 
     /// Simulated time since the last reset, s.
     pub fn time(&self) -> f64 {
-        each!(self, s => s.time())
+        each!(&self.model, s => s.time())
     }
 
     /// Derived outputs of the 6-DoF state: airspeed, α, β, Euler angles, altitude, and the
     /// current gust (u, v, w) in body axes. Empty for the other models.
     pub fn outputs(&self) -> Vec<(&'static str, f64)> {
-        match self {
-            AnySimulator::SixDof(s) => {
+        match &self.model {
+            ModelSimulator::SixDof(s) => {
                 let x = s.state();
                 let ad = s.model.air_data(x, s.air());
                 let (phi, theta, psi) = x.euler();
@@ -468,8 +487,11 @@ mod tests {
 
     /// Final 6-DoF state after 4 s of a rolling, pitching manoeuvre at step `dt`.
     fn manoeuvre(dt: f64) -> six_dof::State {
-        let mut sim = match AnySimulator::new(ModelKind::SixDof, Airframe::zagi(), Wind::calm(), dt, 0).unwrap() {
-            AnySimulator::SixDof(s) => s,
+        let mut sim = match AnySimulator::new(ModelKind::SixDof, Airframe::zagi(), Wind::calm(), dt, 0)
+            .unwrap()
+            .model
+        {
+            ModelSimulator::SixDof(s) => s,
             _ => unreachable!(),
         };
         let u = six_dof::Controls {
@@ -500,6 +522,11 @@ mod tests {
         assert!((12.0..20.0).contains(&ratio), "errors {e1:e} / {e2:e} = {ratio}");
     }
 
+    /// The simulator's current (placeholder) state as named values.
+    fn start_of(sim: &AnySimulator) -> BTreeMap<String, f64> {
+        sim.state().into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+    }
+
     #[test]
     fn bad_input_is_rejected_with_the_field_named() {
         let field = |e: Error| match e {
@@ -516,6 +543,11 @@ mod tests {
         assert_eq!(field(e), "wind");
 
         let mut sim = AnySimulator::new(ModelKind::SixDof, Airframe::zagi(), Wind::calm(), 0.01, 0).unwrap();
+        let trim = named(&[("delta_e", 0.0), ("delta_a", 0.0), ("delta_t", 0.5)]);
+        assert!(matches!(sim.step(&trim), Err(Error::ResetNeeded(_))));
+        let start = start_of(&sim);
+        sim.reset(&start, None).unwrap();
+        sim.step(&trim).unwrap();
         let e = sim
             .step(&named(&[("delta_e", f64::NAN), ("delta_a", 0.0), ("delta_t", 0.5)]))
             .unwrap_err();
@@ -566,6 +598,7 @@ mod tests {
         let wind = Wind::new(Vector3::new(2.0, -3.0, 0.0), Turbulence::Moderate, GustModel::MilF8785c).unwrap();
         let run = |seed: u64| {
             let mut sim = AnySimulator::new(ModelKind::SixDof, Airframe::zagi(), wind.clone(), 0.01, seed).unwrap();
+            sim.reset(&start_of(&sim), Some(seed)).unwrap();
             let u = named(&[("delta_e", -0.3), ("delta_a", 0.0), ("delta_t", 0.6)]);
             for _ in 0..500 {
                 sim.step(&u).unwrap();

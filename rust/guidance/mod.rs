@@ -6,7 +6,7 @@
 //! - [`touchdown`]: ground-contact detection at the interpolated instant and the touchdown
 //!   verdict of `landing.md` (a pure function the RL environment reuses).
 //!
-//! Everything works in the runway frame of [`Runway`] (x along, y right, h up), on the
+//! Everything works in the runway frame of [`Runway`](crate::control::flight::Runway) (x along, y right, h up), on the
 //! measured [`crate::control::Flight`], and returns [`crate::control::commands::Commands`].
 
 pub mod landing;

@@ -249,7 +249,7 @@ impl Criteria {
         }
     }
 
-    /// landing.md's limits with the stall speed of `airframe` ([`stall_speed`]).
+    /// landing.md's limits with the stall speed of `airframe` ([`stall_speed`](crate::dynamics::aero::stall_speed)).
     pub fn for_airframe(airframe: &Airframe) -> Criteria {
         Criteria::new(crate::dynamics::aero::stall_speed(airframe))
     }

@@ -34,6 +34,30 @@ pub fn check_action(action: &[f64]) -> Result<[f64; ACTION_SIZE]> {
     Ok([action[0], action[1], action[2]])
 }
 
+/// Checks physical controls `[δe, δa, δt]` (rad, rad, throttle): three finite values;
+/// errors name the component (`controls.delta_e`, ...).
+pub fn check_controls(controls: &[f64]) -> Result<Controls> {
+    if controls.len() != ACTION_SIZE {
+        return Err(Error::invalid(
+            "controls",
+            format!("expected {ACTION_SIZE} values, got {}", controls.len()),
+        ));
+    }
+    for (v, name) in controls.iter().zip(ACTION_NAMES) {
+        if !v.is_finite() {
+            return Err(Error::invalid(
+                format!("controls.{name}"),
+                format!("must be finite, got {v}"),
+            ));
+        }
+    }
+    Ok(Controls {
+        delta_e: controls[0],
+        delta_a: controls[1],
+        delta_t: controls[2],
+    })
+}
+
 /// The action as the task applies it: clipped to [−1, 1], then rounded to `f32` (the
 /// action space's dtype), so that an action given in either precision acts the same.
 pub fn clip_action(action: &[f64; ACTION_SIZE]) -> [f64; ACTION_SIZE] {

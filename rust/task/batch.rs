@@ -75,29 +75,29 @@ impl std::str::FromStr for AutoReset {
 /// The per-step buffers, each with N rows (row length in brackets).
 #[derive(Debug, Default)]
 pub struct StepBuffers<'a> {
-    /// Normalized actions [3] (clipped, then rounded to `f32`, by the task).
+    /// Normalized actions \[3\] (clipped, then rounded to `f32`, by the task).
     pub actions: &'a [f64],
-    /// Seeds for envs reset during this step [1].
+    /// Seeds for envs reset during this step \[1\].
     pub seeds: &'a [u64],
     /// Observations [`OBSERVATION_SIZE`].
     pub observations: &'a mut [f32],
-    /// Rewards [1].
+    /// Rewards \[1\].
     pub rewards: &'a mut [f64],
-    /// Terminated flags [1].
+    /// Terminated flags \[1\].
     pub terminated: &'a mut [bool],
-    /// Truncated flags [1].
+    /// Truncated flags \[1\].
     pub truncated: &'a mut [bool],
-    /// Whether the env was reset during this step [1].
+    /// Whether the env was reset during this step \[1\].
     pub reset: &'a mut [bool],
     /// Same-step mode: the observation an env ended with [`OBSERVATION_SIZE`].
     pub final_observations: &'a mut [f32],
-    /// For envs that ended: outcome code and reason code [2]
+    /// For envs that ended: outcome code and reason code \[2\]
     /// ([`crate::task::outcome::Outcome::code`], [`crate::task::outcome::Reason::code`];
     /// a truncation in the air has outcome 255).
     pub codes: &'a mut [u8],
     /// For envs that ended: [`END_FIGURES`] then the episode's [`WIND_FIGURES`] [`INFO_SIZE`].
     pub info: &'a mut [f64],
-    /// For envs reset during this step: the new episode's [`WIND_FIGURES`] [6].
+    /// For envs reset during this step: the new episode's [`WIND_FIGURES`] \[6\].
     pub reset_wind: &'a mut [f64],
 }
 

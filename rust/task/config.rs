@@ -53,7 +53,7 @@ pub struct TaskConfig {
     pub glide_slope: f64,
     /// Approach airspeed, m/s.
     pub approach_speed: f64,
-    /// Scale of the start dispersion ([`DISPERSION`]); 0 starts on the trim, on the path.
+    /// Scale of the start dispersion ([`DISPERSION`](crate::task::start::DISPERSION)); 0 starts on the trim, on the path.
     pub dispersion: f64,
     /// Nominal start distance before the aim point, m.
     pub start_distance: f64,
@@ -138,7 +138,7 @@ pub fn default_substeps(control_rate: f64) -> usize {
 }
 
 impl TaskConfig {
-    /// Checks every field except the trim (see [`LandingTask::new`]); errors name the field.
+    /// Checks every field except the trim (see [`LandingTask::new`](crate::task::episode::LandingTask::new)); errors name the field.
     pub fn validate(&self) -> Result<()> {
         self.airframe.validate()?;
         let (lo, hi) = self.wind_speed;

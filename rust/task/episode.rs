@@ -1,7 +1,7 @@
 //! One landing: [`LandingTask`] owns the simulator and the episode's bookkeeping, and
-//! composes the task's pieces ([`config`](crate::task::config), [`start`](crate::task::start),
-//! [`action`](crate::task::action), [`observation`](crate::task::observation),
-//! [`reward`](crate::task::reward), [`outcome`](crate::task::outcome)).
+//! composes the task's pieces ([`crate::task::config`], [`crate::task::start`],
+//! [`crate::task::action`], [`crate::task::observation`], [`crate::task::reward`],
+//! [`crate::task::outcome`]).
 //!
 //! One action is held for `substeps` RK4 steps of 1/(`control_rate` ×
 //! `substeps`) s (default 50 Hz × 2 = 100 Hz). Ground contact is looked for after every

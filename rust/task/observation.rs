@@ -292,11 +292,19 @@ impl Observed {
     }
 
     /// The quantities of a normalized observation (the inverse of [`Observed::encode`] up to
-    /// `f32` rounding and clipping). Fails when `observation` has the wrong length.
+    /// `f32` rounding and clipping). Fails when `observation` has the wrong length or a
+    /// non-finite value (naming it: `observation.<field>`); an encoded observation never has
+    /// one.
     pub fn decode(observation: &[f32]) -> Result<Observed> {
         check_observation_buffer(observation)?;
         let mut v = [0.0; OBSERVATION_SIZE];
         for ((x, o), f) in v.iter_mut().zip(observation).zip(&OBSERVATION_FIELDS) {
+            if !o.is_finite() {
+                return Err(Error::invalid(
+                    format!("observation.{}", f.name),
+                    format!("must be finite, got {o}"),
+                ));
+            }
             *x = f64::from(*o) * f.scale + f.offset;
         }
         Ok(Observed::from_values(v))
@@ -380,5 +388,19 @@ mod tests {
         );
         assert_eq!([o.last_delta_e, o.last_delta_a, o.last_delta_t], [1.0, -1.0, 0.5]);
         assert!(decode_observation(&obs[1..], 0.0).is_err());
+    }
+
+    #[test]
+    fn a_non_finite_observation_is_rejected_by_name() {
+        let field = |obs: &[f32]| match Observed::decode(obs).unwrap_err() {
+            Error::InvalidInput { field, .. } => field,
+            other => panic!("{other}"),
+        };
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        obs[0] = f32::NAN;
+        assert_eq!(field(&obs), "observation.x");
+        obs[0] = 0.0;
+        obs[OBSERVATION_SIZE - 1] = f32::INFINITY;
+        assert_eq!(field(&obs), "observation.last_delta_t");
     }
 }
