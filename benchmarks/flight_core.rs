@@ -47,6 +47,7 @@ fn bench(c: &mut Criterion) {
     let air = AirMass {
         steady_ned: Vector3::new(0.0, 4.0, 0.0),
         gust_body: Vector3::new(0.3, -0.2, 0.1),
+        gust_rates: Vector3::zeros(),
     };
 
     c.bench_function("six_dof_derivative", |b| {

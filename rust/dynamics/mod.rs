@@ -4,6 +4,7 @@
 //! - [`aero`]: aerodynamic coefficients with stall blending, propeller thrust.
 //! - [`models`]: the thesis' four models, each a pure derivative.
 //! - [`wind`]: steady wind and Dryden gusts.
+//! - [`rotational_gusts`]: the Dryden gust gradients felt as rates (p_g, q_g, r_g).
 //! - [`integrate`]: the fixed-step RK4 and the flat-vector view of a state.
 //! - [`simulator`]: the one owner of a flight's mutable state (model, wind, clock).
 //!
@@ -13,5 +14,6 @@ pub mod aero;
 pub mod integrate;
 pub mod models;
 pub mod params;
+pub mod rotational_gusts;
 pub mod simulator;
 pub mod wind;

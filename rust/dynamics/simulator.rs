@@ -1,13 +1,12 @@
 //! The one owner of mutable simulation state: a model, its state, the wind and the clock.
 //!
-//! Each step: update the Dryden gusts with the current airspeed and altitude (they are
-//! then held over the step), saturate the controls, take one RK4 step, restore the
-//! model's invariants, and refuse a non-finite result (the state is left unchanged).
+//! Each step: update the Dryden gusts (and, when the wind has them, the rotational gusts)
+//! with the current airspeed and altitude (they are then held over the step), saturate
+//! the controls, take one RK4 step, restore the model's invariants, and refuse a
+//! non-finite result (the state is left unchanged).
 
 use std::collections::BTreeMap;
 use std::str::FromStr;
-
-use nalgebra::Vector3;
 
 use crate::dynamics::integrate::{rk4_step, StateVector};
 use crate::dynamics::models::coordinated_2d::{self, Coordinated2d};
@@ -16,6 +15,7 @@ use crate::dynamics::models::point_mass_3d::{self, PointMass3d};
 use crate::dynamics::models::six_dof::{self, quaternion_from_euler, SixDof};
 use crate::dynamics::models::{AirMass, Model};
 use crate::dynamics::params::Airframe;
+use crate::dynamics::rotational_gusts::RotationalGusts;
 use crate::dynamics::wind::{DrydenGusts, Wind};
 use crate::error::{require_positive, Error, Result};
 
@@ -27,6 +27,7 @@ pub struct Simulator<M: Model> {
     state: M::State,
     wind: Wind,
     gusts: DrydenGusts,
+    rotational: Option<RotationalGusts>,
     air: AirMass,
     dt: f64,
     time: f64,
@@ -43,15 +44,17 @@ impl<M: Model> Simulator<M> {
             ));
         }
         let gusts = DrydenGusts::new(wind.turbulence, wind.model, seed);
+        let rotational = (M::USES_WIND && wind.rotational).then(|| RotationalGusts::new(model.span(), seed, &gusts));
         let air = AirMass {
             steady_ned: wind.steady_ned,
-            gust_body: Vector3::zeros(),
+            ..AirMass::default()
         };
         let mut sim = Simulator {
             model,
             state: initial,
             wind,
             gusts,
+            rotational,
             air,
             dt,
             time: 0.0,
@@ -68,6 +71,9 @@ impl<M: Model> Simulator<M> {
         }
         if let Some(seed) = seed {
             self.gusts.reseed(seed);
+            if let Some(r) = self.rotational.as_mut() {
+                r.reseed(seed, &self.gusts);
+            }
         }
         self.state = self.model.normalize(&state);
         self.time = 0.0;
@@ -86,6 +92,9 @@ impl<M: Model> Simulator<M> {
         if M::USES_WIND {
             let va = self.model.airspeed(&self.state, &self.air);
             self.air.gust_body = self.gusts.step(va, self.model.altitude(&self.state), self.dt);
+            if let Some(r) = self.rotational.as_mut() {
+                self.air.gust_rates = r.step(&self.gusts, va, self.dt);
+            }
         }
         let air = self.air;
         let model = &self.model;
@@ -403,6 +412,7 @@ mod tests {
     use super::*;
     use crate::dynamics::wind::{GustModel, Turbulence};
     use approx::assert_relative_eq;
+    use nalgebra::Vector3;
 
     fn named(pairs: &[(&str, f64)]) -> BTreeMap<String, f64> {
         pairs.iter().map(|(k, v)| (k.to_string(), *v)).collect()
@@ -607,5 +617,38 @@ mod tests {
         };
         assert_eq!(run(5), run(5));
         assert_ne!(run(5), run(6));
+    }
+
+    /// The rotational gusts draw from a stream of their own: switching them on leaves the
+    /// translational gusts' random numbers as they were (the gusts then differ only through
+    /// the flight, whose airspeed and height set their filters) and changes the flight; a
+    /// seed reproduces it.
+    #[test]
+    fn rotational_gusts_keep_the_translational_stream() {
+        let wind = Wind::new(Vector3::new(0.0, 3.0, 0.0), Turbulence::Light, GustModel::MilF8785c).unwrap();
+        let fly = |wind: Wind| {
+            let mut sim = AnySimulator::new(ModelKind::SixDof, Airframe::zagi(), wind, 0.01, 9).unwrap();
+            sim.reset(&start_of(&sim), Some(9)).unwrap();
+            let u = named(&[("delta_e", -0.3), ("delta_a", 0.0), ("delta_t", 0.6)]);
+            let ModelSimulator::SixDof(_) = &sim.model else {
+                unreachable!()
+            };
+            let mut gusts = Vec::new();
+            for _ in 0..300 {
+                sim.step(&u).unwrap();
+                if let ModelSimulator::SixDof(s) = &sim.model {
+                    gusts.push((s.air().gust_body, s.air().gust_rates));
+                }
+            }
+            (gusts, sim.state().iter().map(|(_, v)| v.to_bits()).collect::<Vec<_>>())
+        };
+        let (plain, plain_end) = fly(wind.clone());
+        let (rotating, rotating_end) = fly(wind.clone().with_rotational_gusts(true));
+        assert_eq!(plain[0].0, rotating[0].0);
+        assert!(plain.iter().all(|g| g.1 == Vector3::zeros()));
+        assert!(rotating.iter().all(|g| g.1.iter().all(|v| v.is_finite())));
+        assert!(rotating.iter().any(|g| g.1.x.abs() > 0.05));
+        assert_ne!(plain_end, rotating_end);
+        assert_eq!(fly(wind.with_rotational_gusts(true)).1, rotating_end);
     }
 }

@@ -318,6 +318,9 @@ pub struct Wind {
     pub turbulence: Turbulence,
     /// Intensity and scale-length table.
     pub model: GustModel,
+    /// Whether the turbulence also has its rotational part (p_g, q_g, r_g;
+    /// [`crate::dynamics::rotational_gusts`]).
+    pub rotational: bool,
 }
 
 impl Wind {
@@ -336,7 +339,13 @@ impl Wind {
             steady_ned,
             turbulence,
             model,
+            rotational: false,
         })
+    }
+
+    /// The same wind with the rotational gusts on or off.
+    pub fn with_rotational_gusts(self, rotational: bool) -> Wind {
+        Wind { rotational, ..self }
     }
 
     /// No steady wind and no turbulence.
@@ -345,6 +354,7 @@ impl Wind {
             steady_ned: Vector3::zeros(),
             turbulence: Turbulence::None,
             model: GustModel::default(),
+            rotational: false,
         }
     }
 
@@ -498,6 +508,24 @@ impl DrydenGusts {
         } else {
             self.output(&params_at_clipped(self.turbulence, self.model, clipped))
         }
+    }
+
+    /// The lateral and vertical gusts divided by their σ (unit stationary variance), at the
+    /// last step: the input of the rotational gusts.
+    pub fn normalized_lateral_vertical(&self) -> (f64, f64) {
+        const SQRT3: f64 = 1.732_050_807_568_877_2;
+        (
+            0.5 * (self.z_v[0] + SQRT3 * self.z_v[1]),
+            0.5 * (self.z_w[0] + SQRT3 * self.z_w[1]),
+        )
+    }
+
+    /// σ and L of the last step (zero σ without turbulence; NaN before the first step).
+    pub fn params(&self) -> GustParams {
+        if self.turbulence == Turbulence::None {
+            return params_at_clipped(Turbulence::None, self.model, 10.0 * FT);
+        }
+        self.cached_params
     }
 
     #[inline]

@@ -26,6 +26,9 @@ pub struct AirMass {
     pub steady_ned: Vector3<f64>,
     /// Gust velocity in body axes (u, v, w), m/s.
     pub gust_body: Vector3<f64>,
+    /// Rotational gusts (p_g, q_g, r_g) in body axes, rad/s: the aerodynamic rate terms see
+    /// p − p_g, q − q_g, r − r_g ([`crate::dynamics::rotational_gusts`]).
+    pub gust_rates: Vector3<f64>,
 }
 
 /// What the simulator needs from any model.
@@ -50,4 +53,6 @@ pub trait Model {
     fn airspeed(&self, x: &Self::State, air: &AirMass) -> f64;
     /// Whether the model reacts to wind; the point-mass models of the thesis assume calm air.
     const USES_WIND: bool;
+    /// The wingspan b, m, that scales the rotational gusts (models in calm air: unused).
+    fn span(&self) -> f64;
 }

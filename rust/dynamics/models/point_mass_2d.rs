@@ -36,6 +36,9 @@ impl Model for PointMass2d {
     type State = State;
     type Controls = Controls;
     const USES_WIND: bool = false;
+    fn span(&self) -> f64 {
+        0.0
+    }
 
     fn derivative(&self, x: &State, u: &Controls, _air: &AirMass) -> State {
         let (s, c) = x.psi.sin_cos();

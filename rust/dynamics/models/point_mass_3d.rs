@@ -67,6 +67,9 @@ impl Model for PointMass3d {
     type State = State;
     type Controls = Controls;
     const USES_WIND: bool = false;
+    fn span(&self) -> f64 {
+        self.airframe.span
+    }
 
     fn derivative(&self, x: &State, u: &Controls, _air: &AirMass) -> State {
         let g = self.airframe.gravity;

@@ -359,7 +359,8 @@ impl SixDof {
         SixDof { airframe, gamma }
     }
 
-    /// Forces and moments in body axes (thesis eqs. 2.58–2.72).
+    /// Forces and moments in body axes (thesis eqs. 2.58–2.72), the rate terms on the
+    /// air-relative rates `rates − air.gust_rates`.
     #[inline]
     pub fn wrench(
         &self,
@@ -371,7 +372,12 @@ impl SixDof {
     ) -> Wrench {
         let af = &self.airframe;
         let (ad, sa, ca) = air_data_with_trig(rotation, velocity_body, air);
-        let (p, q, r) = (rates.x, rates.y, rates.z);
+        // The aerodynamic rate terms see the rates relative to the air (rotational gusts).
+        let (p, q, r) = (
+            rates.x - air.gust_rates.x,
+            rates.y - air.gust_rates.y,
+            rates.z - air.gust_rates.z,
+        );
         let va2 = ad.va * ad.va;
         let half_rho_s = 0.5 * af.rho * af.wing_area;
         let half_c = 0.5 * af.chord;
@@ -476,6 +482,9 @@ impl Model for SixDof {
     type State = State;
     type Controls = Controls;
     const USES_WIND: bool = true;
+    fn span(&self) -> f64 {
+        self.airframe.span
+    }
 
     #[inline]
     fn derivative(&self, x: &State, u: &Controls, air: &AirMass) -> State {
@@ -580,6 +589,7 @@ mod tests {
                 rng.random_range(-2.0..2.0),
                 rng.random_range(-1.0..1.0),
             ),
+            gust_rates: Vector3::zeros(),
         }
     }
 
@@ -868,5 +878,31 @@ mod tests {
         assert_eq!(sat.delta_t, 1.0);
         // Unsaturated commands pass through unchanged.
         assert_eq!(model.apply_limits(&u), u);
+    }
+
+    /// Rotational gusts act through the aerodynamic rate terms only: a gust rate equal to
+    /// the body rate gives the wrench of a non-rotating body in the same air.
+    #[test]
+    fn rotational_gusts_enter_as_air_relative_rates() {
+        let model = SixDof::new(Airframe::zagi());
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let x = random_euler_state(&mut rng).to_quaternion();
+        let u = random_controls(&mut rng);
+        let air = random_air(&mut rng);
+        let rates = Vector3::new(x.p, x.q, x.r);
+        let (rotation, velocity) = (x.rotation(), x.velocity_body());
+        let spinning_air = AirMass {
+            gust_rates: rates,
+            ..air
+        };
+        let a = model.wrench(&rotation, &velocity, &rates, &u, &spinning_air);
+        let b = model.wrench(&rotation, &velocity, &Vector3::zeros(), &u, &air);
+        assert_eq!(a.force, b.force);
+        assert_eq!(a.moment, b.moment);
+        let still = model.wrench(&rotation, &velocity, &rates, &u, &air);
+        assert!(
+            (still.moment - a.moment).norm() > 1e-3,
+            "the rate damping is felt without gusts"
+        );
     }
 }
