@@ -13,13 +13,15 @@ $(STAMP): pyproject.toml Cargo.toml
 	$(BIN)/pip install --quiet -e ".[dev]"
 	touch $(STAMP)
 
-# Rebuild the extension after Rust changes (incremental, optimized).
+# Rebuild the extension in place after Rust changes (incremental, optimized); the editable
+# install above already points Python at python/. Compiler errors still reach stderr.
 build: $(STAMP)
-	$(BIN)/maturin develop --release --quiet
+	$(BIN)/maturin develop --release --quiet --skip-install > /dev/null
 
-# The main job: PID vs LQR vs the shipped PPO model on identical seeded landings.
+# The main job: PID vs LQR vs the shipped PPO model on identical seeded landings
+# (`zagi demo` is `zagi evaluate --episodes 20 --out out/demo/evaluate`).
 demo: build
-	$(BIN)/zagi evaluate --episodes 20 --out out/demo/evaluate
+	$(BIN)/zagi demo
 
 test: build lint
 	cargo test --release
@@ -29,6 +31,7 @@ lint:
 	cargo fmt --check
 	PYO3_PYTHON=$(abspath $(BIN)/python) cargo clippy --all-targets --features python -- -D warnings
 	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
+	$(BIN)/python -m mypy -p zagi
 
 bench: build
 	cargo bench --bench flight_core

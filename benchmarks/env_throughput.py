@@ -7,8 +7,12 @@ Every row uses uniform random actions (drawn before the timed loop) and resets e
 episodes, so resets are part of the cost; random actions crash within a second or so,
 which makes resets far more frequent than in a flown approach. Pendulum-v1 is measured in
 the same run, through ``gym.make`` (with its default wrappers, like the single Zagi row),
-and every rate is also given as a multiple of Pendulum-v1's. Targets (issue 5): one env
->= 2x Pendulum-v1; the native vector env at N = 256 >= 30x.
+and every rate is also given as a multiple of Pendulum-v1's. Every figure is measured in
+this run; none is compared with a fixed goal.
+
+Per row: env steps per second, its multiple of Pendulum-v1, the threads that step it (one
+for a single env; the native batch's stepping threads) and the cost of one env step per
+core, threads x 1e6 / (steps per second) in microseconds: what a core spends on a step.
 
 The machine is shared, and its load changes within seconds: so the rows take turns, in
 ``--rounds`` short slices each, and a row's multiple of Pendulum-v1 is the median over the
@@ -81,14 +85,23 @@ def vector_env(num_envs: int, **kwargs: Any) -> tuple[Slice, int]:
     return batched(venv, num_envs), native.threads
 
 
-def sb3_env(num_envs: int) -> Slice | None:
+def sb3_env(num_envs: int) -> tuple[Slice | None, int | None]:
+    """A slice of the SB3 adapter (None without stable-baselines3), and its stepping threads
+    (None where the adapter does not say)."""
     try:
         venv = zagi.vector.sb3_vec_env(num_envs)
     except ImportError:
-        return None
+        return None, None
     venv.seed(0)
     venv.reset()
-    return batched(venv, num_envs)
+    return batched(venv, num_envs), _threads(venv)
+
+
+def _threads(venv: Any) -> int | None:
+    threads = getattr(venv, "threads", None)
+    if threads is None:  # the adapter keeps its native batch privately
+        threads = getattr(getattr(getattr(venv, "_batch", None), "core", None), "threads", None)
+    return None if threads is None else int(threads)
 
 
 def rss_mib() -> float:
@@ -100,40 +113,59 @@ def rss_mib() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def throughput(steps: int, rounds: int) -> None:
-    """The table: ``steps`` env steps per single-env row (4x for the batched rows) over
-    ``rounds`` rounds."""
-    rows: list[tuple[str, Slice | None, int, str]] = [
-        ("Pendulum-v1, gym.make", single_env("Pendulum-v1"), steps, ""),
-        ("ZagiLanding-v0, gym.make (one env)", single_env("ZagiLanding-v0"), steps, "target >= 2x"),
+# A row: its name, its slice, the env steps it runs in all, the threads that step it (None:
+# unknown) and a note.
+Row = tuple[str, Slice | None, int, int | None, str]
+
+
+def _rows(steps: int) -> list[Row]:
+    rows: list[Row] = [
+        ("Pendulum-v1, gym.make", single_env("Pendulum-v1"), steps, 1, ""),
+        ("ZagiLanding-v0, gym.make (one env)", single_env("ZagiLanding-v0"), steps, 1, ""),
     ]
-    # With threads=1 beside the default: what the second core adds at N = 256.
+    # With threads=1 beside the default: what the other cores add at N = 256.
     for n, threads in ((1, 0), (16, 0), (256, 0), (256, 1), (1024, 0)):
         vec, used = vector_env(n, threads=threads)
-        note = "target >= 30x" if (n, threads) == (256, 0) else ""
-        rows.append((f"native vector env, N = {n} ({used} thread{'s' if used > 1 else ''})", vec, 4 * steps, note))
+        rows.append((f"native vector env, N = {n} ({used} thread{'s' if used > 1 else ''})", vec, 4 * steps, used, ""))
     for n in (16, 256):
-        sb3 = sb3_env(n)
-        rows.append((f"SB3 VecEnv adapter, N = {n}", sb3, 4 * steps, "" if sb3 else "stable-baselines3 not installed"))
-    for _, run, total, _ in rows:
+        sb3, sb3_threads = sb3_env(n)
+        note = "" if sb3 else "stable-baselines3 not installed"
+        rows.append((f"SB3 VecEnv adapter, N = {n}", sb3, 4 * steps, sb3_threads, note))
+    return rows
+
+
+def _measure(rows: list[Row], rounds: int) -> list[list[float]]:
+    """Each row's rate (env steps/s) in each round; the rows take turns within a round."""
+    for _, run, total, _, _ in rows:
         if run is not None:
             run(max(total // 100, 1))  # warm-up: first calls, helper threads started
     rates: list[list[float]] = [[] for _ in rows]
     for _ in range(rounds):
-        for k, (_, run, total, _) in enumerate(rows):
+        for k, (_, run, total, _, _) in enumerate(rows):
             if run is not None:
                 start = time.perf_counter()
                 done = run(max(total // rounds, 1))
                 rates[k].append(done / (time.perf_counter() - start))
+    return rates
+
+
+def throughput(steps: int, rounds: int) -> None:
+    """The table: ``steps`` env steps per single-env row (4x for the batched rows) over
+    ``rounds`` rounds."""
+    rows = _rows(steps)
+    rates = _measure(rows, rounds)
     pendulum = rates[0]
-    print(f"{'':48s} {'steps/s':>12s} {'x Pendulum-v1':>14s} {'(range)':>13s}")
-    for (name, run, _, note), row in zip(rows, rates):
+    print(f"{'':48s} {'steps/s':>12s} {'x Pendulum-v1':>14s} {'(range)':>13s} {'threads':>8s} {'µs/step/core':>13s}")
+    for (name, run, _, threads, note), row in zip(rows, rates):
         if run is None:
-            print(f"{name:48s} {'-':>12s} {'-':>14s} {'':13s}  {note}")
+            print(f"{name:48s} {'-':>12s} {'-':>14s} {'':13s} {'-':>8s} {'-':>13s}  {note}")
             continue
         ratios = [r / p for r, p in zip(row, pendulum)]
         spread = f"{min(ratios):.1f}-{max(ratios):.1f}"
-        print(f"{name:48s} {statistics.median(row):12,.0f} {statistics.median(ratios):14.1f} {spread:>13s}  {note}")
+        rate = statistics.median(row)
+        cost = "-" if threads is None else f"{threads * 1e6 / rate:.2f}"
+        shown = "-" if threads is None else str(threads)
+        print(f"{name:48s} {rate:12,.0f} {statistics.median(ratios):14.1f} {spread:>13s} {shown:>8s} {cost:>13s}  {note}")
     print(f"(median of {rounds} rounds; cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f})")
 
 

@@ -326,8 +326,10 @@ def test_vector_env_next_step_autoreset_and_infos():
         assert not tr.any()
     obs, rewards, te, tr, info = venv.step(np.zeros((3, 3)))
     assert tr.all()
-    assert list(info["outcome"]) == ["truncated"] * 3 and info["_outcome"].all()
-    assert np.isfinite(info["sink_rate"]).all()
+    # A truncation adds nothing to info (as TimeLimit to a single env's); the record is in end_records.
+    assert info == {}
+    records = venv.unwrapped.end_records([0, 1, 2])
+    assert list(records["outcome"]) == ["truncated"] * 3 and np.isfinite(records["sink_rate"]).all()
     # Next step: reset (actions ignored), reward 0, flags false, the new episode's wind.
     obs, rewards, te, tr, info = venv.step(np.full((3, 3), np.nan))
     assert not te.any() and not tr.any() and (rewards == 0).all()

@@ -127,7 +127,7 @@ def test_init_refuses_a_missing_model_or_another_network(tiny_model, tmp_path, c
 
 
 def test_the_trained_model_is_what_its_config_says(tiny_model):
-    # The tiny run's effective config (agents/ppo.toml with the TINY overrides) against the
+    # The tiny run's effective config (zagi/data/ppo.toml with the TINY overrides) against the
     # model, its statistics and its record: each setting must reach the PPO it trains.
     import torch
 
@@ -212,7 +212,7 @@ def test_the_shipped_model_is_what_the_shipped_config_trains():
     assert record["command"].startswith("zagi train") and record["init"] is None
     # The model kept is the best evaluated one (5.3 M of 8 M steps).
     assert record["kept"]["model"] == "best" and record["kept"]["timesteps"] <= record["timesteps"]
-    # agents/ppo.toml reproduces it: the same effective config.
+    # zagi/data/ppo.toml reproduces it: the same effective config.
     assert load_config(SHIPPED_MODEL / "config.toml") == load_config(DEFAULT_CONFIG)
 
 
@@ -243,3 +243,94 @@ def test_a_turbulence_mix_trains_on_equal_shares_seeded_as_one_batch():
         load_config(DEFAULT_CONFIG, [*TINY, "vec.turbulence_mix=['none', 'light', 'moderate']"])
     with pytest.raises(ValueError, match="vec.turbulence_mix"):
         load_config(DEFAULT_CONFIG, [*TINY, "vec.turbulence_mix=['gale']"])
+
+
+# -- seeds, the env table, the device and the steps trained --------------------------------
+@pytest.mark.parametrize("value", [str(2**70), str(2**32), "-1", "2**70", "1.5"])
+def test_run_seed_outside_numpys_range_is_named(value, tmp_path, capsys):
+    # stable-baselines3 seeds numpy's legacy generator with run.seed: 0 ... 2**32 - 1.
+    with pytest.raises(ValueError, match=r"run\.seed"):
+        load_config(DEFAULT_CONFIG, [f"run.seed={value}"])
+    rc = cli.main(["train", "--set", f"run.seed={value}", "--out", str(tmp_path / "m"), "--logs", str(tmp_path / "l")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "run.seed" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_eval_seeds_must_stay_u64():
+    assert load_config(DEFAULT_CONFIG, [f"run.seed={2**32 - 1}"]).seed == 2**32 - 1
+    # [eval] flies seeds eval.seed ... eval.seed + eval.episodes - 1 (200 episodes).
+    assert load_config(DEFAULT_CONFIG, [f"eval.seed={2**64 - 200}"]).eval_seed == 2**64 - 200
+    with pytest.raises(ValueError, match=r"eval\.seed"):
+        load_config(DEFAULT_CONFIG, [f"eval.seed={2**64 - 199}"])
+
+
+def test_render_mode_is_not_a_training_env_setting():
+    with pytest.raises(ValueError) as e:
+        load_config(DEFAULT_CONFIG, ["env.render_mode='human'"])
+    assert str(e.value).startswith("env.render_mode: render_mode is not a training env setting"), e.value
+    with pytest.raises(ValueError) as e:
+        load_config(DEFAULT_CONFIG, ["env.glideslope=0.05"])
+    assert "env.glideslope" in str(e.value) and "render_mode" not in str(e.value) and "airframe" not in str(e.value)
+
+
+def test_a_bare_word_override_is_a_string():
+    assert load_config(DEFAULT_CONFIG, ["run.keep=final"]).keep == "final"
+    with pytest.raises(ValueError, match=r"run\.keep"):
+        load_config(DEFAULT_CONFIG, ["run.keep=latest"])
+
+
+def _no_training(*args, **kwargs):
+    raise AssertionError("training started")
+
+
+@pytest.mark.skipif(__import__("torch").cuda.is_available(), reason="this machine has CUDA")
+@pytest.mark.parametrize("value", ["'cuda'", "cuda"])
+def test_cuda_without_a_gpu_is_an_error_naming_run_device(value, tmp_path, capsys, monkeypatch):
+    import zagi.train
+
+    monkeypatch.setattr(zagi.train, "_monitored_vec_env", _no_training)
+    rc = cli.main(["train", "--set", f"run.device={value}", "--out", str(tmp_path / "m"), "--logs", str(tmp_path / "l"),
+                   "--no-progress", "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "run.device" in err and "CUDA" in err
+
+
+class RecordingBar:
+    """Stands in for the progress bar's tqdm: its total and the steps it was advanced."""
+
+    bars: list = []
+
+    def __init__(self, total=None, **kwargs):
+        self.total, self.n = total, 0
+        RecordingBar.bars.append(self)
+
+    def update(self, n=1):
+        self.n += n
+
+    def refresh(self):
+        pass
+
+    def close(self):
+        pass
+
+
+def test_total_timesteps_round_up_to_whole_rollouts_and_the_bar_agrees(tmp_path, capsys, monkeypatch):
+    import torch
+    from stable_baselines3.common import callbacks
+
+    torch.set_num_threads(1)
+    monkeypatch.setattr(callbacks, "tqdm", RecordingBar)
+    RecordingBar.bars = []
+    out = tmp_path / "m"
+    args = ["train", "--config", str(DEFAULT_CONFIG), "--out", str(out), "--logs", str(tmp_path / "l"), "--quiet"]
+    # One rollout is 4 envs x 256 steps = 1024; "auto" trains on what the machine has.
+    for text in [*TINY, "run.total_timesteps=1000", "run.device='auto'"]:
+        args += ["--set", text]
+    assert cli.main(args) == 0
+    stdout = capsys.readouterr().out
+    assert "run.total_timesteps = 1,000" in stdout and "1,024" in stdout
+    assert [(bar.total, bar.n) for bar in RecordingBar.bars] == [(1024, 1024)]
+    record = json.loads((out / "training.json").read_text())
+    assert record["timesteps"] == 1024 and record["timesteps_requested"] == 1000
+    assert record["device"] == ("cuda" if torch.cuda.is_available() else "cpu")

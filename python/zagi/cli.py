@@ -1,28 +1,90 @@
 """The ``zagi`` command line: the project's main jobs.
 
-    zagi demo      a 6-DoF flight from trim in light turbulence: summary and plot
+    zagi demo      the main job: PID, LQR and PPO on identical seeded landings
+                   (``zagi evaluate`` with 20 episodes per cell, into out/demo/evaluate)
+    zagi fly       a 6-DoF flight from trim in light turbulence, then PID and LQR autolands
     zagi trim      trim (and optionally the flight modes) of any model
     zagi simulate  the thesis' simulations with the PID or LQR autopilot
-    zagi train     PPO on ZagiLanding-v0 from a config (agents/ppo.toml)
+    zagi train     PPO on ZagiLanding-v0 from a config (default: the shipped one)
     zagi evaluate  PID, LQR and PPO on identical seeded landings over turbulence x crosswind
+
+Bad input is a usage error, exit status 2: argparse refuses malformed options (a seed
+outside 0 ... 2**64 - 1, a non-finite number), and a ValueError of the core or of a
+config is one line ``zagi <command>: error: ...`` naming the argument. Output folders are
+created and checked writable before any work, so a run never fails at its end for them.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import json
 import math
 import shlex
 import sys
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TypeVar
 
 import zagi
 from zagi import evaluate, simulate
+from zagi.evaluate import MAX_SEED
 from zagi.metrics import count, format_rate
 
 T = TypeVar("T")
+
+#: ``zagi demo``: the evaluation the README calls the main job (``make demo`` runs it).
+DEMO_EPISODES = 20
+DEMO_OUT = "out/demo/evaluate"
+
+
+def package_version() -> str:
+    """The installed distribution's version; ``zagi.__version__`` where there is no
+    metadata (the package imported from a source tree that was never installed)."""
+    try:
+        return importlib.metadata.version("zagi")
+    except importlib.metadata.PackageNotFoundError:
+        return zagi.__version__
+
+
+def finite_float(text: str) -> float:
+    """argparse type: a finite number (argparse names the option in its error)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def seed_value(text: str) -> int:
+    """argparse type: a seed, an integer in 0 ... 2**64 - 1 (the core's seeds are u64)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"expected an integer from 0 to 2**64 - 1, got {text!r}")
+    return value
+
+
+def writable_folder(path: str | Path, option: str) -> Path:
+    """The folder ``path``, created if missing and checked writable by creating and
+    removing a temporary file in it; ValueError naming ``option`` where it cannot be."""
+    folder = Path(path)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        what = "it is a file" if folder.is_file() else e.strerror or str(e)
+        raise ValueError(f"{option}: cannot create the folder {folder} ({what})") from e
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as e:
+        raise ValueError(f"{option}: cannot write to the folder {folder} ({e.strerror or e})") from e
+    return folder
 
 
 def _trim_report(args: argparse.Namespace) -> dict:
@@ -79,31 +141,35 @@ def cmd_trim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulation_line(scenario: str, controller: str, report: dict) -> str:
+    m = report["metrics"]
+    line = (f"{scenario:<14} {controller:<4} altitude RMS {m['altitude_rms']:.3f} m, "
+            f"airspeed RMS {m['airspeed_rms']:.3f} m/s, path RMS {m['path_rms']:.3f} m")
+    landing = report["landing"]
+    if landing is not None:
+        td, verdict = landing["touchdown"], landing["verdict"]
+        line += (f"; touchdown sink {td['sink_rate']:.2f} m/s, x {td['along_track']:+.1f} m, "
+                 f"y {td['lateral']:+.2f} m, roll {math.degrees(td['roll']):+.1f} deg: {verdict['outcome']}")
+    return line
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
     scenarios = simulate.SCENARIOS if args.scenario == "all" else (args.scenario,)
     controllers = simulate.CONTROLLERS if args.controller == "all" else (args.controller,)
-    out = Path(args.out)
+    out = writable_folder(args.out, "--out")
     for scenario in scenarios:
         for controller in controllers:
             report = simulate.simulate_to(out, scenario, controller, turbulence=args.turbulence,
                                           crosswind=args.crosswind, seed=args.seed)
-            m = report["metrics"]
-            line = (f"{scenario:<14} {controller:<4} altitude RMS {m['altitude_rms']:.3f} m, "
-                    f"airspeed RMS {m['airspeed_rms']:.3f} m/s, path RMS {m['path_rms']:.3f} m")
-            landing = report["landing"]
-            if landing is not None:
-                td, verdict = landing["touchdown"], landing["verdict"]
-                line += (f"; touchdown sink {td['sink_rate']:.2f} m/s, x {td['along_track']:+.1f} m, "
-                         f"y {td['lateral']:+.2f} m, roll {math.degrees(td['roll']):+.1f} deg: {verdict['outcome']}")
-            print(line)
+            print(_simulation_line(scenario, controller, report))
     print(f"wrote CSV, PNG and JSON files to {out}")
     return 0
 
 
-def cmd_demo(args: argparse.Namespace) -> int:
+def cmd_fly(args: argparse.Namespace) -> int:
     from zagi.demo import run_demo
 
-    run_demo(Path(args.out), seed=args.seed)
+    run_demo(writable_folder(args.out, "--out"), seed=args.seed)
     return 0
 
 
@@ -111,17 +177,18 @@ def cmd_train(args: argparse.Namespace) -> int:
     from zagi import train
 
     config = train.load_config(train.DEFAULT_CONFIG if args.config is None else Path(args.config), args.set)
+    out = writable_folder(args.out, "--out")
+    logs = writable_folder(train.default_logs(out) if args.logs is None else args.logs, "--logs")
     command = "zagi " + " ".join(shlex.quote(a) for a in (args.argv or []))
-    record = train.train(config, Path(args.out), logs=None if args.logs is None else Path(args.logs),
-                         progress=not args.no_progress, verbose=not args.quiet, command=command,
-                         init=None if args.init is None else Path(args.init))
+    record = train.train(config, out, logs=logs, progress=not args.no_progress, verbose=not args.quiet,
+                         command=command, init=None if args.init is None else Path(args.init))
     final = record["final_eval"]
     n = final["episodes"]
     print(f"trained {record['timesteps']} steps in {record['wall_time_s']:.0f} s "
           f"({record['train_steps_per_s']:.0f} steps/s); final evaluation on {n} episodes: "
           f"success {format_rate(count(final['success_rate'], n), n)} (95 % interval), good {final['good_rate']:.0%}, "
           f"return {final['return_mean']:.2f}")
-    print(f"wrote the model, its normalization statistics, config and learning curve to {args.out}")
+    print(f"wrote the model, its normalization statistics, config and learning curve to {out}")
     return 0
 
 
@@ -133,51 +200,67 @@ def _list(text: str, convert: Callable[[str], T], name: str) -> list[T]:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    document = evaluate.evaluate(
-        Path(args.out),
-        policies=_list(args.policies, str, "policies"),
-        turbulence=_list(args.turbulence, str, "turbulence"),
-        crosswinds=_list(args.crosswind, float, "crosswind"),
-        episodes=args.episodes,
-        seed=args.seed,
-        model=None if args.model is None else Path(args.model),
-        tracks=args.trajectories,
-        progress=not args.no_progress,
-    )
+    """``zagi evaluate``, and ``zagi demo`` (the same with the demo's defaults)."""
+    grid = {
+        "policies": _list(args.policies, str, "policies"),
+        "turbulence": _list(args.turbulence, str, "turbulence"),
+        "crosswinds": _list(args.crosswind, float, "crosswind"),
+        "episodes": args.episodes,
+        "seed": args.seed,
+        "tracks": args.trajectories,
+        "model": None if args.model is None else Path(args.model),
+    }
+    # The grid's arguments are checked before the folder is made, the folder before any flying.
+    evaluate.check_grid(**grid)
+    out = writable_folder(args.out, "--out")
+    document = evaluate.evaluate(out, **grid, progress=not args.no_progress)
     print(evaluate.markdown_table(document))
-    print(f"wrote results.json, results.md, episodes.csv and the plots to {args.out}")
+    print(f"wrote results.json, results.md, episodes.csv and the plots to {out}")
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="zagi", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True)
+def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str) -> None:
+    """The options of ``zagi evaluate`` (and ``zagi demo``, with its own defaults)."""
+    ev.add_argument("--policies", default=",".join(evaluate.POLICIES), help=f"comma-separated: {', '.join(evaluate.POLICIES)}")
+    ev.add_argument("--episodes", type=int, default=episodes, help=f"episodes per cell and policy (default {episodes})")
+    ev.add_argument("--turbulence", default=",".join(evaluate.TURBULENCE),
+                    help=f"level(s), comma-separated: {', '.join(zagi.TURBULENCE_LEVELS)}")
+    ev.add_argument("--crosswind", default=",".join(f"{w:g}" for w in evaluate.CROSSWINDS),
+                    help="steady crosswind(s) from the right, m/s, comma-separated")
+    ev.add_argument("--seed", type=seed_value, default=0, help="episode k of every cell is reset with seed + k")
+    ev.add_argument("--model", default=None, help="PPO model folder (default: the shipped model, zagi/data/ppo_zagi_landing)")
+    ev.add_argument("--trajectories", type=int, default=3, help="episodes per policy drawn in trajectories.png")
+    ev.add_argument("--out", default=out, help=f"folder for results.json, results.md, episodes.csv and plots (default {out})")
+    ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ev.set_defaults(func=cmd_evaluate)
 
-    demo = sub.add_parser("demo", help="the main job: a 6-DoF flight in light turbulence")
-    demo.add_argument("--out", default="out/demo", help="folder for the plot and CSV")
-    demo.add_argument("--seed", type=int, default=1)
-    demo.set_defaults(func=cmd_demo)
 
+def _add_simulate(sub: argparse._SubParsersAction) -> None:
     sim = sub.add_parser("simulate", help="the thesis' simulations with the PID or LQR autopilot")
     sim.add_argument("--scenario", required=True, choices=[*simulate.SCENARIOS, "all"])
     sim.add_argument("--controller", required=True, choices=[*simulate.CONTROLLERS, "all"])
     sim.add_argument("--turbulence", default="none", choices=zagi.TURBULENCE_LEVELS)
-    sim.add_argument("--crosswind", type=float, default=0.0, help="steady crosswind from the right, m/s")
-    sim.add_argument("--seed", type=int, default=1)
+    sim.add_argument("--crosswind", type=finite_float, default=0.0, help="steady crosswind from the right, m/s")
+    sim.add_argument("--seed", type=seed_value, default=1, help="seed of the Dryden gusts, 0 ... 2**64 - 1")
     sim.add_argument("--out", required=True, help="folder for the CSV, PNG and JSON files")
     sim.set_defaults(func=cmd_simulate)
 
+
+def _add_trim(sub: argparse._SubParsersAction) -> None:
     trim = sub.add_parser("trim", help="trim a model and optionally list its flight modes")
-    trim.add_argument("--va", type=float, required=True, help="airspeed, m/s")
-    trim.add_argument("--gamma", type=float, default=0.0, help="flight-path angle, degrees (+ climb)")
-    trim.add_argument("--radius", type=float, default=None, help="turn radius, m (+ right, - left; omit for straight)")
+    trim.add_argument("--va", type=finite_float, required=True, help="airspeed, m/s")
+    trim.add_argument("--gamma", type=finite_float, default=0.0, help="flight-path angle, degrees (+ climb)")
+    trim.add_argument("--radius", type=finite_float, default=None,
+                      help="turn radius, m (+ right, - left; omit for straight)")
     trim.add_argument("--model", default="six_dof", choices=["six_dof", "point_mass_3d", "coordinated_2d", "point_mass_2d"])
     trim.add_argument("--modes", action="store_true", help="also print the flight modes (six_dof)")
     trim.add_argument("--json", action="store_true", help="print JSON for scripts")
     trim.set_defaults(func=cmd_trim)
 
+
+def _add_train(sub: argparse._SubParsersAction) -> None:
     tr = sub.add_parser("train", help="PPO on ZagiLanding-v0 from a config file")
-    tr.add_argument("--config", default=None, help="the TOML hyperparameter file (default: the repository's agents/ppo.toml)")
+    tr.add_argument("--config", default=None, help="the TOML hyperparameter file (default: the shipped zagi/data/ppo.toml)")
     tr.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="override one config entry (TOML value), e.g. --set run.total_timesteps=200_000")
     tr.add_argument("--out", default="out/train/ppo", help="folder for the model, its statistics and learning curve")
@@ -188,30 +271,52 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--quiet", action="store_true", help="no line per evaluation")
     tr.set_defaults(func=cmd_train)
 
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="zagi", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"zagi {package_version()}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    demo = sub.add_parser("demo", help=f"the main job: PID, LQR and PPO on identical seeded landings "
+                                       f"(zagi evaluate, {DEMO_EPISODES} episodes per cell, into {DEMO_OUT})")
+    _add_evaluate_arguments(demo, DEMO_EPISODES, DEMO_OUT)
+
+    fly = sub.add_parser("fly", help="a 6-DoF flight from trim in light turbulence, then PID and LQR autolands")
+    fly.add_argument("--out", default="out/fly", help="folder for the plot and CSV (default out/fly)")
+    fly.add_argument("--seed", type=seed_value, default=1,
+                     help="seed of the flight's gusts; the autolands fly seeds seed ... seed + 9")
+    fly.set_defaults(func=cmd_fly)
+
+    _add_simulate(sub)
+    _add_trim(sub)
+    _add_train(sub)
     ev = sub.add_parser("evaluate", help="PID, LQR and PPO on identical seeded landings over a condition grid")
-    ev.add_argument("--policies", default=",".join(evaluate.POLICIES), help=f"comma-separated: {', '.join(evaluate.POLICIES)}")
-    ev.add_argument("--episodes", type=int, default=100, help="episodes per cell and policy")
-    ev.add_argument("--turbulence", default=",".join(evaluate.TURBULENCE),
-                    help=f"level(s), comma-separated: {', '.join(zagi.TURBULENCE_LEVELS)}")
-    ev.add_argument("--crosswind", default=",".join(f"{w:g}" for w in evaluate.CROSSWINDS),
-                    help="steady crosswind(s) from the right, m/s, comma-separated")
-    ev.add_argument("--seed", type=int, default=0, help="episode k of every cell is reset with seed + k")
-    ev.add_argument("--model", default=None, help="PPO model folder (default: the shipped agents/ppo_zagi_landing)")
-    ev.add_argument("--trajectories", type=int, default=3, help="episodes per policy drawn in trajectories.png")
-    ev.add_argument("--out", default="out/evaluate", help="folder for results.json, results.md, episodes.csv and plots")
-    ev.add_argument("--no-progress", action="store_true", help="no progress bar")
-    ev.set_defaults(func=cmd_evaluate)
+    _add_evaluate_arguments(ev, 100, "out/evaluate")
     return parser
 
 
+def _error(command: str, err: BaseException) -> None:
+    """One line ``zagi <command>: error: ...`` on stderr, as argparse words its own errors."""
+    print(f"zagi {command}: error: {' '.join(str(err).split())}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    args.argv = list(sys.argv[1:] if argv is None else argv)
+    """Runs one command; returns the exit status (2: bad input; 1: an I/O failure while
+    working), having written any error as one line on stderr."""
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        return args.func(args)
+        args = build_parser().parse_args(argv)
+    except SystemExit as e:  # argparse has printed its usage error (or the help, the version)
+        return 0 if e.code is None else e.code if isinstance(e.code, int) else 2
+    args.argv = argv
+    try:
+        return int(args.func(args))
     except (ValueError, zagi.ZagiError) as err:
-        print(f"zagi {args.command}: {err}", file=sys.stderr)
+        _error(args.command, err)
         return 2
+    except OSError as err:
+        _error(args.command, err)
+        return 1
 
 
 if __name__ == "__main__":

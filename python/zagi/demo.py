@@ -1,5 +1,6 @@
-"""``zagi demo``: the Zagi released from its level trim into light Dryden turbulence, then
-the PID and LQR autolands compared on the same seeds.
+"""``zagi fly``: the Zagi released from its level trim into light Dryden turbulence, then
+the PID and LQR autolands compared on the same seeds. (``zagi demo`` is the main job, the
+PID vs LQR vs PPO evaluation of ``zagi.evaluate``; this module keeps its historical name.)
 
 The first part is open loop (trim controls held), 60 s at 100 Hz, so the summary shows how
 much the gusts alone disturb the airframe. The second lands with each autopilot in calm
@@ -20,6 +21,8 @@ from zagi.metrics import distribution, format_rate
 from zagi.plots import plot_flight
 
 VA, DURATION, DT = 13.0, 60.0, 0.01
+#: The autoland table flies seeds seed ... seed + LANDING_SEEDS - 1.
+LANDING_SEEDS = 10
 
 
 def fly(seed: int) -> tuple[dict, np.ndarray, list[str]]:
@@ -74,7 +77,19 @@ def landing_table(seeds: range) -> None:
                   f"{mean('along_track'):>7.1f} {mean('lateral', abs):>7.2f} {mean('roll', lambda v: abs(math.degrees(v))):>11.1f}")
 
 
+def check_seed(seed: int) -> None:
+    """ValueError naming ``seed`` unless it and the landing table's seeds are u64 seeds."""
+    from zagi.evaluate import MAX_SEED
+
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED - LANDING_SEEDS + 1:
+        raise ValueError(f"seed: the autolands fly seeds seed ... seed + {LANDING_SEEDS - 1}, so seed must be an "
+                         f"integer from 0 to 2**64 - {LANDING_SEEDS}, got {seed!r}")
+
+
 def run_demo(out: Path, seed: int = 1) -> None:
+    """The flight and the autoland table; writes ``flight.csv`` and ``flight.png`` to ``out``.
+    The seed is checked and the folder made before anything flies."""
+    check_seed(seed)
     out.mkdir(parents=True, exist_ok=True)
     meta, data, names = fly(seed)
     trim = meta["trim"]
@@ -91,4 +106,4 @@ def run_demo(out: Path, seed: int = 1) -> None:
     title = f"Zagi from level trim at {VA:g} m/s, open loop, light MIL-F-8785C turbulence"
     plot_flight(data, names, title, out / "flight.png")
     print(f"wrote {out / 'flight.csv'} and {out / 'flight.png'}")
-    landing_table(range(seed, seed + 10))
+    landing_table(range(seed, seed + LANDING_SEEDS))

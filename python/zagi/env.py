@@ -1,13 +1,14 @@
 """``ZagiLanding-v0``: land the Zagi flying wing on a runway in wind and turbulence.
 
 The numerics (initial conditions, observation, reward, touchdown and episode end) live in
-the Rust core (``rust/landing.rs``); this module is the Gymnasium face of it: the task's
+the Rust core (``rust/task/``); this module is the Gymnasium face of it: the task's
 keyword arguments and their defaults (the core's ``TASK_DEFAULTS``), the observation and
 action spaces (shared with ``zagi.vector``), the single env and its rendering.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any, SupportsFloat
 
@@ -57,8 +58,25 @@ def action_space() -> spaces.Box[np.float32]:
     return spaces.Box(-1.0, 1.0, shape=(len(_core.ACTION_NAMES),), dtype=np.float32)
 
 
-class ResetNeededError(gym.error.ResetNeeded, RuntimeError):
-    """``step`` was called before ``reset`` or after the episode ended."""
+class ResetNeededError(gym.error.ResetNeeded, _core.ResetNeeded):
+    """``step`` was called before ``reset`` or after the episode ended (a vector env: or a
+    first ``reset`` was partial). Gymnasium's kind, and the core's (a ``RuntimeError``)."""
+
+
+class _CoreCalls:
+    """``with core_calls:`` around the envs' calls into the core that can raise the core's
+    ``ResetNeeded``: it becomes :class:`ResetNeededError`, the kind Gymnasium code catches.
+    A class rather than ``contextlib.contextmanager``: it is entered at every step."""
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None, _tb: Any) -> None:
+        if kind is not None and issubclass(kind, _core.ResetNeeded) and not issubclass(kind, ResetNeededError):
+            raise ResetNeededError(str(error)) from error
+
+
+core_calls = _CoreCalls()
 
 
 def _range(name: str, value: Any, full: tuple[float, float] | None = None) -> tuple[float, float]:
@@ -240,17 +258,27 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     Truncated: only by the time limit of the registration (``max_episode_steps=3000``,
     60 s at 50 Hz); ``step`` itself always returns ``truncated=False``.
 
-    ``info`` at the end: outcome, reason, touchdown (bool), success, good_landing, time,
-    sink_rate, along_track, lateral, roll, pitch, airspeed, ground_speed, crab, course (at
-    touchdown, or at the final instant), and the episode's wind: wind_speed,
+    ``info`` at a termination: outcome, reason, touchdown (bool), success, good_landing,
+    time, sink_rate, along_track, lateral, roll, pitch, airspeed, ground_speed, crab,
+    course (at touchdown, or at the final instant), and the episode's wind: wind_speed,
     wind_direction (rad, from, clockwise from the runway heading), wind_north, wind_east,
     headwind, crosswind (from the right), turbulence. ``reset`` returns the wind part.
+    Every other step's ``info`` is empty, the one of a truncation too: the env cannot see
+    ``TimeLimit``, which adds nothing. The native vector env agrees (``info`` as
+    ``SyncVectorEnv`` of these envs gives it); its ``end_records`` has a truncation's
+    record for evaluation (outcome ``"truncated"``, reason ``"time_limit"``, the figures
+    of the final instant), which ``zagi.rollout`` and ``zagi evaluate`` report.
+
+    Stepping before ``reset`` or after a termination raises
+    ``zagi.env.ResetNeededError`` (a ``gymnasium.error.ResetNeeded`` and the core's
+    ``zagi._core.ResetNeeded``, both ``RuntimeError``).
 
     ## Arguments
     ``gym.make("ZagiLanding-v0", **kwargs)`` (SI units, radians; the defaults are
     ``zagi.env.DEFAULTS``, the core's ``TASK_DEFAULTS``):
-    - ``render_mode``: None, "rgb_array" (side view, top view and attitude as an RGB
-      array) or "human" (a matplotlib window).
+    - ``render_mode``: None, "rgb_array" (side view, top view and attitude as a
+      (480, 640, 3) uint8 array; ``gymnasium.wrappers.RecordVideo`` needs the ``video``
+      extra, moviepy) or "human" (a matplotlib window).
     - ``turbulence="light"``: "none", "light", "moderate" or "severe" (Dryden, MIL-F-8785C).
     - ``gust_model="mil-f-8785c"``: or "beard" (Beard & McLain Table 4.1 intensities).
     - ``wind_speed=(0.0, 4.0)``: a speed or a (min, max) range, m/s, at most 60 % of
@@ -278,6 +306,13 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     RNG that draws everything random in the episode (start, wind, turbulence): the same
     seed and actions give bit-identical observations, rewards and infos.
 
+    ## Copying
+    ``pickle`` and ``copy.deepcopy`` work at any point (before a reset too), with or
+    without the ``gym.make`` wrappers: the copy keeps the keyword arguments, the episode's
+    Rust seed and the actions since its reset, ``np_random`` and the render settings, and
+    rebuilds the core task by replaying the episode, so it continues bit-identically to
+    the original and independently of it. The figure is not copied (it is redrawn).
+
     ## Version History
     - v0: initial version.
     """
@@ -288,6 +323,8 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
+        # The keyword arguments rebuild the core task when the env is unpickled.
+        self._kwargs = dict(kwargs)
         self.task_config = make_task_config(**kwargs)
         self._task = _core.LandingTask(self.task_config)
         settings: dict[str, Any] = self.task_config.to_dict()
@@ -297,9 +334,11 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         self.action_space = action_space()
         self._obs = np.zeros(len(_core.OBSERVATION_FIELDS), dtype=np.float32)
         self._action = np.zeros(len(_core.ACTION_NAMES), dtype=np.float64)
-        self._needs_reset = True
+        # The current episode as the core replays it: its seed and the actions since.
+        self._episode_seed: int | None = None
+        self._episode_actions: list[npt.NDArray[np.float64]] = []
         self._trajectory: list[list[float]] = []
-        self._figure: Any = None
+        self._renderer: _Renderer | None = None
 
     # -- properties for policies and plots -------------------------------------------------
     @property
@@ -328,9 +367,11 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         super().reset(seed=seed)
         if options:
             raise ValueError(f"ZagiLanding-v0 takes no reset options, got {sorted(options)}")
-        self._task.reset(draw_seed(self.np_random), self._obs)
-        self._needs_reset = False
-        self._trajectory.clear()
+        self._episode_seed = draw_seed(self.np_random)
+        self._task.reset(self._episode_seed, self._obs)
+        self._episode_actions = []
+        # A new list: the renderer tells a new episode by it.
+        self._trajectory = []
         if self.render_mode is not None:
             self._trajectory.append(self._task.flight())
         if self.render_mode == "human":
@@ -340,14 +381,12 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     def step(
         self, action: Any
     ) -> tuple[npt.NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
-        if self._needs_reset:
-            raise ResetNeededError("call reset() before step() (the episode has not started or has ended)")
         as_actions(action, self._action.shape, self._action)
-        reward, terminated = self._task.step(self._action, self._obs)
-        info: dict[str, Any] = {}
-        if terminated:
-            self._needs_reset = True
-            info = self._end_info()
+        # Before a reset or after the end, the core raises ResetNeeded.
+        with core_calls:
+            reward, terminated = self._task.step(self._action, self._obs)
+        self._episode_actions.append(self._action.copy())
+        info = self._end_info() if terminated else {}
         if self.render_mode is not None:
             self._trajectory.append(self._task.flight())
         if self.render_mode == "human":
@@ -371,33 +410,185 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         info.update(wind_info(wind, self._turbulence))
         return info
 
+    # -- pickling and copying ---------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        """Everything but the core task (Rust state is not serialized) and the figure: the
+        keyword arguments, the episode's seed and actions, ``np_random`` and the rest."""
+        state = {k: v for k, v in self.__dict__.items() if k not in ("_task", "task_config", "_renderer")}
+        state["_episode_actions"] = np.array(self._episode_actions, dtype=np.float64).reshape(-1, len(self._action))
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Rebuilds the core task and replays the episode (deterministic given its seed and
+        actions), so that the next step is bit-identical to the original's."""
+        actions = state.pop("_episode_actions")
+        self.__dict__.update(state)
+        self.task_config = make_task_config(**self._kwargs)
+        self._task = _core.LandingTask(self.task_config)
+        self._renderer = None
+        self._episode_actions = list(actions)
+        if self._episode_seed is not None:
+            obs = np.empty_like(self._obs)
+            self._task.reset(self._episode_seed, obs)
+            for a in self._episode_actions:
+                self._task.step(a, obs)
+
+    # -- rendering --------------------------------------------------------------------------
+    @property
+    def _figure(self) -> Any:
+        """The matplotlib figure, once rendered (None before and after ``close``)."""
+        return None if self._renderer is None else self._renderer.figure
+
     def render(self) -> npt.NDArray[np.uint8] | None:
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        if self._figure is None:
-            self._figure = _make_figure(interactive=self.render_mode == "human")
-        _draw(self._figure, self._trajectory, self.glide_path, self._task.criteria)
+        if self._renderer is None:
+            self._renderer = _Renderer(self.render_mode == "human", self.glide_path, self._task.criteria)
+        self._renderer.update(self._trajectory)
         if self.render_mode == "human":
             import matplotlib.pyplot as plt
 
-            self._figure.canvas.draw_idle()
+            self._renderer.figure.canvas.draw_idle()
             plt.pause(1.0 / float(self.metadata["render_fps"]))
             return None
-        self._figure.canvas.draw()
-        rgba = np.asarray(self._figure.canvas.buffer_rgba())
-        return np.ascontiguousarray(rgba[..., :3])
+        return self._renderer.frame()
 
     def close(self) -> None:
-        if self._figure is not None and self.render_mode == "human":
+        if self._renderer is not None and self.render_mode == "human":
             import matplotlib.pyplot as plt
 
-            plt.close(self._figure)
-        self._figure = None
+            plt.close(self._renderer.figure)
+        self._renderer = None
 
 
 # -- rendering ------------------------------------------------------------------------------
 _F = {name: i for i, name in enumerate(_core.FLIGHT_NAMES)}
+_XYH = [_F["x"], _F["y"], _F["h"]]
+
+
+def _round_up(value: float, step: float) -> float:
+    return step * math.ceil(value / step)
+
+
+class _Renderer:
+    """The 640 x 480 frame: side view on top, top view and attitude below.
+
+    The figure and its artists are made once; a frame moves them (``set_data``, ``set_text``)
+    rather than replotting (clearing and replotting three axes cost ~130 ms a frame). In
+    rgb_array mode a frame draws only the moving artists over a cached picture of the rest
+    (axes, ticks, glide path, runway, zones), redrawn only when the axes limits change; the
+    limits are rounded up to whole steps so that they rarely do.
+    """
+
+    def __init__(self, interactive: bool, glide_path: tuple[float, float], criteria: Mapping[str, Any]) -> None:
+        self.figure = _make_figure(interactive)
+        self.glide_path = glide_path
+        side, top, attitude = self.figure.axes
+        self.glide = side.plot([], [], "--", color="tab:green", lw=1, label="glide path")[0]
+        side.axhline(0.0, color="saddlebrown", lw=2)
+        self.side_track = side.plot([], [], color="tab:blue", lw=1.5, label="flight")[0]
+        self.side_now = side.plot([], [], "o", color="tab:red")[0]
+        side.set(xlabel="x (m)", ylabel="h (m)")
+        side.legend(loc="upper right", fontsize=8)
+        # The success zone of the touchdown criteria: the strip's width, the along-track window.
+        top.axhspan(-criteria["max_lateral"], criteria["max_lateral"], xmin=0.0, xmax=1.0, color="0.85")
+        top.axhline(0.0, color="0.4", lw=1, ls="--")
+        top.axvspan(*criteria["along"], color="tab:green", alpha=0.15)
+        self.top_track = top.plot([], [], color="tab:blue", lw=1.5)[0]
+        self.top_now = top.plot([], [], "o", color="tab:red")[0]
+        top.set(xlabel="x (m)", ylabel="y (m, right)")
+        angle = np.linspace(0.0, 2.0 * np.pi, 100)
+        attitude.plot(np.cos(angle), np.sin(angle), color="0.3")
+        self.horizon = attitude.plot([], [], color="tab:blue", lw=2)[0]
+        attitude.plot([-0.5, -0.1, 0.1, 0.5], [0, 0, 0, 0], color="tab:orange", lw=3)
+        attitude.set(xlim=(-1.2, 1.2), ylim=(-1.2, 1.2), aspect="equal", xticks=[], yticks=[])
+        # Titles as wide as they get, so that the layout made once leaves room for them.
+        self.side_title = side.set_title("t = 00.00 s   Va = 00.0 m/s   h_dot = -0.00 m/s", fontsize=9)
+        self.attitude_title = attitude.set_title("roll -00.0  pitch -00.0  yaw -000.0 deg", fontsize=8)
+        self.moving = [self.side_track, self.side_now, self.side_title, self.top_track, self.top_now,
+                       self.horizon, self.attitude_title]
+        if not interactive:
+            # Animated artists are left out of a full draw (the cached background).
+            for artist in self.moving:
+                artist.set_animated(True)
+        self.limits: tuple[float, float, float] | None = None
+        self.background: Any = None
+        self.set_limits((-60.0, 8.0, 8.0))
+        self.figure.tight_layout()
+        # The trajectory seen so far (x, y, h), grown in place: rendering stays O(1) per step.
+        self._source: list[list[float]] | None = None
+        self._xyh = np.zeros((256, 3))
+        self._count = 0
+
+    def set_limits(self, limits: tuple[float, float, float]) -> None:
+        if limits == self.limits:
+            return
+        side, top, _ = self.figure.axes
+        x_lo, h_hi, y_span = limits
+        h_aim, tan_gs = self.glide_path
+        # Enough points that the path's meeting with the ground (h_aim / tan_gs) is drawn as a kink.
+        xs = np.linspace(x_lo, 60.0, 200)
+        self.glide.set_data(xs, np.maximum(h_aim - xs * tan_gs, 0.0))
+        side.set(xlim=(x_lo, 60.0), ylim=(-1.0, h_hi))
+        top.set(xlim=(x_lo, 60.0), ylim=(y_span, -y_span))
+        self.limits = limits
+        self.background = None
+
+    def track(self, trajectory: list[list[float]]) -> npt.NDArray[np.float64]:
+        """(x, y, h) of every flight row of ``trajectory`` (a new list each episode)."""
+        if trajectory is not self._source or len(trajectory) < self._count:
+            self._source, self._count = trajectory, 0
+        n = len(trajectory)
+        if n > len(self._xyh):
+            self._xyh = np.concatenate([self._xyh, np.zeros((max(n, 2 * len(self._xyh)) - len(self._xyh), 3))])
+        if n > self._count:
+            self._xyh[self._count : n] = np.asarray(trajectory[self._count : n])[:, _XYH]
+        self._count = n
+        return self._xyh[:n]
+
+    def update(self, trajectory: list[list[float]]) -> None:
+        xyh = self.track(trajectory)
+        if not len(xyh):
+            for line in (self.side_track, self.side_now, self.top_track, self.top_now, self.horizon):
+                line.set_data([], [])
+            self.side_title.set_text("")
+            self.attitude_title.set_text("")
+            return
+        x, y, h = xyh.T
+        now = trajectory[-1]
+        self.set_limits((
+            10.0 * math.floor((min(float(x.min()), -50.0) - 10.0) / 10.0),
+            _round_up(max(float(h.max()), 5.0) + 3.0, 5.0),
+            _round_up(max(float(np.abs(y).max()), 5.0) + 3.0, 5.0),
+        ))
+        self.side_track.set_data(x, h)
+        self.side_now.set_data([now[_F["x"]]], [now[_F["h"]]])
+        self.side_title.set_text(
+            f"t = {now[_F['time']]:.2f} s   Va = {now[_F['va']]:.1f} m/s   h_dot = {now[_F['h_dot']]:.2f} m/s"
+        )
+        self.top_track.set_data(x, y)
+        self.top_now.set_data([now[_F["x"]]], [now[_F["y"]]])
+        phi, theta, psi = now[_F["phi"]], now[_F["theta"]], now[_F["psi"]]
+        # Artificial horizon: the horizon line tilts with roll and moves with pitch.
+        offset = -math.degrees(theta) / 30.0
+        c, s = math.cos(-phi), math.sin(-phi)
+        self.horizon.set_data([-1.5 * c - offset * s, 1.5 * c - offset * s], [-1.5 * s + offset * c, 1.5 * s + offset * c])
+        self.attitude_title.set_text(
+            f"roll {math.degrees(phi):.1f}  pitch {math.degrees(theta):.1f}  yaw {math.degrees(psi):.1f} deg"
+        )
+
+    def frame(self) -> npt.NDArray[np.uint8]:
+        """The RGB frame (rgb_array mode): the cached background, the moving artists over it."""
+        canvas = self.figure.canvas
+        if self.background is None:
+            canvas.draw()
+            self.background = canvas.copy_from_bbox(self.figure.bbox)
+        else:
+            canvas.restore_region(self.background)
+        for artist in self.moving:
+            artist.axes.draw_artist(artist)
+        return np.array(np.asarray(canvas.buffer_rgba())[..., :3])
 
 
 def _make_figure(interactive: bool) -> Any:
@@ -418,48 +609,3 @@ def _make_figure(interactive: bool) -> Any:
     fig.add_subplot(grid[1, :2])
     fig.add_subplot(grid[1, 2])
     return fig
-
-
-def _draw(fig: Any, trajectory: list[list[float]], glide_path: tuple[float, float], criteria: Mapping[str, Any]) -> None:
-    side, top, attitude = fig.axes
-    for ax in fig.axes:
-        ax.clear()
-    if not trajectory:
-        return
-    t = np.asarray(trajectory)
-    x, y, h = t[:, _F["x"]], t[:, _F["y"]], t[:, _F["h"]]
-    now = t[-1]
-    h_aim, tan_gs = glide_path
-    x_lo = min(float(x.min()), -50.0) - 10.0
-    # Enough points that the path's meeting with the ground (h_aim / tan_gs) is drawn as a kink.
-    xs = np.linspace(x_lo, 60.0, 200)
-    side.plot(xs, np.maximum(h_aim - xs * tan_gs, 0.0), "--", color="tab:green", lw=1, label="glide path")
-    side.axhline(0.0, color="saddlebrown", lw=2)
-    side.plot(x, h, color="tab:blue", lw=1.5, label="flight")
-    side.plot(now[_F["x"]], now[_F["h"]], "o", color="tab:red")
-    side.set(xlim=(x_lo, 60.0), ylim=(-1.0, max(float(h.max()), 5.0) + 3.0), xlabel="x (m)", ylabel="h (m)")
-    side.set_title(f"t = {now[_F['time']]:.2f} s   Va = {now[_F['va']]:.1f} m/s   h_dot = {now[_F['h_dot']]:.2f} m/s", fontsize=9)
-    side.legend(loc="upper right", fontsize=8)
-    # The success zone of the touchdown criteria: the strip's width, the along-track window.
-    top.axhspan(-criteria["max_lateral"], criteria["max_lateral"], xmin=0.0, xmax=1.0, color="0.85")
-    top.axhline(0.0, color="0.4", lw=1, ls="--")
-    top.axvspan(*criteria["along"], color="tab:green", alpha=0.15)
-    top.plot(x, y, color="tab:blue", lw=1.5)
-    top.plot(now[_F["x"]], now[_F["y"]], "o", color="tab:red")
-    y_span = max(float(np.abs(y).max()), 5.0) + 3.0
-    top.set(xlim=(x_lo, 60.0), ylim=(y_span, -y_span), xlabel="x (m)", ylabel="y (m, right)")
-    phi, theta, psi = now[_F["phi"]], now[_F["theta"]], now[_F["psi"]]
-    # Artificial horizon: the horizon line tilts with roll and moves with pitch.
-    angle = np.linspace(0.0, 2.0 * np.pi, 100)
-    attitude.plot(np.cos(angle), np.sin(angle), color="0.3")
-    offset = -np.degrees(theta) / 30.0
-    c, s = np.cos(-phi), np.sin(-phi)
-    line = np.array([[-1.5, 1.5], [offset, offset]])
-    rotated = np.array([[c, -s], [s, c]]) @ line
-    attitude.plot(rotated[0], rotated[1], color="tab:blue", lw=2)
-    attitude.plot([-0.5, -0.1, 0.1, 0.5], [0, 0, 0, 0], color="tab:orange", lw=3)
-    attitude.set(xlim=(-1.2, 1.2), ylim=(-1.2, 1.2), aspect="equal", xticks=[], yticks=[])
-    attitude.set_title(
-        f"roll {np.degrees(phi):.1f}  pitch {np.degrees(theta):.1f}  yaw {np.degrees(psi):.1f} deg", fontsize=8
-    )
-    fig.tight_layout()

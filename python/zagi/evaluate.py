@@ -50,8 +50,10 @@ from zagi.rollout import Cell, Episodes, cell_kwargs, run_episodes, touchdown_va
 
 __all__ = [
     "CROSSWINDS",
+    "MAX_SEED",
     "POLICIES",
     "TURBULENCE",
+    "check_grid",
     "evaluate",
     "markdown_table",
     "summarize",
@@ -63,6 +65,8 @@ TURBULENCE: tuple[str, ...] = _core.TURBULENCE_LEVELS[: _core.TURBULENCE_LEVELS.
 CROSSWINDS: tuple[float, ...] = (0.0, 2.0, 4.0, 6.0)
 #: The policies a grid can score (by default all): ``zagi.policies.NAMES``.
 POLICIES: tuple[str, ...] = NAMES
+#: The largest seed: the core's episode seeds are u64.
+MAX_SEED = 2**64 - 1
 
 
 def summarize(e: Episodes) -> dict[str, Any]:
@@ -88,16 +92,10 @@ def _either(names: Sequence[str]) -> str:
     return ", ".join(names[:-1]) + " or " + names[-1]
 
 
-def _check_grid(policies: list[str], turbulence: Sequence[str], crosswinds: Sequence[float], episodes: int, seed: int,
-                tracks: int) -> None:
-    """ValueError naming the argument (as the command line calls it) of a bad grid."""
-    if not policies:
-        raise ValueError("policies: give at least one of " + ", ".join(POLICIES))
-    for name in policies:
-        if name not in POLICIES:
-            raise ValueError(f"policies: unknown policy {name!r}; expected one of {', '.join(POLICIES)}")
-    if len(set(policies)) != len(policies):
-        raise ValueError(f"policies: each policy once, got {','.join(policies)}")
+def check_grid(policies: Sequence[str], turbulence: Sequence[str], crosswinds: Sequence[float], episodes: int, seed: int,
+               tracks: int, model: Path | None = None) -> None:
+    """ValueError naming the argument (as the command line calls it) of a bad grid; flies nothing."""
+    _check_policies(policies)
     for level in turbulence:
         if level not in _core.TURBULENCE_LEVELS:
             raise ValueError(f"turbulence: expected {_either(_core.TURBULENCE_LEVELS)}, got {level!r}")
@@ -108,6 +106,21 @@ def _check_grid(policies: list[str], turbulence: Sequence[str], crosswinds: Sequ
         if isinstance(value, bool) or not isinstance(value, int) or value < least:
             kind = "a positive" if least else "a non-negative"
             raise ValueError(f"{name}: expected {kind} integer, got {value!r}")
+    if seed + episodes - 1 > MAX_SEED:
+        raise ValueError(f"seed: the episodes fly seeds seed ... seed + episodes - 1, at most 2**64 - 1; "
+                         f"got seed {seed} with {episodes} episodes")
+    if "ppo" in policies:
+        check_model_dir(SHIPPED_MODEL if model is None else model)
+
+
+def _check_policies(policies: Sequence[str]) -> None:
+    if not policies:
+        raise ValueError("policies: give at least one of " + ", ".join(POLICIES))
+    for name in policies:
+        if name not in POLICIES:
+            raise ValueError(f"policies: unknown policy {name!r}; expected one of {', '.join(POLICIES)}")
+    if len(set(policies)) != len(policies):
+        raise ValueError(f"policies: each policy once, got {','.join(policies)}")
 
 
 def _run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Path | None, tracks: int,
@@ -141,17 +154,16 @@ def evaluate(
     progress: bool = True,
 ) -> dict[str, Any]:
     """Runs the grid, writes the JSON, Markdown table, CSV and plots to ``out`` and returns
-    the JSON document."""
+    the JSON document. The arguments are checked (``check_grid``) and the folder ``out`` is
+    created before any episode is flown."""
     policies = list(policies)
-    _check_grid(policies, turbulence, crosswinds, episodes, seed, tracks)
-    if "ppo" in policies:
-        check_model_dir(SHIPPED_MODEL if model is None else model)
+    check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model)
+    out.mkdir(parents=True, exist_ok=True)
     cells = [Cell(t, float(w)) for t in turbulence for w in crosswinds]
     seeds = list(range(seed, seed + episodes))
     results = _run_grid(policies, cells, seeds, model, tracks, progress)
 
     document = _document(results, cells, seeds, policies, model)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")
     (out / "results.md").write_text(markdown_table(document))
     _write_episodes_csv(out / "episodes.csv", results, cells)
@@ -208,8 +220,8 @@ def _document(
 def _model_record(model: Path | None) -> dict[str, Any]:
     """Where the PPO model came from and, if recorded, how long it trained."""
     path = SHIPPED_MODEL if model is None else Path(model)
-    # Relative to the repository for the shipped model, so that results do not name a machine.
-    shown = "agents/ppo_zagi_landing" if model is None else str(path)
+    # Relative to the package for the shipped model, so that results do not name a machine.
+    shown = "zagi/data/ppo_zagi_landing" if model is None else str(path)
     record: dict[str, Any] = {"path": shown}
     training = path / "training.json"
     if training.is_file():

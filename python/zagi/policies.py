@@ -14,7 +14,9 @@ so this module imports without them.
 
 from __future__ import annotations
 
+import math
 import pickle
+from importlib import resources
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -38,8 +40,10 @@ __all__ = [
     "make_policy",
 ]
 
-#: The shipped model's folder (model.zip, vecnormalize.pkl, config.toml, training.json).
-SHIPPED_MODEL = Path(__file__).resolve().parents[2] / "agents" / "ppo_zagi_landing"
+#: The shipped model's folder (model.zip, vecnormalize.pkl, config.toml, training.json, its
+#: learning curve): package data (zagi/data/ppo_zagi_landing), so an installed wheel loads
+#: its own copy. importlib.resources gives a real folder: the package is never zipped.
+SHIPPED_MODEL = Path(str(resources.files("zagi") / "data" / "ppo_zagi_landing"))
 #: A model folder's files: the SB3 model and its VecNormalize statistics.
 MODEL_FILE = "model.zip"
 NORMALIZE_FILE = "vecnormalize.pkl"
@@ -48,6 +52,30 @@ NAMES: tuple[str, ...] = ("pid", "lqr", "ppo")
 
 _OBS_SIZE = len(_core.OBSERVATION_FIELDS)
 _ACTION_SIZE = len(_core.ACTION_NAMES)
+_OBS_NAMES = tuple(f[0] for f in _core.OBSERVATION_FIELDS)
+
+
+def _observations(observation: Any) -> tuple[npt.NDArray[np.float32], bool]:
+    """(the observations as an (n, 23) float32 batch, whether one (23,) was given); a
+    ValueError naming ``observation`` for any other shape."""
+    obs = np.asarray(observation, dtype=np.float32)
+    if obs.ndim not in (1, 2) or obs.shape[-1] != _OBS_SIZE:
+        raise ValueError(f"observation must have shape ({_OBS_SIZE},) or (n, {_OBS_SIZE}), got {obs.shape}")
+    return (obs[None, :], True) if obs.ndim == 1 else (obs, False)
+
+
+def _check_finite(batch: npt.NDArray[np.float32], single: bool) -> None:
+    """ValueError naming the first non-finite field (``observation.<name>``, and its row
+    in a batch), as the core names it for one observation."""
+    bad = ~np.isfinite(batch)
+    if not bad.any():
+        return
+    row, column = (int(k) for k in np.argwhere(bad)[0])
+    value = float(batch[row, column])
+    where = "" if single else f" (row {row} of the batch)"
+    raise ValueError(
+        f"invalid observation.{_OBS_NAMES[column]}{where}: must be finite, got {'NaN' if math.isnan(value) else value}"
+    )
 
 
 class Policy(Protocol):
@@ -101,11 +129,11 @@ class _ReferencePolicy:
         deterministic, so ``deterministic`` changes nothing; ``state`` is unused (the
         controller state is kept here, per env index).
         """
-        obs = np.asarray(observation, dtype=np.float32)
-        single = obs.ndim == 1
-        batch = obs[None, :] if single else obs
-        if batch.ndim != 2:
-            raise ValueError(f"observation must have shape ({_OBS_SIZE},) or (n, {_OBS_SIZE}), got {obs.shape}")
+        batch, single = _observations(observation)
+        if not single:
+            # A batch is refused whole, before any env's controller steps (one observation
+            # is checked by the core, which names the field the same way).
+            _check_finite(batch, single)
         starts = np.zeros(len(batch), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1)
         if starts.shape != (len(batch),):
             raise ValueError(f"episode_start must have one entry per observation, got {starts.shape}")
@@ -115,6 +143,9 @@ class _ReferencePolicy:
             if starts[i]:
                 policy.reset()
             actions[i] = policy.act(np.ascontiguousarray(row))
+        if not np.isfinite(actions).all():
+            # Never hand a non-finite action on silently (the env would refuse it anyway).
+            raise _core.ZagiError(f"the {self.controller} autopilot gave a non-finite action {actions.tolist()}")
         return (actions[0] if single else actions), None
 
 
@@ -168,8 +199,11 @@ class PpoPolicy:
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
     ) -> tuple[np.ndarray, Any]:
-        """Actions for one observation (23,) or a batch (n, 23); deterministic by default."""
-        obs = np.asarray(observation, dtype=np.float32)
+        """Actions for one observation (23,) or a batch (n, 23); deterministic by default.
+        ValueError naming ``observation`` for another shape or a non-finite field."""
+        batch, single = _observations(observation)
+        _check_finite(batch, single)
+        obs = batch[0] if single else batch
         if self.normalizer is not None:
             obs = self.normalizer.normalize_obs(obs)
         action, state = self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)

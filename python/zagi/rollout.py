@@ -101,14 +101,12 @@ def _decode(obs: npt.NDArray[np.float32], names: Sequence[str]) -> npt.NDArray[n
     return obs[:, idx].astype(np.float64) * _SCALE[idx] + _OFFSET[idx]
 
 
-def _record_ends(end: dict[str, npt.NDArray[Any]], info: dict[str, Any], idx: npt.NDArray[np.intp], n: int) -> None:
-    """Copies the vector env's info of the envs ``idx`` that ended into the columns ``end``."""
-    for name, values in info.items():
-        if name.startswith("_"):
-            continue
+def _record_ends(end: dict[str, npt.NDArray[Any]], records: dict[str, npt.NDArray[Any]], idx: npt.NDArray[np.intp], n: int) -> None:
+    """Copies the end records of the envs ``idx`` (one value per env of ``idx``) into the columns ``end``."""
+    for name, values in records.items():
         if name not in end:
-            end[name] = np.empty(n, dtype=np.asarray(values).dtype)
-        end[name][idx] = np.asarray(values)[idx]
+            end[name] = np.empty(n, dtype=values.dtype)
+        end[name][idx] = values
 
 
 def run_episodes(
@@ -144,7 +142,7 @@ def run_episodes(
         episode_start[:] = False
         live = ~done
         control.add(actions, live)
-        obs, rewards, terminated, truncated, info = venv.step(actions)
+        obs, rewards, terminated, truncated, _ = venv.step(actions)
         returns[live] += rewards[live]
         steps[live] += 1
         for i in range(kept):
@@ -153,7 +151,8 @@ def run_episodes(
         ended = (terminated | truncated) & live
         if ended.any():
             idx = np.flatnonzero(ended)
-            _record_ends(end, info, idx, n)
+            # The records, not info: info has none for a truncation (as a single env's).
+            _record_ends(end, venv.end_records(idx), idx, n)
             done |= ended
             if on_episode_end is not None:
                 on_episode_end(len(idx))

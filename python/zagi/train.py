@@ -3,7 +3,7 @@
 PPO (stable-baselines3) trains on the native vector env through the SB3 adapter
 (``zagi.vector.sb3_vec_env``), wrapped in ``VecMonitor`` (episode returns for the logs) and,
 if the config says so, ``VecNormalize`` (running observation and return statistics, saved
-next to the model). Every hyperparameter is in a TOML file (``agents/ppo.toml``); nothing
+next to the model). Every hyperparameter is in a TOML file (the shipped ``zagi/data/ppo.toml``); nothing
 here chooses one.
 
 Output folder (``--out``): ``model.zip``, ``vecnormalize.pkl`` (when normalizing),
@@ -18,6 +18,15 @@ evaluation, through ``zagi.rollout.run_episodes`` (the path ``zagi evaluate`` sc
 on); the success rate is the share of ``info["success"]`` at the episodes' ends
 (``zagi.metrics``). The learned policy's loader is ``zagi.policies.PpoPolicy``.
 
+Steps: PPO trains whole rollouts, so ``run.total_timesteps`` is rounded up to a multiple of
+``vec.n_envs x ppo.n_steps`` (a printed notice says so where it is not one); the progress
+bar counts to that number and ``training.json`` records it (``timesteps``, the steps
+trained) beside ``timesteps_requested``. The learning-rate schedule still runs over the
+requested steps, as stable-baselines3 makes it, so an earlier run repeats.
+
+Device: ``run.device = "cuda"`` on a machine where torch finds no CUDA device is an error
+naming ``run.device``; ``"auto"`` takes the GPU where there is one, else the CPU.
+
 Repeatability: ``run.seed`` seeds PPO (Python, numpy and torch generators, the action
 space) and the training envs (env i gets ``seed + i``); with ``run.torch_threads = 1`` on
 the CPU a run is repeated bit for bit. Evaluation draws from no generator that training
@@ -31,17 +40,21 @@ import json
 import math
 import pickle
 import platform
+import re
 import shutil
 import sys
 import time
 from dataclasses import asdict, dataclass, field
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from zagi import _core
+from zagi.env import DEFAULTS as ENV_DEFAULTS
 from zagi.env import make_task_config
+from zagi.evaluate import MAX_SEED
 from zagi.metrics import count, format_rate
 from zagi.plots import plot_learning_curve
 from zagi.policies import MODEL_FILE, NORMALIZE_FILE, PpoPolicy, check_model_dir
@@ -56,14 +69,18 @@ __all__ = [
     "DEFAULT_CONFIG",
     "TrainConfig",
     "config_from_dict",
+    "check_device",
     "config_to_toml",
+    "default_logs",
     "load_config",
     "parse_override",
     "train",
+    "whole_rollouts",
 ]
 
-#: The config of the shipped model (``zagi.policies.SHIPPED_MODEL``).
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "agents" / "ppo.toml"
+#: The config of the shipped model (``zagi.policies.SHIPPED_MODEL``): package data
+#: (zagi/data/ppo.toml), so ``zagi train`` finds it in an installed wheel too.
+DEFAULT_CONFIG = Path(str(resources.files("zagi") / "data" / "ppo.toml"))
 
 
 @dataclass(frozen=True)
@@ -116,7 +133,7 @@ class TrainConfig:
 
 # (section, key) -> (dataclass field, kind); kinds are checked in _check.
 _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
-    ("run", "seed"): ("seed", "int>=0"),
+    ("run", "seed"): ("seed", "seed32"),
     ("run", "total_timesteps"): ("total_timesteps", "int>0"),
     ("run", "torch_threads"): ("torch_threads", "int>0"),
     ("run", "device"): ("device", "device"),
@@ -148,7 +165,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("normalize", "clip_reward"): ("clip_reward", "float>0"),
     ("eval", "freq"): ("eval_freq", "int>0"),
     ("eval", "episodes"): ("eval_episodes", "int>0"),
-    ("eval", "seed"): ("eval_seed", "int>=0"),
+    ("eval", "seed"): ("eval_seed", "seed64"),
     ("checkpoint", "freq"): ("checkpoint_freq", "int>0"),
 }
 _SECTIONS = {s for s, _ in _FIELDS} | {"env"}
@@ -164,6 +181,9 @@ _NUMBER_RULES: dict[str, tuple[Any, str]] = {
     "fraction>0": (lambda v: 0 < v <= 1, "a number in (0, 1]"),
 }
 _INT_BOUNDS = {"int>=0": 0, "int>0": 1, "int>1": 2}
+# stable-baselines3 seeds numpy's legacy generator with run.seed, which takes 32 bits; the
+# episodes' seeds (eval.seed + k) go to the core, which takes 64.
+_SEED_LIMITS = {"seed32": (2**32 - 1, "2**32 - 1"), "seed64": (MAX_SEED, "2**64 - 1")}
 _CHOICES = {"activation": _ACTIVATIONS, "schedule": _SCHEDULES, "device": ("cpu", "cuda", "auto"), "keep": ("best", "final")}
 
 
@@ -174,6 +194,11 @@ def _check(name: str, kind: str, value: Any) -> Any:
         bound = _INT_BOUNDS[kind]
         if not is_int or value < bound:
             raise ValueError(f"{name} must be an integer >= {bound}, got {value!r}")
+        return int(value)
+    if kind in _SEED_LIMITS:
+        top, shown = _SEED_LIMITS[kind]
+        if not is_int or not 0 <= value <= top:
+            raise ValueError(f"{name} must be an integer from 0 to {shown}, got {value!r}")
         return int(value)
     if kind in _NUMBER_RULES:
         test, rule = _NUMBER_RULES[kind]
@@ -220,7 +245,13 @@ def config_from_dict(data: dict[str, Any]) -> TrainConfig:
     env = dict(data.get("env", {}))
     _check_env(env)
     config = TrainConfig(**values, env=env)
-    if config.turbulence_mix and (config.n_envs % len(config.turbulence_mix) != 0 or "turbulence" in env):
+    _check_together(config)
+    return config
+
+
+def _check_together(config: TrainConfig) -> None:
+    """ValueError naming the first of the fields that do not go together."""
+    if config.turbulence_mix and (config.n_envs % len(config.turbulence_mix) != 0 or "turbulence" in config.env):
         raise ValueError(
             "vec.turbulence_mix: vec.n_envs must be a multiple of its length, and env.turbulence must not be set beside it"
         )
@@ -229,28 +260,44 @@ def config_from_dict(data: dict[str, Any]) -> TrainConfig:
         raise ValueError(
             f"ppo.batch_size must divide the rollout (ppo.n_steps x vec.n_envs = {rollout}), got {config.batch_size}"
         )
-    return config
+    if config.eval_seed + config.eval_episodes - 1 > MAX_SEED:
+        raise ValueError(f"eval.seed: the evaluation flies seeds eval.seed ... eval.seed + eval.episodes - 1, at most "
+                         f"2**64 - 1; got {config.eval_seed} with {config.eval_episodes} episodes")
 
 
 def _check_env(env: dict[str, Any]) -> None:
+    """ValueError naming the first bad ``[env]`` entry (ZagiLanding-v0's keyword arguments)."""
+    if "render_mode" in env:
+        raise ValueError("env.render_mode: render_mode is not a training env setting (training envs are never rendered)")
     if "airframe" in env:
         raise ValueError("env.airframe: a config file cannot give an airframe (only the default Zagi)")
+    unknown = sorted(set(env) - set(ENV_DEFAULTS))
+    if unknown:
+        known = ", ".join(sorted(set(ENV_DEFAULTS) - {"airframe"}))
+        raise ValueError(f"env.{unknown[0]}: unknown field; [env] has {known}")
     try:
         make_task_config(**env)
     except (TypeError, ValueError) as e:
         raise ValueError(f"env: {e}") from e
 
 
+_BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*")
+
+
 def parse_override(text: str) -> tuple[str, str, Any]:
-    """``section.key=value`` (value in TOML syntax) as (section, key, value)."""
+    """``section.key=value`` (value in TOML syntax) as (section, key, value); a bare word
+    that is not TOML (``run.device=cuda``) is the string it spells, as a shell user means it."""
     name, sep, raw = text.partition("=")
     section, dot, key = name.strip().partition(".")
     if not sep or not dot or not section or not key:
         raise ValueError(f"set: expected section.key=value, got {text!r}")
+    raw = raw.strip()
     try:
-        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+        value = tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError as e:
-        raise ValueError(f"set: {name.strip()}: the value {raw.strip()!r} is not a TOML value ({e})") from e
+        if _BARE_WORD.fullmatch(raw):
+            return section, key, raw
+        raise ValueError(f"set: {name.strip()}: the value {raw!r} is not a TOML value ({e})") from e
     return section, key, value
 
 
@@ -398,6 +445,42 @@ def _versions() -> dict[str, str]:
             "gymnasium": gymnasium.__version__, "numpy": np.__version__, "zagi": zagi.__version__}
 
 
+def default_logs(out: Path) -> Path:
+    """The logs folder of a run whose model folder is ``out``: ``out/train/<out's name>``."""
+    return Path("out") / "train" / Path(out).name
+
+
+def check_device(device: str) -> None:
+    """ValueError naming ``run.device`` when it asks for CUDA that torch cannot find; SB3
+    would otherwise fall back to the CPU without a word."""
+    if device == "cuda":
+        import torch
+
+        if not torch.cuda.is_available():
+            raise ValueError('run.device: "cuda" asked for, but torch finds no CUDA device on this machine; '
+                             'use "cpu", or "auto" (the GPU where there is one)')
+
+
+def whole_rollouts(config: TrainConfig) -> int:
+    """The steps PPO trains for ``run.total_timesteps``: rounded up to whole rollouts of
+    ``vec.n_envs x ppo.n_steps`` steps (SB3 collects whole rollouts until it has enough)."""
+    rollout = config.n_envs * config.n_steps
+    return -(-config.total_timesteps // rollout) * rollout
+
+
+def _progress_bar(total: int) -> Any:
+    """SB3's progress bar counting to ``total`` (the steps trained), not to the steps
+    requested that SB3 would show."""
+    from stable_baselines3.common import callbacks
+
+    class WholeRolloutsBar(callbacks.ProgressBarCallback):  # type: ignore[misc, unused-ignore]
+        def _on_training_start(self) -> None:
+            # Looked up at the call, as SB3 does, so the bar is the one SB3 would draw.
+            self.pbar = callbacks.tqdm(total=total)
+
+    return WholeRolloutsBar()
+
+
 def train(
     config: TrainConfig,
     out: Path,
@@ -411,14 +494,22 @@ def train(
     """Trains PPO as ``config`` says, writes the model folder ``out`` and returns the
     training record (also ``out/training.json``).
 
+    It trains ``whole_rollouts(config)`` steps, ``run.total_timesteps`` rounded up to whole
+    rollouts (printing a notice when that rounds), and the progress bar counts to them.
+    ``run.device`` is checked (``check_device``) before anything is made.
     ``init``: a model folder to start from (fine-tuning): its weights, optimizer state and
     normalization statistics replace the fresh ones; the network must match the config's.
     """
     import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
+    check_device(config.device)
+    steps = whole_rollouts(config)
+    if steps != config.total_timesteps:
+        print(f"run.total_timesteps = {config.total_timesteps:,} is not a whole number of rollouts "
+              f"(vec.n_envs x ppo.n_steps = {config.n_envs * config.n_steps:,} steps): training {steps:,} steps", flush=True)
     out = Path(out)
-    logs = Path("out") / "train" / out.name if logs is None else Path(logs)
+    logs = default_logs(out) if logs is None else Path(logs)
     out.mkdir(parents=True, exist_ok=True)
     logs.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(config.torch_threads)
@@ -433,9 +524,11 @@ def train(
         name_prefix="ppo",
         save_vecnormalize=config.normalize,
     )
+    callbacks = [evaluation, checkpoints, *([_progress_bar(steps)] if progress else [])]
     start = time.perf_counter()
-    model.learn(config.total_timesteps, callback=CallbackList([evaluation, checkpoints]), progress_bar=progress,
-                tb_log_name="ppo")
+    # The requested steps, not the rounded ones: SB3 rounds them up itself, and its learning-rate
+    # schedule runs over them, so a run of an earlier version repeats bit for bit.
+    model.learn(config.total_timesteps, callback=CallbackList(callbacks), progress_bar=False, tb_log_name="ppo")
     wall = time.perf_counter() - start
 
     kept = _save_model(config, model, venv, evaluation.best_row, out, logs / "best")
@@ -519,6 +612,7 @@ def _training_record(config: TrainConfig, model: Any, evaluation: Any, kept: dic
     return {
         "command": command or f"{Path(sys.argv[0]).name} {' '.join(sys.argv[1:])}".strip(),
         "timesteps": int(model.num_timesteps),
+        "timesteps_requested": config.total_timesteps,
         "wall_time_s": round(wall, 1),
         "eval_time_s": round(evaluation.eval_time, 1),
         "train_steps_per_s": round(model.num_timesteps / max(wall - evaluation.eval_time, 1e-9), 1),

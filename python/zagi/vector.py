@@ -1,6 +1,6 @@
 """The native vector env of ``ZagiLanding-v0`` and a stable-baselines3 ``VecEnv`` adapter.
 
-Both step all N landings in one call into the Rust core (``rust/batch.rs``), which writes
+Both step all N landings in one call into the Rust core (``rust/task/batch.rs``), which writes
 into numpy buffers allocated once here, with the GIL released and threads across envs
 where N is large enough for them to pay.
 
@@ -16,11 +16,21 @@ Seeding: env i has its own ``np.random.Generator`` (seeded with ``seed + i``, as
 ``SyncVectorEnv`` seeds its sub-envs) from which every episode's Rust seed is drawn, in the
 same order as a single ``ZagiLandingEnv`` draws them: N single envs seeded s ... s+N-1 and
 given the same actions produce bit-identical observations, rewards and flags.
+
+Truncation: the Gymnasium vector env's ``info`` has nothing for an env truncated by the
+time limit, as ``SyncVectorEnv`` over N ``gym.make`` envs (whose ``TimeLimit`` adds
+nothing) and a single env; ``ZagiLandingVectorEnv.end_records`` gives its record (outcome
+``"truncated"``, reason ``"time_limit"``, the final instant's figures). The SB3 adapter
+puts that record in ``infos[i]`` beside ``TimeLimit.truncated``, as before.
+
+Both are picklable and deep-copyable at any point: each env's episode is replayed from its
+seed and the actions since its reset, so a copy continues bit-identically.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import dataclasses
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -36,6 +46,7 @@ from zagi.env import (
     ResetNeededError,
     action_space,
     as_actions,
+    core_calls,
     draw_seed,
     make_task_config,
     observation_space,
@@ -70,7 +81,12 @@ def _end_flags(codes: npt.NDArray[np.uint8]) -> tuple[npt.NDArray[np.bool_], npt
 
 
 class _NativeBatch:
-    """The Rust batch, its buffers (allocated once) and each env's seed generator."""
+    """The Rust batch, its buffers (allocated once) and each env's seed generator.
+
+    Pickling keeps no Rust state: each env's episode is deterministic given the seed it was
+    reset with and the actions since, so the state holds those (one row of actions per
+    step since the oldest episode in progress began) and unpickling replays them.
+    """
 
     def __init__(self, num_envs: int, max_episode_steps: int | None, autoreset: str, threads: int, env_kwargs: dict[str, Any]):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -82,12 +98,14 @@ class _NativeBatch:
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
             raise ValueError(f"threads must be a non-negative integer (0: all cores), got {threads!r}")
         self.config = make_task_config(**env_kwargs)
-        self.turbulence = str(self.config.to_dict()["turbulence"])
+        self.args = (num_envs, max_episode_steps, autoreset, threads, dict(env_kwargs))
+        settings: dict[str, Any] = self.config.to_dict()
+        self.turbulence = str(settings["turbulence"])
+        self.control_rate = float(settings["control_rate"])
         n = int(num_envs)
         self.n = n
-        self.core = _core.LandingBatch(
-            self.config, n, None if max_episode_steps is None else int(max_episode_steps), autoreset, int(threads)
-        )
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
+        self.core = _core.LandingBatch(self.config, n, self.max_episode_steps, autoreset, int(threads))
         d, w = len(_core.OBSERVATION_FIELDS), len(_core.WIND_FIGURES)
         self.actions = np.zeros((n, _N_ACTIONS), dtype=np.float64)
         self.seeds = np.zeros(n, dtype=np.uint64)
@@ -104,7 +122,13 @@ class _NativeBatch:
         self.wind = np.zeros((n, w), dtype=np.float64)
         self.reset_wind = np.zeros((n, w), dtype=np.float64)
         self.generators: list[np.random.Generator | None] = [None] * n
+        self.np_seeds: list[int | None] = [None] * n
         self.started = False
+        # Each env's current episode: its seed, and its actions are history[starts[i]:, i].
+        self.episode_seeds = np.zeros(n, dtype=np.uint64)
+        self.history: list[npt.NDArray[np.float64]] = []
+        self.starts = np.zeros(n, dtype=np.int64)
+        self._single: _core.LandingTask | None = None
 
     def seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
         if seed is None:
@@ -117,14 +141,29 @@ class _NativeBatch:
         return seeds
 
     def reset(self, seeds: list[int | None], mask: npt.NDArray[np.bool_] | None) -> None:
-        """Resets the envs in ``mask`` (all when None); a None seed continues the env's stream."""
-        for i in self._indices(mask):
+        """Resets the envs in ``mask`` (all when None); a None seed continues the env's stream.
+
+        The first reset must reset every env: a partial one raises ``ResetNeededError`` (and
+        changes nothing), as the envs left out could not be stepped."""
+        if mask is not None and not self.started and not mask.all():
+            never = np.flatnonzero(~mask).tolist()
+            raise ResetNeededError(
+                f"reset_mask leaves envs {never} that were never reset: the first reset must reset every env"
+            )
+        idx = self._indices(mask)
+        for i in idx:
             if seeds[i] is not None or self.generators[i] is None:
-                self.generators[i] = seeding.np_random(seeds[i])[0]
+                self.generators[i], self.np_seeds[i] = seeding.np_random(seeds[i])
             self.seeds[i] = draw_seed(self._generator(i))
-        self.core.reset(self.seeds, self.obs, self.wind, mask)
+        with core_calls:
+            self.core.reset(self.seeds, self.obs, self.wind, mask)
+        self.episode_seeds[idx] = self.seeds[idx]
+        self.starts[idx] = len(self.history)
+        self._trim()
+        # The reset envs did not end in the last step (for end_columns).
+        self.flags[:, idx] = False
         # Pre-draw the seed of each env's next (automatic) reset.
-        for i in self._indices(mask):
+        for i in idx:
             self.seeds[i] = draw_seed(self._generator(i))
         self.started = True
 
@@ -133,15 +172,38 @@ class _NativeBatch:
 
     def _generator(self, i: int) -> np.random.Generator:
         g = self.generators[i]
-        assert g is not None
+        if g is None:
+            # As Env.np_random: seeded from the OS on first use (a later unseeded reset continues it).
+            g, self.np_seeds[i] = seeding.np_random()
+            self.generators[i] = g
         return g
 
+    def _trim(self) -> None:
+        """Drops the history rows older than every env's current episode."""
+        base = int(self.starts.min())
+        if base:
+            del self.history[:base]
+            self.starts -= base
+
     def step(self, actions: Any) -> None:
-        if not self.started:
-            raise ResetNeededError("call reset() before step()")
         as_actions(actions, self.actions.shape, self.actions)
+        # Before the first reset, the core raises ResetNeeded.
+        with core_calls:
+            self._core_step(self.actions)
+        self.history.append(self.actions.copy())
+        self.eventful = bool(np.count_nonzero(self.flags))
+        if self.eventful:
+            reset = np.flatnonzero(self.reset_mask)
+            if len(reset):
+                self.episode_seeds[reset] = self.seeds[reset]
+                self.starts[reset] = len(self.history)
+                self._trim()
+                for i in reset.tolist():
+                    self.seeds[i] = draw_seed(self._generator(i))
+
+    def _core_step(self, actions: npt.NDArray[np.float64]) -> None:
         self.core.step(
-            self.actions,
+            actions,
             self.seeds,
             self.obs,
             self.rewards,
@@ -153,28 +215,105 @@ class _NativeBatch:
             self.info,
             self.reset_wind,
         )
-        self.eventful = bool(np.count_nonzero(self.flags))
-        if self.eventful:
-            for i in np.flatnonzero(self.reset_mask).tolist():
-                self.seeds[i] = draw_seed(self._generator(i))
+
+    # -- pickling ------------------------------------------------------------------------
+    _BUFFERS = ("actions", "seeds", "obs", "rewards", "flags", "final_obs", "codes", "info", "wind", "reset_wind")
+    _REBUILT = ("core", "config", "_single", "terminated", "truncated", "reset_mask", "history", *_BUFFERS)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = {k: v for k, v in self.__dict__.items() if k not in self._REBUILT}
+        state["buffers"] = {k: getattr(self, k) for k in self._BUFFERS}
+        state["history"] = np.array(self.history, dtype=np.float64).reshape(-1, self.n, _N_ACTIONS)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(*state["args"])  # type: ignore[misc]
+        buffers, history = state.pop("buffers"), state.pop("history")
+        self.__dict__.update(state)
+        if self.started:
+            self._replay(history)
+        # What the last step returned (and the pre-drawn seeds), as the original had them.
+        for name, value in buffers.items():
+            getattr(self, name)[...] = value
+        self.history = list(history)
+
+    def _replay(self, history: npt.NDArray[np.float64]) -> None:
+        """Rebuilds every env's episode in the core: all envs reset with their episodes'
+        seeds, then ``history`` stepped row by row; an env whose episode began later
+        steps zeros until then (where that leads does not matter: it is reset with its
+        seed at its start). Bit-identical to the original: each env's last reset and the
+        actions since are the same, and an env's step depends on nothing else."""
+        with core_calls:
+            self.core.reset(self.episode_seeds, self.obs, self.wind, None)
+            for t, row in enumerate(history):
+                if t:
+                    self._reset_starting(t)
+                self._core_step(np.where((self.starts <= t)[:, None], row, 0.0))
+            if len(history):
+                self._reset_starting(len(history))
+
+    def _reset_starting(self, t: int) -> None:
+        mask = self.starts == t
+        if mask.any():
+            self.core.reset(self.episode_seeds, self.obs, self.wind, mask)
+
+    # -- the envs' attributes (get_attr / set_attr) ----------------------------------------
+    def env_attr(self, i: int, name: str) -> Any:
+        """Attribute ``name`` of env ``i`` as a single ``ZagiLandingEnv`` would have it."""
+        self._check_index(i)
+        if name == "np_random":
+            return self._generator(i)
+        if name == "np_random_seed":
+            self._generator(i)
+            return self.np_seeds[i]
+        getter = _ENV_ATTRS.get(name)
+        if getter is None:
+            raise AttributeError(
+                f"the native batch's envs have no attribute {name!r}; they have "
+                f"{', '.join(sorted([*_ENV_ATTRS, 'np_random', 'np_random_seed']))}"
+            )
+        return getter(self)
+
+    def set_env_attr(self, i: int, name: str, value: Any) -> None:
+        """Sets env ``i``'s ``np_random``, the only attribute of the batch's envs that can
+        change (their task is the batch's)."""
+        self._check_index(i)
+        check_settable(name)
+        if not isinstance(value, np.random.Generator):
+            raise ValueError(f"np_random must be a numpy Generator, got {type(value).__name__}")
+        self.generators[i], self.np_seeds[i] = value, -1  # as Env.np_random's setter
+
+    def _check_index(self, i: int) -> None:
+        if not 0 <= i < self.n:
+            raise IndexError(f"env index {i} out of range for {self.n} envs")
+
+    def single_task(self) -> _core.LandingTask:
+        """A single task of the batch's settings (for glide_path, stall_speed, trim_action)."""
+        if self._single is None:
+            self._single = _core.LandingTask(self.config)
+        return self._single
 
     def step_info(self) -> dict[str, Any]:
-        """Gymnasium's dict-of-arrays info of the last step: the end record for envs that
-        ended, the new episode's wind for envs that were reset (masks ``_name``); empty
-        when nothing ended or reset. Built from the few envs that did, whatever N is."""
+        """Gymnasium's dict-of-arrays info of the last step, as N single envs' infos batched:
+        the end record for envs that terminated, the new episode's wind for envs that were
+        reset (masks ``_name``); nothing for a truncation (a single env's ``TimeLimit`` adds
+        nothing: ``end_columns`` has its record); empty when nothing terminated or reset.
+        Built from the few envs that did, whatever N is."""
         if not self.eventful:
             return {}
+        end_idx = np.flatnonzero(self.terminated)
+        reset_idx = np.flatnonzero(self.reset_mask)
+        if not len(end_idx) and not len(reset_idx):
+            return {}
         n = self.n
-        ended = self.terminated | self.truncated
-        # An env either ended or was reset in one step: its wind is its episode's.
+        ended = self.terminated.copy()
+        # An env either terminated or was reset in one step: its wind is its episode's.
         has_wind = ended | self.reset_mask
         # One row per env, END_FIGURES then WIND_FIGURES (zero where there is no record):
-        # the reset envs' wind, then the ended envs' records.
+        # the reset envs' wind, then the terminated envs' records.
         figures = np.zeros((n, self.info.shape[1]))
-        reset_idx = np.flatnonzero(self.reset_mask)
         figures[reset_idx, _N_END:] = self.reset_wind[reset_idx]
         info: dict[str, Any] = {}
-        end_idx = np.flatnonzero(ended)
         if len(end_idx):
             figures[end_idx] = self.info[end_idx]
             codes = self.codes[end_idx]
@@ -221,6 +360,37 @@ class _NativeBatch:
         return columns
 
 
+def _env_spec(b: _NativeBatch) -> Any:
+    """A batch env's spec: the registration's, with the batch's keyword arguments and time limit."""
+    return dataclasses.replace(gym.spec("ZagiLanding-v0"), kwargs=dict(b.args[4]), max_episode_steps=b.max_episode_steps)
+
+
+#: The attributes that every env of a batch has, as a single ZagiLandingEnv has them (the
+#: batch's envs share one task; ``np_random`` and ``np_random_seed`` are each env's own).
+_ENV_ATTRS: dict[str, Callable[[_NativeBatch], Any]] = {
+    "task_config": lambda b: b.config,
+    "render_mode": lambda b: None,
+    "spec": _env_spec,
+    # The batch's envs do not render.
+    "metadata": lambda b: {"render_modes": [], "render_fps": b.control_rate},
+    "observation_space": lambda b: observation_space(),
+    "action_space": lambda b: action_space(),
+    "glide_path": lambda b: b.single_task().glide_path,
+    "stall_speed": lambda b: b.single_task().stall_speed,
+    "trim_action": lambda b: b.single_task().trim_action,
+}
+
+
+def check_settable(name: str) -> None:
+    """AttributeError unless ``name`` is ``np_random``: the rest is the batch's task, which
+    setting one env's attribute could not change (silently ignoring it would mislead)."""
+    if name != "np_random":
+        raise AttributeError(
+            f"cannot set {name!r} on the native batch's envs: only np_random can be set "
+            "(the task's settings are the batch's: make a new env to change them)"
+        )
+
+
 def _merge_info(info: dict[str, Any], columns: dict[str, npt.NDArray[Any]], idx: npt.NDArray[np.intp], n: int) -> None:
     """Adds per-env columns for envs ``idx`` in Gymnasium's dict-of-arrays form (with the
     ``_name`` masks)."""
@@ -246,11 +416,24 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
     Autoreset (Gymnasium's next-step mode): after an env ends (terminated or truncated),
     the next ``step`` resets it, ignoring its action, and reports its reset observation,
     reward 0, both flags false. ``info`` holds, per key, an array over the envs and a mask
-    ``info["_key"]``: the end record of ``ZagiLandingEnv`` (outcome, reason, touchdown,
-    success, good_landing, figures, wind) for envs that ended in this step; the wind of the
-    new episode for envs reset in this step. An episode truncated in the air has outcome
-    ``"truncated"`` (reason ``"time_limit"``) and the figures of its final instant.
-    ``reset(options={"reset_mask": mask})`` resets only the masked envs.
+    ``info["_key"]``, exactly what ``SyncVectorEnv`` makes of N ``gym.make`` envs: the end
+    record of ``ZagiLandingEnv`` (outcome, reason, touchdown, success, good_landing,
+    figures, wind) for envs that terminated in this step; the wind of the new episode for
+    envs reset in this step; nothing for a truncation (Gymnasium's ``TimeLimit`` adds
+    nothing to a single env's info). :meth:`end_records` has the record of every env that
+    ended, a truncation's too (outcome ``"truncated"``, reason ``"time_limit"``, the
+    figures of its final instant), for evaluation.
+
+    ``reset(options={"reset_mask": mask})`` resets only the masked envs; the first reset
+    must reset them all (a partial first reset raises ``zagi.env.ResetNeededError``, as
+    stepping would: the envs left out have no episode). ``get_attr`` / ``set_attr`` /
+    ``call`` give each env's attributes as a single env has them (one value per env):
+    task_config, spec, render_mode, metadata, observation_space, action_space,
+    glide_path, stall_speed, trim_action, np_random, np_random_seed; only np_random can
+    be set.
+
+    ``pickle`` and ``copy.deepcopy`` work at any point: the copy replays each env's
+    episode from its seed and actions, and continues bit-identically to the original.
     """
 
     metadata: dict[str, Any] = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -276,7 +459,11 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
         self.single_action_space = action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self.task_config = self._batch.config
+
+    @property
+    def task_config(self) -> _core.LandingTaskConfig:
+        """The task's settings (a property: the core object is rebuilt, not pickled)."""
+        return self._batch.config
 
     @property
     def threads(self) -> int:
@@ -315,6 +502,40 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
             return b.obs.copy(), b.rewards.copy(), terminated, truncated, info
         return b.obs, b.rewards, b.terminated, b.truncated, info
 
+    def end_records(self, indices: npt.ArrayLike) -> dict[str, npt.NDArray[Any]]:
+        """The end records of envs ``indices``, which ended (terminated or truncated) in the
+        last step, as columns (one value per index): a termination's as in ``info``; a
+        truncation in the air's with outcome ``"truncated"``, reason ``"time_limit"``,
+        touchdown, success and good_landing false and the figures of the final instant."""
+        b = self._batch
+        idx = np.asarray(indices, dtype=np.intp).reshape(-1)
+        if len(idx) and (idx.min() < 0 or idx.max() >= self.num_envs):
+            raise IndexError(f"indices must be in [0, {self.num_envs}), got {idx.tolist()}")
+        ended = (b.terminated | b.truncated)[idx]
+        if not ended.all():
+            raise ValueError(f"indices: envs {idx[~ended].tolist()} did not end in the last step")
+        return b.end_columns(idx)
+
+    # -- Gymnasium's VectorEnv attribute API (SyncVectorEnv's semantics) ------------------
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """Each env's attribute ``name`` (see the class docstring for the names)."""
+        return tuple(self._batch.env_attr(i, name) for i in range(self.num_envs))
+
+    def set_attr(self, name: str, values: list[Any] | tuple[Any, ...] | Any) -> None:
+        """Sets ``name`` of each env: ``values`` a list or tuple of one value per env, or one
+        value for all. Only ``np_random`` can be set."""
+        if not isinstance(values, (list, tuple)):
+            values = [values] * self.num_envs
+        if len(values) != self.num_envs:
+            raise ValueError(f"values must hold one value per env ({self.num_envs}), got {len(values)}")
+        check_settable(name)
+        for i, value in enumerate(values):
+            self._batch.set_env_attr(i, name, value)
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Each env's ``name`` called with the arguments, or its value if not callable."""
+        return tuple(v(*args, **kwargs) if callable(v) else v for v in self.get_attr(name))
+
     def close_extras(self, **kwargs: Any) -> None:
         pass
 
@@ -335,8 +556,12 @@ def _sb3_class() -> type:
         Same-step autoreset as SB3 expects: an env that ends is reset in the same step, its
         last observation goes to ``infos[i]["terminal_observation"]``, and
         ``infos[i]["TimeLimit.truncated"]`` tells a truncation from a termination; the end
-        record of ``ZagiLandingEnv`` (outcome, figures, wind) is in ``infos[i]`` too.
-        ``seed(s)`` seeds env i with ``s + i`` at the next ``reset()``.
+        record of ``ZagiLandingEnv`` (outcome, figures, wind) is in ``infos[i]`` too, a
+        truncation's as well (outcome ``"truncated"``: what ``end_records`` of the
+        Gymnasium vector env gives). ``seed(s)`` seeds env i with ``s + i`` at the next
+        ``reset()``. ``get_attr`` / ``set_attr`` / ``env_method`` take the names of
+        ``ZagiLandingVectorEnv.get_attr``; ``env_is_wrapped`` is False (no wrappers).
+        Picklable, as the Gymnasium vector env.
         """
 
         def __init__(
@@ -387,17 +612,26 @@ def _sb3_class() -> type:
         def close(self) -> None:
             pass
 
+        # The envs' attributes as DummyVecEnv gives its envs' (one value per index), from
+        # the batch: the names of ZagiLandingVectorEnv.get_attr.
         def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
-            return [getattr(self, attr_name) for _ in self._get_indices(indices)]
+            return [self._batch.env_attr(i, attr_name) for i in self._get_indices(indices)]
 
         def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
-            setattr(self, attr_name, value)
+            idx = list(self._get_indices(indices))
+            check_settable(attr_name)
+            for i in idx:
+                self._batch.set_env_attr(i, attr_name, value)
 
         def env_method(self, method_name: str, *method_args: Any, indices: Any = None, **method_kwargs: Any) -> list[Any]:
-            method = getattr(self, method_name)
-            return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+            methods = self.get_attr(method_name, indices)
+            if methods and not callable(methods[0]):
+                raise TypeError(f"{method_name!r} of the batch's envs is an attribute, not a method: use get_attr")
+            return [method(*method_args, **method_kwargs) for method in methods]
 
         def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: Any = None) -> list[bool]:
+            # The batch's envs are no gym.Env objects and have no wrappers (its time limit
+            # and autoreset are its own, and VecMonitor wraps the whole VecEnv).
             return [False for _ in self._get_indices(indices)]
 
         def get_images(self) -> Sequence[np.ndarray | None]:
@@ -408,8 +642,10 @@ def _sb3_class() -> type:
                 return range(self.num_envs)
             if isinstance(indices, (int, np.integer)):
                 return [int(indices)]
-            return indices
+            return [int(i) for i in indices]
 
+    # Picklable: found as zagi.vector.ZagiSB3VecEnv (the module's __getattr__ builds it).
+    ZagiSB3VecEnv.__module__, ZagiSB3VecEnv.__qualname__ = __name__, "ZagiSB3VecEnv"
     _SB3_CLASS = ZagiSB3VecEnv
     return ZagiSB3VecEnv
 
