@@ -14,9 +14,10 @@ $(STAMP): pyproject.toml Cargo.toml
 	touch $(STAMP)
 
 # Rebuild the extension in place after Rust changes (incremental, optimized); the editable
-# install above already points Python at python/. Compiler errors still reach stderr.
+# install above already points Python at python/. Its log is shown only when it fails.
 build: $(STAMP)
-	$(BIN)/maturin develop --release --quiet --skip-install > /dev/null
+	@$(BIN)/maturin develop --release --quiet --skip-install > $(VENV)/build.log 2>&1 \
+		|| (cat $(VENV)/build.log; false)
 
 # The main job: PID vs LQR vs the shipped PPO model on identical seeded landings
 # (`zagi demo` is `zagi evaluate --episodes 20 --out out/demo/evaluate`).

@@ -11,7 +11,7 @@ approach (13 m/s, 4 deg descent):
    (= +0.00056 for the Zagi). The book's value is below it.
 2. Even a linear aileron law that knows the full lateral state *and the gust* (LQR on the
    decoupled lateral model with a first-order Dryden side gust appended as a state)
-   cannot keep the touchdown criteria of landing.md (|lateral| <= 2 m, |roll| <= 10 deg)
+   cannot keep the touchdown criteria of docs/landing.md (|lateral| <= 2 m, |roll| <= 10 deg)
    in light MIL-F-8785C turbulence at 10 m: every Bryson weighting on the grid leaves an
    RMS cross-track error of metres or an RMS roll of tens of degrees. With a weathercock
    derivative a few times the critical one the same design holds the centreline to

@@ -323,7 +323,7 @@ class _TouchdownCriteria(TypedDict):
     pitch: tuple[float, float]
 
 TOUCHDOWN_CRITERIA: _TouchdownCriteria
-"""The touchdown criteria of the Zagi (``reference/landing.md``), SI units and radians: sink
+"""The touchdown criteria of the Zagi (``docs/landing.md``), SI units and radians: sink
 rates good_sink, max_sink (success) and crash_sink (m/s); |lateral| limits good_lateral and
 max_lateral (m); along-track ranges good_along and along (m, (lo, hi) from the aim point);
 |roll| limits good_roll and max_roll (rad); pitch ranges good_pitch and pitch (rad, (lo,

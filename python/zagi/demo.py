@@ -57,7 +57,7 @@ def summarize(data: np.ndarray, names: list[str]) -> dict[str, float]:
 def landing_table(seeds: range) -> None:
     from zagi import simulate
 
-    print(f"\nAutoland, {len(seeds)} seeds per row (success per landing.md with its 95 % interval; touchdown means):")
+    print(f"\nAutoland, {len(seeds)} seeds per row (success per docs/landing.md with its 95 % interval; touchdown means):")
     print(f"  {'controller':<10} {'conditions':<30} {'success':>13} {'sink m/s':>9} {'x m':>7} {'|y| m':>7} {'|roll| deg':>11}")
     for controller in simulate.CONTROLLERS:
         for turbulence, crosswind in (("none", 0.0), ("light", 4.0)):

@@ -248,7 +248,7 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     ## Episode End
     Terminated (``info["outcome"]``, with ``info["reason"]``):
     - touchdown, judged at the interpolated instant of ground contact against
-      ``reference/landing.md``: ``good``, ``success`` or ``fail`` (reason: hard,
+      ``docs/landing.md``: ``good``, ``success`` or ``fail`` (reason: hard,
       off_strip, short, long, wingtip_strike, nose_first, tail_strike);
     - ``crash``: touchdown sink above 2.1 m/s (reason sink) or below the stall speed
       (stall), or |roll| > 60 deg (roll) or |pitch| > 45 deg (pitch) in the air;

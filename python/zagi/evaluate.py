@@ -14,7 +14,7 @@ A cell's crosswind is a steady wind of that speed from the right (``wind_directi
 Statistics (defined in ``zagi.metrics``) come from the env's end-of-episode ``info``
 (outcome, success, good_landing and the touchdown figures) and from the actions the policy
 sent:
-- success and good-landing rates over all episodes (``reference/landing.md`` criteria);
+- success and good-landing rates over all episodes (``docs/landing.md`` criteria);
 - touchdown figures (sink rate, along-track and lateral position, roll, pitch, airspeed)
   over the episodes that touched down: mean, std, 5th/50th/95th percentiles and the mean
   and 95th percentile of the magnitude;
@@ -266,7 +266,7 @@ def markdown_table(document: dict[str, Any]) -> str:
     note = (
         f"\n{n} episodes per cell and policy (seeds {seeds[0]}…{seeds[-1]}, the same for every policy and cell); "
         "crosswind steady from the right; touchdown figures over the episodes that touched down; "
-        "success and good per reference/landing.md, with their 95 % Wilson intervals in percent.\n"
+        "success and good per docs/landing.md, with their 95 % Wilson intervals in percent.\n"
     )
     return "\n".join(lines) + "\n" + note
 

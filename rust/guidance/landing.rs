@@ -1,4 +1,4 @@
-//! Landing guidance: centreline, glide slope, exponential flare (`landing.md`, "Guidance
+//! Landing guidance: centreline, glide slope, exponential flare (`docs/landing.md`, "Guidance
 //! laws"; book ch. 10 for the lateral field).
 //!
 //! **Lateral.** The centreline is a straight line of course 0 through the aim point, flown
@@ -14,7 +14,7 @@
 //! moment, that the airframe cannot make; banking to hold the track in a slip would need
 //! φ ≈ atan(V_w/V_a …) far beyond the ±5° allowed near the ground. So this guidance does
 //! *not* decrab: it keeps tracking the centreline course (crabbed) through the flare with
-//! the roll limited to ±5° (landing.md, "roll near ground"), and the touchdown record
+//! the roll limited to ±5° (`docs/landing.md`, "roll near ground"), and the touchdown record
 //! reports the crab angle ψ − ψ_rwy (≈ asin(4/13) ≈ 18° in a 4 m/s crosswind at 13 m/s).
 //! A belly-landing flying wing slides on touchdown, so the crab costs no gear.
 //!
@@ -26,7 +26,7 @@
 //! ```
 //!
 //! with ḣ_ref fed forward. From the height h_f (measured), the flare follows the
-//! exponential of landing.md, ḣ = −(h + h0)/τ, with τ = h_f / (V sin γ − ḣ_TD) and
+//! exponential of `docs/landing.md`, ḣ = −(h + h0)/τ, with τ = h_f / (V sin γ − ḣ_TD) and
 //! h0 = τ ḣ_TD, so that the sink is continuous at flare entry and equals ḣ_TD at h = 0. The
 //! flare is written as a path over the ground (x), not over time, so that it stays
 //! consistent with the glide path when the ground speed drifts: with x_e, h_e, V_e the
@@ -63,7 +63,7 @@ pub struct LandingConfig {
     pub touchdown_target: f64,
     /// Roll limit on the approach, rad.
     pub approach_roll_limit: f64,
-    /// Roll limit in the flare, rad (landing.md: ±5° near the ground).
+    /// Roll limit in the flare, rad (`docs/landing.md`: ±5° near the ground).
     pub flare_roll_limit: f64,
     /// Pitch-command limits on the approach (min, max), rad.
     pub approach_pitch: (f64, f64),
@@ -275,7 +275,7 @@ mod tests {
 
     #[test]
     fn flare_matches_landing_md_example() {
-        // landing.md: 12 m/s, 5°, h_f = 2 m, 0.25 m/s: τ ≈ 2.5 s, ≈ 3.6 s and ≈ 43 m.
+        // docs/landing.md: 12 m/s, 5°, h_f = 2 m, 0.25 m/s: τ ≈ 2.5 s, ≈ 3.6 s and ≈ 43 m.
         let c = LandingConfig {
             approach_speed: 12.0,
             glide_slope: 5f64.to_radians(),

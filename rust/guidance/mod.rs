@@ -4,7 +4,7 @@
 //! - [`landing`]: glide slope to the aim point, exponential flare with throttle cut, and the
 //!   crosswind strategy (see that module for why the Zagi cannot decrab).
 //! - [`touchdown`]: ground-contact detection at the interpolated instant and the touchdown
-//!   verdict of `landing.md` (a pure function the RL environment reuses).
+//!   verdict of `docs/landing.md` (a pure function the RL environment reuses).
 //!
 //! Everything works in the runway frame of [`Runway`](crate::control::flight::Runway) (x along, y right, h up), on the
 //! measured [`crate::control::Flight`], and returns [`crate::control::commands::Commands`].

@@ -1,5 +1,5 @@
-//! Ground contact and the touchdown verdict (`landing.md`, "Touchdown criteria for the
-//! Zagi").
+//! Ground contact and the touchdown verdict (`docs/landing.md`, "Touchdown criteria for
+//! the Zagi").
 //!
 //! **Contact.** The ground plane is h = 0 (h of the centre of mass: the Zagi is a belly
 //! lander without gear). Between two samples with h_k > 0 ≥ h_{k+1}, contact happens at
@@ -11,17 +11,15 @@
 //!
 //! | quantity | good | success (acceptable) | otherwise: fail, with reason |
 //! |---|---|---|---|
-//! | sink rate | ≤ 0.5 m/s | ≤ 1.0 m/s | `hard` (> 1.0; > 1.5 is hard in landing.md), `sink` (> 2.1, a crash) |
+//! | sink rate | ≤ 0.5 m/s | ≤ 1.0 m/s | `hard` (> 1.0), `sink` (> 2.1, a crash) |
 //! | lateral offset | ≤ 1 m | ≤ 2 m | `off_strip` |
 //! | along-track from aim point | −5 … +15 m | −10 … +30 m | `short` / `long` |
 //! | roll | ≤ 5° | ≤ 10° | `wingtip_strike` |
-//! | pitch | 0 … 10° | −2 … +15° | `nose_first` / `tail_strike` |
+//! | pitch | 0 … 15° | −2 … +15° | `nose_first` / `tail_strike` |
 //! | airspeed | V_s … 1.3 V_s | ≥ V_s | `stall` |
 //!
-//! landing.md leaves sink rates between 1.0 and 1.5 m/s outside both "acceptable" and
-//! "hard": here they are not a success (reason `hard`). Airspeed has no separate
-//! "acceptable" band in landing.md; a success only requires the wing still to fly
-//! (Va ≥ V_s).
+//! Sink rates between 1.0 and 1.5 m/s are not a success (reason `hard`). Airspeed has no
+//! separate "acceptable" band; a success only requires the wing still to fly (Va ≥ V_s).
 //!
 //! **Stall speed.** [`stall_speed`](crate::dynamics::aero::stall_speed): V_s = √(2 m g / (ρ S C_L,max)), with C_L,max the
 //! largest *trimmed* lift coefficient of the model — the maximum over attached-flow α ∈
@@ -31,12 +29,11 @@
 //! level 6-DoF trim exists down to about 9.5 m/s, where the braking propeller, not the
 //! wing, runs out: δt* → 0; trim_six_dof at 8.5 m/s reports `alpha_stall`.)
 //!
-//! Note on the "good" band: the Zagi flies at high α when slow (α* = 13.6° at 11 m/s,
-//! 11.2° at 12 m/s, 9.4° at 13 m/s), so a touchdown at Va ≤ 1.3 V_s = 11.2 m/s has
-//! θ ≈ α − 1° ≈ 12°, outside the good pitch band 0…10°, and a touchdown with θ ≤ 10°
-//! needs Va ≳ 12 m/s, outside the good airspeed band. For this airframe the good-pitch and
-//! good-airspeed bands of landing.md (scaled from conventional aircraft) do not overlap:
-//! the good-landing rate is zero by construction unless the criteria are rescaled.
+//! Why the good pitch band reaches 15°: the Zagi flies at high α when slow (α* = 13.6° at
+//! 11 m/s, 11.2° at 12 m/s, 9.4° at 13 m/s), so a touchdown at Va ≤ 1.3 V_s = 11.2 m/s
+//! has θ ≈ α − 1° ≈ 12°. With the earlier band 0…10° (scaled from aircraft with a tail to
+//! strike) a touchdown with θ ≤ 10° needed Va ≳ 12 m/s, outside the good airspeed band: the
+//! good-landing rate was zero by construction.
 
 use crate::control::Flight;
 use crate::dynamics::params::Airframe;
@@ -198,7 +195,7 @@ impl Verdict {
     }
 }
 
-/// The limits of the verdict (defaults: landing.md's table).
+/// The limits of the verdict (defaults: the table of `docs/landing.md`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Criteria {
     /// Stall speed V_s, m/s.
@@ -230,7 +227,7 @@ pub struct Criteria {
 }
 
 impl Criteria {
-    /// landing.md's limits with the given stall speed.
+    /// The limits of `docs/landing.md` with the given stall speed.
     pub fn new(stall_speed: f64) -> Criteria {
         Criteria {
             stall_speed,
@@ -243,13 +240,13 @@ impl Criteria {
             along: (-10.0, 30.0),
             good_roll: 5f64.to_radians(),
             max_roll: 10f64.to_radians(),
-            good_pitch: (0.0, 10f64.to_radians()),
+            good_pitch: (0.0, 15f64.to_radians()),
             pitch: (-2f64.to_radians(), 15f64.to_radians()),
             good_speed_ratio: 1.3,
         }
     }
 
-    /// landing.md's limits with the stall speed of `airframe` ([`stall_speed`](crate::dynamics::aero::stall_speed)).
+    /// The limits of `docs/landing.md` with the stall speed of `airframe` ([`stall_speed`](crate::dynamics::aero::stall_speed)).
     pub fn for_airframe(airframe: &Airframe) -> Criteria {
         Criteria::new(crate::dynamics::aero::stall_speed(airframe))
     }
@@ -426,10 +423,17 @@ mod tests {
             assert!(!v.is_success(), "{t:?}");
             assert_eq!(v.reason, Some(reason));
         }
-        // Pitch 12° is acceptable, not good.
+        // The slow touchdown of a belly lander, θ = 12° at 1.25 V_s, is good; a slightly
+        // nose-down one is acceptable, not good.
+        let slow = Touchdown {
+            pitch: 12f64.to_radians(),
+            airspeed: 1.25 * c.stall_speed,
+            ..nominal()
+        };
+        assert!(judge(&slow, &c).is_good());
         let v = judge(
             &Touchdown {
-                pitch: 12f64.to_radians(),
+                pitch: -1f64.to_radians(),
                 ..nominal()
             },
             &c,

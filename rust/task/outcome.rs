@@ -1,6 +1,6 @@
 //! How an episode ends: the [`Outcome`] class, the [`Reason`] and the end record.
 //!
-//! - touchdown (h crosses 0): `good`, `success` or `fail` by the verdict of landing.md,
+//! - touchdown (h crosses 0): `good`, `success` or `fail` by the verdict of `docs/landing.md`,
 //!   except that the verdicts `sink` (> 2.1 m/s) and `stall` (V_a < V_s at contact)
 //!   end as a `crash`;
 //! - `crash` in the air: |φ| > 60° or |θ| > 45°;
