@@ -715,6 +715,30 @@ mod tests {
         SixDof::new(Airframe::zagi())
     }
 
+    /// With drag that never helps (|δe|) the approach at 11–15 m/s still trims on 3–5°
+    /// descents (throttle 0.78–0.98), while level flight runs out of throttle above about
+    /// 14 m/s: the book's propeller has no thrust left at 15 m/s.
+    #[test]
+    fn the_approach_trims_with_drag_that_never_helps() {
+        let model = SixDof::new(Airframe {
+            deflection_drag: DeflectionDrag::Absolute,
+            ..Airframe::zagi()
+        });
+        for va in [11.0, 12.0, 13.0, 14.0, 15.0] {
+            for gamma_deg in [3.0f64, 4.0, 5.0] {
+                let t = trim_six_dof(&model, &TrimTarget::straight(va, -gamma_deg.to_radians()));
+                let t = t.unwrap_or_else(|e| panic!("{va} m/s, -{gamma_deg} deg: {e}"));
+                assert!(t.controls.delta_t > 0.7 && t.controls.delta_t < 1.0, "{va} m/s: {t:?}");
+            }
+        }
+        assert!(trim_six_dof(&model, &TrimTarget::straight(14.0, 0.0)).is_ok());
+        let level = trim_six_dof(&model, &TrimTarget::straight(15.0, 0.0)).unwrap_err();
+        assert!(
+            matches!(level, Error::TrimInfeasible { ref limit, .. } if limit == "delta_t"),
+            "{level}"
+        );
+    }
+
     fn limit_of(e: Error) -> (String, f64, f64) {
         match e {
             Error::TrimInfeasible { limit, required, bound } => (limit, required, bound),

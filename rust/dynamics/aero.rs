@@ -102,6 +102,28 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
+    /// The |δe| form never lowers the drag below the clean wing's, over a grid of α and δe;
+    /// the thesis' linear form does for every negative δe (Table E.1's C_Dδe > 0).
+    #[test]
+    fn absolute_deflection_drag_never_helps() {
+        let absolute = Airframe {
+            deflection_drag: DeflectionDrag::Absolute,
+            ..Airframe::zagi()
+        };
+        let linear = Airframe::zagi();
+        for i in 0..=40 {
+            let alpha = -0.2 + 0.6 * i as f64 / 40.0;
+            let clean = drag_coefficient(&absolute, alpha);
+            for j in 0..=40 {
+                let delta_e = -2.0 * absolute.elevon_limit + 4.0 * absolute.elevon_limit * j as f64 / 40.0;
+                assert!(drag_coefficient(&absolute, alpha) + deflection_drag(&absolute, delta_e) >= clean);
+                if delta_e < 0.0 {
+                    assert!(drag_coefficient(&linear, alpha) + deflection_drag(&linear, delta_e) < clean);
+                }
+            }
+        }
+    }
+
     #[test]
     fn attached_flow_lift_is_linear_and_post_stall_is_flat_plate() {
         let af = Airframe::zagi();

@@ -13,8 +13,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// How elevon deflection adds drag. See `../shared/reference/zagi.md`: the coefficients of
-/// Table E.1 make the published linear term negative at the (negative) trim elevator.
+/// How elevon deflection adds drag: the one place that says which form serves what.
+///
+/// Table E.1's C_Dδe > 0 with the Zagi's negative trim elevator makes the published linear
+/// term negative: at the approach trim (13 m/s, 4° descent) the total C_D is −0.073, the
+/// propeller brakes at about −3.1 N, and a flare that raises the elevons lowers the drag.
+/// The thesis' scenarios and trims keep the published form (level flight at 15–20 m/s
+/// needs it); a plant meant to be real uses [`DeflectionDrag::Absolute`], with which the
+/// approach at 11–15 m/s still trims on 3–5° descents (tests in `aero` and `trim`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum DeflectionDrag {

@@ -80,7 +80,7 @@
 //!
 //! Sources: MIL-F-8785C §3.7 (1980); MIL-HDBK-1797; MathWorks, "Dryden Wind Turbulence
 //! Model (Continuous)"; R. Beard and T. McLain, *Small Unmanned Aircraft: Theory and
-//! Practice*, §4.4; `shared/reference/dryden.md`.
+//! Practice*, §4.4.
 
 use std::fmt;
 use std::str::FromStr;
