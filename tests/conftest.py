@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import numpy as np
+
 import pytest
 
 # A few thousand steps of the shipped config, on short approaches (150 m) so episodes end soon.
@@ -42,3 +44,15 @@ def tiny_model(tmp_path_factory):
         torch.set_num_threads(1)
         assert train_cli(out, base / "logs") == 0
     return out
+
+
+def same_info(a, b):
+    """Equal info dicts, values compared exactly (arrays by bytes and dtype)."""
+    assert a.keys() == b.keys()
+    for key in a:
+        va, vb = np.asarray(a[key]), np.asarray(b[key])
+        assert va.dtype == vb.dtype, key
+        if va.dtype == object:
+            assert va.tolist() == vb.tolist(), key
+        else:
+            assert va.tobytes() == vb.tobytes(), key

@@ -15,6 +15,7 @@ import pytest
 import zagi
 from zagi.env import ResetNeededError, ZagiLandingEnv
 from zagi.vector import ZagiLandingVectorEnv
+from conftest import same_info
 
 COPIES = {
     "pickle": lambda env: pickle.loads(pickle.dumps(env)),
@@ -29,16 +30,6 @@ def near_trim_actions(env, steps, seed):
     return (trim + rng.normal(0.0, 0.03, (steps, 3))).astype(np.float32)
 
 
-def same_info(a, b):
-    """Equal info dicts, values compared exactly (arrays by bytes and dtype)."""
-    assert a.keys() == b.keys()
-    for key in a:
-        va, vb = np.asarray(a[key]), np.asarray(b[key])
-        assert va.dtype == vb.dtype, key
-        if va.dtype == object:
-            assert va.tolist() == vb.tolist(), key
-        else:
-            assert va.tobytes() == vb.tobytes(), key
 
 
 def single_trace(env, actions):

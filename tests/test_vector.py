@@ -10,6 +10,7 @@ import zagi
 from zagi import _core
 from zagi.env import ResetNeededError, ZagiLandingEnv, make_task_config
 from zagi.vector import ZagiLandingVectorEnv
+from conftest import same_info
 
 
 def make_native(n, **kwargs):
@@ -20,15 +21,6 @@ def make_sync(n, max_episode_steps, **kwargs):
     return SyncVectorEnv([lambda: gym.make("ZagiLanding-v0", max_episode_steps=max_episode_steps, **kwargs)] * n)
 
 
-def same_info(a, b):
-    assert a.keys() == b.keys()
-    for key in a:
-        va, vb = np.asarray(a[key]), np.asarray(b[key])
-        assert va.dtype == vb.dtype, key
-        if va.dtype == object:
-            assert va.tolist() == vb.tolist(), key
-        else:
-            assert va.tobytes() == vb.tobytes(), key
 
 
 # -- get_attr / set_attr / call ---------------------------------------------------------
