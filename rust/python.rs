@@ -689,7 +689,77 @@ use crate::task::config::{self, TaskConfig, TaskOptions, MAX_EPISODE_STEPS};
 use crate::task::episode::LandingTask;
 use crate::task::observation::{self, OBSERVATION_FIELDS};
 use crate::task::outcome::{Outcome, Reason, END_FIGURES};
+use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::task::start::WIND_FIGURES;
+use crate::dynamics::actuators::ActuatorConfig;
+use crate::dynamics::params::DeflectionDrag;
+use pyo3::types::PyBool;
+
+/// The actuator fields a dict may set (`actuators={...}`), in `ActuatorConfig` order.
+const ACTUATOR_FIELDS: [&str; 4] = ["natural_frequency", "damping", "rate_limit", "throttle_time_constant"];
+
+/// `actuators=`: None (the plant's), False (instant), True (PyFly's servos) or a dict of
+/// `ACTUATOR_FIELDS` over PyFly's values.
+fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<ActuatorConfig>>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(flag) = value.cast::<PyBool>() {
+        return Ok(Some(flag.is_true().then(ActuatorConfig::pyfly)));
+    }
+    let expected = format!("expected None, True, False or a dict of {}", ACTUATOR_FIELDS.join(", "));
+    let Ok(dict) = value.cast::<PyDict>() else {
+        return Err(Error::invalid("actuators", format!("{expected}, got {}", value.repr()?)).into());
+    };
+    let mut config = ActuatorConfig::pyfly();
+    for (key, item) in dict.iter() {
+        let key: String = key
+            .extract()
+            .map_err(|_| Error::invalid("actuators", format!("{expected}: keys must be strings")))?;
+        let number: f64 = item
+            .extract()
+            .map_err(|_| Error::invalid(format!("actuators.{key}"), format!("must be a number, got {}", item.repr().map(|r| r.to_string()).unwrap_or_default())))?;
+        match key.as_str() {
+            "natural_frequency" => config.natural_frequency = number,
+            "damping" => config.damping = number,
+            "rate_limit" => config.rate_limit = number,
+            "throttle_time_constant" => config.throttle_time_constant = number,
+            _ => {
+                return Err(Error::invalid(
+                    format!("actuators.{key}"),
+                    format!("unknown field; expected {}", ACTUATOR_FIELDS.join(", ")),
+                )
+                .into())
+            }
+        }
+    }
+    Ok(Some(Some(config)))
+}
+
+fn actuators_value<'py>(py: Python<'py>, actuators: &Option<ActuatorConfig>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match actuators {
+        None => PyBool::new(py, false).to_owned().into_any(),
+        Some(a) => to_dict(
+            py,
+            &[
+                ("natural_frequency", a.natural_frequency),
+                ("damping", a.damping),
+                ("rate_limit", a.rate_limit),
+                ("throttle_time_constant", a.throttle_time_constant),
+            ],
+        )?
+        .into_any(),
+    })
+}
+
+fn plant_dict<'py>(py: Python<'py>, plant: &PlantConfig, dict: &Bound<'py, PyDict>) -> PyResult<()> {
+    dict.set_item("actuators", actuators_value(py, &plant.actuators)?)?;
+    dict.set_item("rotational_gusts", plant.rotational_gusts)?;
+    dict.set_item("deflection_drag", plant.deflection_drag.name())?;
+    dict.set_item("sensors", plant.sensors.name())?;
+    dict.set_item("action_delay", plant.action_delay)?;
+    Ok(())
+}
 
 /// The settings of the landing task (the keyword arguments of ``ZagiLandingEnv``).
 #[pyclass(name = "LandingTaskConfig", module = "zagi._core", frozen)]
@@ -702,7 +772,8 @@ pub struct PyLandingTaskConfig {
 impl PyLandingTaskConfig {
     #[new]
     #[pyo3(signature = (*, turbulence=None, gust_model=None, wind_speed=None, wind_direction=None, glide_slope=None,
-        approach_speed=None, dispersion=None, start_distance=None, control_rate=None, substeps=None, airframe=None))]
+        approach_speed=None, dispersion=None, start_distance=None, control_rate=None, substeps=None, airframe=None,
+        plant=None, actuators=None, rotational_gusts=None, deflection_drag=None, sensors=None, action_delay=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         turbulence: Option<&str>,
@@ -716,8 +787,15 @@ impl PyLandingTaskConfig {
         control_rate: Option<f64>,
         substeps: Option<usize>,
         airframe: Option<PyAirframe>,
+        plant: Option<&str>,
+        actuators: Option<Bound<'_, PyAny>>,
+        rotational_gusts: Option<bool>,
+        deflection_drag: Option<&str>,
+        sensors: Option<&str>,
+        action_delay: Option<usize>,
     ) -> PyResult<Self> {
         guard(|| {
+            let actuators = parse_actuators(actuators.as_ref())?;
             let gust_model = gust_model
                 .map(|g| {
                     g.parse::<GustModel>()
@@ -736,6 +814,12 @@ impl PyLandingTaskConfig {
                 start_distance,
                 control_rate,
                 substeps,
+                plant: plant.map(str::parse::<Plant>).transpose()?,
+                actuators,
+                rotational_gusts,
+                deflection_drag: deflection_drag.map(str::parse::<DeflectionDrag>).transpose()?,
+                sensors: sensors.map(str::parse::<SensorSuite>).transpose()?,
+                action_delay,
             }
             .build()?;
             Ok(PyLandingTaskConfig { inner })
@@ -776,6 +860,7 @@ fn task_config_dict<'py>(py: Python<'py>, c: &TaskConfig) -> PyResult<Bound<'py,
     dict.set_item("wind_speed", c.wind_speed)?;
     dict.set_item("wind_direction", c.wind_direction)?;
     dict.set_item("substeps", c.substeps)?;
+    plant_dict(py, &c.plant, &dict)?;
     dict.set_item(
         "airframe",
         PyAirframe {
@@ -786,11 +871,16 @@ fn task_config_dict<'py>(py: Python<'py>, c: &TaskConfig) -> PyResult<Bound<'py,
 }
 
 /// The env's keyword defaults: the task's, with `substeps` and `airframe` as `None`
-/// (derived from the control rate; the Zagi).
+/// (derived from the control rate; the Zagi), `plant` the preset and its items `None`
+/// (the preset's).
 fn task_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let dict = task_config_dict(py, &TaskConfig::default())?;
     dict.set_item("substeps", py.None())?;
     dict.set_item("airframe", py.None())?;
+    dict.set_item("plant", Plant::Realistic.name())?;
+    for item in ["actuators", "rotational_gusts", "deflection_drag", "sensors", "action_delay"] {
+        dict.set_item(item, py.None())?;
+    }
     Ok(dict)
 }
 
@@ -1080,6 +1170,15 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ACTION_NAMES", pyo3::types::PyTuple::new(m.py(), ACTION_NAMES)?)?;
     m.add("MAX_EPISODE_STEPS", MAX_EPISODE_STEPS)?;
     m.add("TASK_DEFAULTS", task_defaults(m.py())?)?;
+    m.add("PLANTS", Plant::ALL.map(|p| p.name()).to_vec())?;
+    m.add("SENSOR_SUITES", SensorSuite::ALL.map(|p| p.name()).to_vec())?;
+    let presets = PyDict::new(m.py());
+    for p in Plant::ALL {
+        let items = PyDict::new(m.py());
+        plant_dict(m.py(), &p.config(), &items)?;
+        presets.set_item(p.name(), items)?;
+    }
+    m.add("PLANT_PRESETS", presets)?;
     m.add(
         "TOUCHDOWN_CRITERIA",
         criteria_dict(m.py(), &Criteria::for_airframe(&Airframe::zagi()))?,

@@ -7,6 +7,9 @@
     zagi simulate  the thesis' simulations with the PID or LQR autopilot
     zagi train     PPO on ZagiLanding-v0 from a config (default: the shipped one)
     zagi evaluate  PID, LQR and PPO on identical seeded landings over turbulence x crosswind
+                   (--ray [ADDRESS]: as Ray tasks, on a local Ray or a cluster; same results)
+    zagi sweep     zagi train over seeds x a config grid as Ray Tune trials, summarized
+                   across seeds (interquartile mean, bootstrap interval)
 
 Bad input is a usage error, exit status 2: argparse refuses malformed options (a seed
 outside 0 ... 2**64 - 1, a non-finite number), and a ValueError of the core or of a
@@ -212,8 +215,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     }
     # The grid's arguments are checked before the folder is made, the folder before any flying.
     evaluate.check_grid(**grid)
+    evaluate.check_ray(args.ray, args.block)
     out = writable_folder(args.out, "--out")
-    document = evaluate.evaluate(out, **grid, progress=not args.no_progress)
+    document = evaluate.evaluate(out, **grid, progress=not args.no_progress, ray=args.ray, block=args.block)
     print(evaluate.markdown_table(document))
     print(f"wrote results.json, results.md, episodes.csv and the plots to {out}")
     return 0
@@ -232,7 +236,16 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
     ev.add_argument("--trajectories", type=int, default=3, help="episodes per policy drawn in trajectories.png")
     ev.add_argument("--out", default=out, help=f"folder for results.json, results.md, episodes.csv and plots (default {out})")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_ray_argument(ev, "fly the grid as Ray tasks of --block episodes (the same results as without)")
+    ev.add_argument("--block", type=int, default=None,
+                    help="episodes per Ray task with --ray (default 25): smaller blocks spread a small grid wider")
     ev.set_defaults(func=cmd_evaluate)
+
+
+def _add_ray_argument(parser: argparse.ArgumentParser, what: str) -> None:
+    parser.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                        help=f"{what}; ADDRESS as ray.init takes it: HOST:PORT of a cluster's head, ray://HOST:10001, "
+                             "auto or local; none: RAY_ADDRESS, a Ray started on this machine, else a new local Ray")
 
 
 def _add_simulate(sub: argparse._SubParsersAction) -> None:
@@ -272,6 +285,38 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     tr.set_defaults(func=cmd_train)
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from zagi import sweep
+
+    config = sweep.load_sweep(Path(args.config), out=None if args.out is None else Path(args.out), overrides=args.set)
+    if any(not config.finished(t) for t in config.trials):
+        from zagi import distributed
+
+        distributed.check_ray(args.ray or None)
+    writable_folder(config.out, "--out")
+    summary = sweep.run_sweep(config, address=args.ray or None, progress=not args.no_progress)
+    print(sweep.markdown_summary(summary))
+    print(f"{len(summary['ran'])} trial(s) run, {len(summary['skipped'])} finished before and skipped; "
+          f"wrote the trials, summary.json, summary.md and curves.png to {config.out}")
+    if summary["failed"]:
+        names = ", ".join(f["trial"] for f in summary["failed"])
+        print(f"zagi sweep: {len(summary['failed'])} of {summary['trials']} trials failed: {names} (see summary.md); "
+              "rerun the same command to run them again", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _add_sweep(sub: argparse._SubParsersAction) -> None:
+    sw = sub.add_parser("sweep", help="zagi train over seeds x a config grid as Ray Tune trials, summarized across seeds")
+    sw.add_argument("--config", required=True, help="the sweep file (TOML), e.g. agents/sweep.toml")
+    sw.add_argument("--out", default=None, help="output folder (default: the sweep file's sweep.out)")
+    sw.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="override one training config entry in every trial (TOML value), e.g. --set run.total_timesteps=100_000")
+    _add_ray_argument(sw, "the Ray cluster the trials run on")
+    sw.add_argument("--no-progress", action="store_true", help="no Tune progress output")
+    sw.set_defaults(func=cmd_sweep)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="zagi", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"zagi {package_version()}")
@@ -290,6 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate(sub)
     _add_trim(sub)
     _add_train(sub)
+    _add_sweep(sub)
     ev = sub.add_parser("evaluate", help="PID, LQR and PPO on identical seeded landings over a condition grid")
     _add_evaluate_arguments(ev, 100, "out/evaluate")
     return parser

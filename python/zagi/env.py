@@ -123,6 +123,7 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
     airframe = a["airframe"]
     if airframe is not None and not isinstance(airframe, _core.Airframe):
         raise ValueError(f"airframe must be a zagi.Airframe or None, got {type(airframe).__name__}")
+    _check_plant(a)
     return _core.LandingTaskConfig(
         turbulence=a["turbulence"],
         gust_model=a["gust_model"],
@@ -135,7 +136,27 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
         control_rate=_number("control_rate", a["control_rate"]),
         substeps=None if substeps is None else int(substeps),
         airframe=airframe,
+        plant=a["plant"],
+        actuators=a["actuators"],
+        rotational_gusts=None if a["rotational_gusts"] is None else bool(a["rotational_gusts"]),
+        deflection_drag=a["deflection_drag"],
+        sensors=a["sensors"],
+        action_delay=None if a["action_delay"] is None else int(a["action_delay"]),
     )
+
+
+def _check_plant(a: dict[str, Any]) -> None:
+    """Types of the plant keywords (their values are checked in the core, which names them)."""
+    if not isinstance(a["plant"], str):
+        raise ValueError(f"plant must be one of {', '.join(_core.PLANTS)}, got {a['plant']!r}")
+    for name in ("deflection_drag", "sensors"):
+        if a[name] is not None and not isinstance(a[name], str):
+            raise ValueError(f"{name} must be a string or None, got {a[name]!r}")
+    if a["rotational_gusts"] is not None and not isinstance(a["rotational_gusts"], (bool, np.bool_)):
+        raise ValueError(f"rotational_gusts must be True, False or None, got {a['rotational_gusts']!r}")
+    delay = a["action_delay"]
+    if delay is not None and (isinstance(delay, (bool, np.bool_)) or not isinstance(delay, (int, np.integer)) or delay < 0):
+        raise ValueError(f"action_delay must be a non-negative integer (control steps) or None, got {delay!r}")
 
 
 def draw_seed(generator: np.random.Generator) -> int:

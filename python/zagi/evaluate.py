@@ -54,6 +54,7 @@ __all__ = [
     "POLICIES",
     "TURBULENCE",
     "check_grid",
+    "check_ray",
     "evaluate",
     "markdown_table",
     "summarize",
@@ -113,6 +114,21 @@ def check_grid(policies: Sequence[str], turbulence: Sequence[str], crosswinds: S
         check_model_dir(SHIPPED_MODEL if model is None else model)
 
 
+def check_ray(ray: str | None, block: int | None) -> None:
+    """ValueError naming ``block`` or ``ray`` where the Ray options do not go together, the
+    address is malformed or unreachable (a TCP check of a few seconds) or Ray is missing;
+    without ``ray`` it imports nothing."""
+    if ray is None:
+        if block is not None:
+            raise ValueError("block: the episodes per Ray work unit, only with ray (--ray)")
+        return
+    from zagi import distributed
+
+    if block is not None:
+        distributed.blocks(1, block)
+    distributed.check_ray(ray)
+
+
 def _check_policies(policies: Sequence[str]) -> None:
     if not policies:
         raise ValueError("policies: give at least one of " + ", ".join(POLICIES))
@@ -152,16 +168,30 @@ def evaluate(
     model: Path | None = None,
     tracks: int = 3,
     progress: bool = True,
+    ray: str | None = None,
+    block: int | None = None,
 ) -> dict[str, Any]:
     """Runs the grid, writes the JSON, Markdown table, CSV and plots to ``out`` and returns
-    the JSON document. The arguments are checked (``check_grid``) and the folder ``out`` is
-    created before any episode is flown."""
+    the JSON document. The arguments are checked (``check_grid``, ``check_ray``) and the
+    folder ``out`` is created before any episode is flown.
+
+    ``ray``: None flies the grid here; otherwise the Ray address (as ``ray.init`` takes it;
+    "" for Ray's default, a local Ray) whose tasks fly it, ``block`` episodes per task
+    (default ``zagi.distributed.DEFAULT_BLOCK``), with the same results (``zagi.distributed``).
+    """
     policies = list(policies)
     check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model)
+    check_ray(ray, block)
     out.mkdir(parents=True, exist_ok=True)
     cells = [Cell(t, float(w)) for t in turbulence for w in crosswinds]
     seeds = list(range(seed, seed + episodes))
-    results = _run_grid(policies, cells, seeds, model, tracks, progress)
+    if ray is None:
+        results = _run_grid(policies, cells, seeds, model, tracks, progress)
+    else:
+        from zagi import distributed
+
+        results = distributed.run_grid(policies, cells, seeds, model, tracks, progress, ray,
+                                       distributed.DEFAULT_BLOCK if block is None else block)
 
     document = _document(results, cells, seeds, policies, model)
     (out / "results.json").write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")

@@ -12,6 +12,12 @@ figures of one quantity over episodes.
   command of the policy's own) and channels of |u_k - u_{k-1}| in the same units;
 - distribution figures (``distribution``): n, mean, std, 5th/50th/95th percentiles and the
   mean and 95th percentile of the magnitude; None where there is no value.
+- across training seeds (``zagi sweep``), as Agarwal et al. 2021 ("Deep RL at the edge of
+  the statistical precipice") recommend: the interquartile mean (``iqm``: the mean of the
+  middle half of the runs, ``floor(n / 4)`` cut from each end, as ``scipy.stats.trim_mean``
+  with 0.25 and rliable compute it) and its 95 % percentile-bootstrap interval
+  (``bootstrap_interval``: the runs resampled with replacement, a seeded generator, so the
+  interval repeats).
 
 Only numpy and the core's action layout are needed here.
 """
@@ -27,7 +33,9 @@ import numpy.typing as npt
 from zagi import _core
 
 __all__ = [
+    "BOOTSTRAP_REPS",
     "Z95",
+    "bootstrap_interval",
     "ControlTally",
     "command_units",
     "control_effort",
@@ -35,6 +43,7 @@ __all__ = [
     "count",
     "distribution",
     "format_rate",
+    "iqm",
     "rate",
     "wilson_interval",
 ]
@@ -164,3 +173,49 @@ def distribution(values: npt.ArrayLike) -> dict[str, float | int | None]:
         "abs_mean": float(np.abs(v).mean()),
         "abs_p95": float(np.percentile(np.abs(v), 95)),
     }
+
+
+# -- across training seeds --------------------------------------------------------------------
+#: Bootstrap resamples of ``bootstrap_interval`` unless told otherwise.
+BOOTSTRAP_REPS = 10_000
+
+
+def iqm(values: npt.ArrayLike, axis: int = 0) -> Any:
+    """The interquartile mean over ``axis`` (the runs): the mean of the sorted values with
+    ``floor(n / 4)`` cut from each end (``scipy.stats.trim_mean(values, 0.25, axis)``); NaN
+    for no run. A float for 1-D values, else an array."""
+    v = np.sort(np.asarray(values, dtype=np.float64), axis=axis)
+    n = v.shape[axis]
+    if n == 0:
+        shape = v.shape[:axis] + v.shape[axis + 1:]
+        return math.nan if not shape else np.full(shape, math.nan)
+    cut = n // 4
+    mean = np.take(v, range(cut, n - cut), axis=axis).mean(axis=axis)
+    return float(mean) if np.ndim(mean) == 0 else mean
+
+
+def bootstrap_interval(values: npt.ArrayLike, statistic: Any = iqm, *, confidence: float = 0.95,
+                       reps: int = BOOTSTRAP_REPS, seed: int = 0) -> tuple[Any, Any]:
+    """The percentile-bootstrap interval (lo, hi) of ``statistic`` over the runs (axis 0 of
+    ``values``; further axes, such as the points of a learning curve, are kept): ``reps``
+    resamples of the runs with replacement from ``numpy.random.default_rng(seed)``, the
+    interval between the (1 - confidence) / 2 and (1 + confidence) / 2 quantiles of the
+    statistic. One run gives its own value twice; no run NaN.
+
+    ``statistic(samples, axis)`` reduces the runs' axis. ``ValueError`` unless
+    0 < confidence < 1 and reps >= 1.
+    """
+    if not (math.isfinite(confidence) and 0 < confidence < 1):
+        raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
+    if isinstance(reps, bool) or not isinstance(reps, (int, np.integer)) or reps < 1:
+        raise ValueError(f"reps must be a positive integer, got {reps!r}")
+    v = np.asarray(values, dtype=np.float64)
+    n = v.shape[0]
+    if n == 0:
+        nan = statistic(v, axis=0)
+        return nan, nan
+    rng = np.random.default_rng(seed)
+    samples = v[rng.integers(0, n, size=(reps, n))]  # (reps, n, ...)
+    stats = np.asarray(statistic(samples, axis=1))
+    lo, hi = np.quantile(stats, [(1 - confidence) / 2, (1 + confidence) / 2], axis=0)
+    return (float(lo), float(hi)) if np.ndim(lo) == 0 else (lo, hi)

@@ -4,6 +4,8 @@ pyplot's global state (matplotlib is imported only when a figure is drawn):
 - ``zagi evaluate``: touchdown points on the runway, sink-rate histograms, success and good
   rates (with their 95 % Wilson intervals) against crosswind, and trajectories;
 - ``zagi train``: the learning curve of the periodic evaluation;
+- ``zagi sweep``: the learning curves of each configuration across training seeds (their
+  interquartile mean with its bootstrap interval);
 - ``zagi simulate``: the time series of one of the thesis' scenarios;
 - ``zagi demo``: the open-loop flight.
 
@@ -29,6 +31,7 @@ __all__ = [
     "plot_scenario",
     "plot_sink_rates",
     "plot_success_rates",
+    "plot_sweep_curves",
     "plot_touchdowns",
     "plot_trajectories",
 ]
@@ -189,6 +192,30 @@ def plot_learning_curve(path: Path, rows: list[dict[str, float]], episodes: int 
     ret.plot(steps, [r["train_return_mean"] for r in rows], "--", label="training episodes")
     ret.set(xlabel="training steps (millions)", ylabel="episode return", title="return")
     ret.legend()
+    fig.savefig(path, dpi=110)
+
+
+def plot_sweep_curves(path: Path, curves: list[dict[str, Any]], interval: str = "95 % bootstrap interval") -> None:
+    """A sweep's evaluation success against training steps, one colour per configuration:
+    each seed's curve (thin), their interquartile mean (``iqm``) and the ``lo``...``hi``
+    band. ``curves``: dicts of ``label``, ``timesteps``, ``iqm``, ``lo``, ``hi`` (rates in
+    [0, 1]) and ``seeds`` ({seed: rates at the same timesteps})."""
+    fig = _figure(8, 4.5)
+    ax = fig.subplots()
+    for j, c in enumerate(curves):
+        color = f"C{j % 10}"
+        steps = np.asarray(c["timesteps"], dtype=np.float64) / 1e6
+        for rates in c["seeds"].values():
+            ax.plot(steps, 100 * np.asarray(rates, dtype=np.float64), color=color, lw=0.6, alpha=0.35)
+        n = len(c["seeds"])
+        ax.plot(steps, 100 * np.asarray(c["iqm"], dtype=np.float64), "o-", color=color, ms=3,
+                label=f"{c['label']} (IQM of {n} seed{'s' if n != 1 else ''})")
+        ax.fill_between(steps, 100 * np.asarray(c["lo"], dtype=np.float64), 100 * np.asarray(c["hi"], dtype=np.float64),
+                        color=color, alpha=0.2)
+    ax.set(xlabel="training steps (millions)", ylabel="evaluation success (%)", ylim=(-3, 103),
+           title=f"evaluation success across seeds: IQM, {interval}; thin: each seed")
+    if curves:
+        ax.legend(fontsize=7)
     fig.savefig(path, dpi=110)
 
 

@@ -58,6 +58,22 @@ pub fn rk4_step<S: StateVector>(x: &S, dt: f64, f: impl Fn(&S) -> S) -> S {
         .add_scaled(dt / 6.0, &k4)
 }
 
+/// One RK4 step of `ẋ = f(x, u(t))` over `dt` with the input known at the stage times:
+/// `inputs` = [u(t), u(t + dt/2), u(t + dt)] (the moving surfaces of
+/// [`crate::dynamics::actuators`]).
+#[inline]
+pub fn rk4_step_with_inputs<S: StateVector, U>(x: &S, dt: f64, inputs: [&U; 3], f: impl Fn(&S, &U) -> S) -> S {
+    let [start, middle, end] = inputs;
+    let k1 = f(x, start);
+    let k2 = f(&x.add_scaled(0.5 * dt, &k1), middle);
+    let k3 = f(&x.add_scaled(0.5 * dt, &k2), middle);
+    let k4 = f(&x.add_scaled(dt, &k3), end);
+    x.add_scaled(dt / 6.0, &k1)
+        .add_scaled(dt / 3.0, &k2)
+        .add_scaled(dt / 3.0, &k3)
+        .add_scaled(dt / 6.0, &k4)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -78,6 +94,23 @@ mod tests {
                 s = rk4_step(&s, dt, |s| Oscillator { x: s.v, v: -s.x });
             }
             (s.x - 10f64.cos()).abs()
+        };
+        let ratio = error(0.02) / error(0.01);
+        assert!((14.0..18.0).contains(&ratio), "error ratio {ratio}");
+    }
+
+    #[test]
+    fn rk4_with_inputs_integrates_a_known_forcing_to_fourth_order() {
+        // ẋ = u(t) = cos t: x(10) = sin 10.
+        let error = |dt: f64| {
+            let mut s = Oscillator { x: 0.0, v: 0.0 };
+            let n = (10.0 / dt).round() as usize;
+            for k in 0..n {
+                let t = k as f64 * dt;
+                let u = [t.cos(), (t + 0.5 * dt).cos(), (t + dt).cos()];
+                s = rk4_step_with_inputs(&s, dt, [&u[0], &u[1], &u[2]], |_, u| Oscillator { x: *u, v: 0.0 });
+            }
+            (s.x - 10f64.sin()).abs()
         };
         let ratio = error(0.02) / error(0.01);
         assert!((14.0..18.0).contains(&ratio), "error ratio {ratio}");

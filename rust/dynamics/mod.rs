@@ -1,5 +1,6 @@
 //! The plant: the airframe, the air around it and the equations of motion, integrated.
 //!
+//! - [`actuators`]: servo and motor dynamics between a command and the surfaces.
 //! - [`params`]: the airframe's parameters ([`params::Airframe`], validated).
 //! - [`aero`]: aerodynamic coefficients with stall blending, propeller thrust.
 //! - [`models`]: the thesis' four models, each a pure derivative.
@@ -10,6 +11,7 @@
 //!
 //! Nothing here knows about trims, controllers or the landing task.
 
+pub mod actuators;
 pub mod aero;
 pub mod integrate;
 pub mod models;

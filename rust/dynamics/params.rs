@@ -19,8 +19,9 @@ use crate::error::{Error, Result};
 /// term negative: at the approach trim (13 m/s, 4° descent) the total C_D is −0.073, the
 /// propeller brakes at about −3.1 N, and a flare that raises the elevons lowers the drag.
 /// The thesis' scenarios and trims keep the published form (level flight at 15–20 m/s
-/// needs it); a plant meant to be real uses [`DeflectionDrag::Absolute`], with which the
-/// approach at 11–15 m/s still trims on 3–5° descents (tests in `aero` and `trim`).
+/// needs it); a plant meant to be real (the landing task's `realistic` plant) uses
+/// [`DeflectionDrag::Absolute`], with which the approach at 11–15 m/s still trims on 3–5°
+/// descents (tests in `aero` and `trim`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum DeflectionDrag {
@@ -35,7 +36,22 @@ pub enum DeflectionDrag {
     Absolute,
 }
 
+impl std::str::FromStr for DeflectionDrag {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        DeflectionDrag::ALL.into_iter().find(|d| d.name() == s).ok_or_else(|| {
+            Error::invalid(
+                "deflection_drag",
+                format!("unknown form '{s}'; expected linear or absolute"),
+            )
+        })
+    }
+}
+
 impl DeflectionDrag {
+    /// Both forms.
+    pub const ALL: [DeflectionDrag; 2] = [DeflectionDrag::Linear, DeflectionDrag::Absolute];
+
     /// The name used in TOML files and by the bindings.
     pub fn name(&self) -> &'static str {
         match self {

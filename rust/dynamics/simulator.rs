@@ -4,16 +4,22 @@
 //! with the current airspeed and altitude (they are then held over the step), saturate
 //! the controls, take one RK4 step, restore the model's invariants, and refuse a
 //! non-finite result (the state is left unchanged).
+//!
+//! With [`Simulator::with_actuators`] the saturated controls are commands to servos and a
+//! motor ([`crate::dynamics::actuators`]) that move within the step; the RK4 stages see the
+//! surfaces where they are at each stage's time. Without, the controls act at once and are
+//! held over the step (the thesis' plant).
 
 use std::collections::BTreeMap;
 use std::str::FromStr;
 
-use crate::dynamics::integrate::{rk4_step, StateVector};
+use crate::dynamics::actuators::{ActuatorConfig, Actuators, Channels};
+use crate::dynamics::integrate::{rk4_step, rk4_step_with_inputs, StateVector};
 use crate::dynamics::models::coordinated_2d::{self, Coordinated2d};
 use crate::dynamics::models::point_mass_2d::{self, PointMass2d};
 use crate::dynamics::models::point_mass_3d::{self, PointMass3d};
 use crate::dynamics::models::six_dof::{self, quaternion_from_euler, SixDof};
-use crate::dynamics::models::{AirMass, Model};
+use crate::dynamics::models::{AirMass, Model, Surfaces};
 use crate::dynamics::params::Airframe;
 use crate::dynamics::rotational_gusts::RotationalGusts;
 use crate::dynamics::wind::{DrydenGusts, Wind};
@@ -28,9 +34,33 @@ pub struct Simulator<M: Model> {
     wind: Wind,
     gusts: DrydenGusts,
     rotational: Option<RotationalGusts>,
+    actuated: Option<Actuated<M>>,
     air: AirMass,
     dt: f64,
     time: f64,
+}
+
+/// Servos and motor with the model's mapping between controls and physical channels.
+struct Actuated<M: Model> {
+    actuators: Actuators,
+    to_channels: fn(&M::Controls) -> Channels,
+    from_channels: fn(&Channels) -> M::Controls,
+}
+
+impl<M: Model> Clone for Actuated<M> {
+    fn clone(&self) -> Self {
+        Actuated {
+            actuators: self.actuators.clone(),
+            to_channels: self.to_channels,
+            from_channels: self.from_channels,
+        }
+    }
+}
+
+impl<M: Model> std::fmt::Debug for Actuated<M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Actuated").field("actuators", &self.actuators).finish()
+    }
 }
 
 impl<M: Model> Simulator<M> {
@@ -55,6 +85,7 @@ impl<M: Model> Simulator<M> {
             wind,
             gusts,
             rotational,
+            actuated: None,
             air,
             dt,
             time: 0.0,
@@ -98,7 +129,18 @@ impl<M: Model> Simulator<M> {
         }
         let air = self.air;
         let model = &self.model;
-        let next = model.normalize(&rk4_step(&self.state, self.dt, |x| model.derivative(x, &u, &air)));
+        let (next, actuators) = match &self.actuated {
+            None => (rk4_step(&self.state, self.dt, |x| model.derivative(x, &u, &air)), None),
+            Some(a) => {
+                let mut actuators = a.actuators.clone();
+                let start = (a.from_channels)(&actuators.channels());
+                let (middle, end) = actuators.advance(&(a.to_channels)(&u), self.dt);
+                let stages = [&start, &(a.from_channels)(&middle), &(a.from_channels)(&end)];
+                let next = rk4_step_with_inputs(&self.state, self.dt, stages, |x, u| model.derivative(x, u, &air));
+                (next, Some(actuators))
+            }
+        };
+        let next = model.normalize(&next);
         if !next.is_finite() {
             return Err(Error::Numerical(format!(
                 "the state became non-finite at t = {:.3} s (state left at its last finite value)",
@@ -106,8 +148,31 @@ impl<M: Model> Simulator<M> {
             )));
         }
         self.state = next;
+        if let (Some(a), Some(moved)) = (self.actuated.as_mut(), actuators) {
+            a.actuators = moved;
+        }
         self.time += self.dt;
         Ok(&self.state)
+    }
+
+    /// Puts the servos and the motor (if any) at rest at `controls` (saturated first), as
+    /// after a long trimmed flight; the next step starts from there.
+    pub fn settle_actuators(&mut self, controls: &M::Controls) {
+        let u = self.model.apply_limits(controls);
+        if let Some(a) = self.actuated.as_mut() {
+            a.actuators.settle(&(a.to_channels)(&u));
+        }
+    }
+
+    /// The servos and motor, when the simulator has them.
+    pub fn actuators(&self) -> Option<&Actuators> {
+        self.actuated.as_ref().map(|a| &a.actuators)
+    }
+
+    /// The controls the air sees now: the surfaces' positions and the delivered throttle
+    /// with actuators, otherwise `None` (the commanded controls act at once).
+    pub fn delivered_controls(&self) -> Option<M::Controls> {
+        self.actuated.as_ref().map(|a| (a.from_channels)(&a.actuators.channels()))
     }
 
     /// The current state.
@@ -129,6 +194,20 @@ impl<M: Model> Simulator<M> {
     /// The wind configuration.
     pub fn wind(&self) -> &Wind {
         &self.wind
+    }
+}
+
+impl<M: Surfaces> Simulator<M> {
+    /// The same simulator with servos and a motor between the controls and the airframe
+    /// (surface limit: the model's), at rest at zero until [`Simulator::settle_actuators`].
+    pub fn with_actuators(mut self, config: ActuatorConfig) -> Result<Self> {
+        let actuators = Actuators::new(config, self.model.surface_limit())?;
+        self.actuated = Some(Actuated {
+            actuators,
+            to_channels: M::to_channels,
+            from_channels: M::from_channels,
+        });
+        Ok(self)
     }
 }
 

@@ -13,6 +13,9 @@ use crate::dynamics::params::Airframe;
 use crate::dynamics::wind::{GustModel, Turbulence};
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::LandingConfig;
+use crate::task::plant::{Plant, PlantConfig, SensorSuite};
+use crate::dynamics::actuators::ActuatorConfig;
+use crate::dynamics::params::DeflectionDrag;
 
 /// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
 /// The time limit is not the task's: the registry's `max_episode_steps` truncates.
@@ -61,6 +64,9 @@ pub struct TaskConfig {
     pub control_rate: f64,
     /// RK4 sub-steps per control step.
     pub substeps: usize,
+    /// Actuators, rotational gusts, deflection drag, sensors and delay
+    /// ([`crate::task::plant`]); its deflection drag is the airframe's.
+    pub plant: PlantConfig,
 }
 
 /// Settings over the defaults: the env's keyword arguments, `None` keeping the default
@@ -79,6 +85,14 @@ pub struct TaskOptions {
     pub start_distance: Option<f64>,
     pub control_rate: Option<f64>,
     pub substeps: Option<usize>,
+    /// The preset the plant items below override (default realistic).
+    pub plant: Option<Plant>,
+    /// `Some(None)`: commands act at once.
+    pub actuators: Option<Option<ActuatorConfig>>,
+    pub rotational_gusts: Option<bool>,
+    pub deflection_drag: Option<DeflectionDrag>,
+    pub sensors: Option<SensorSuite>,
+    pub action_delay: Option<usize>,
 }
 
 impl TaskOptions {
@@ -86,8 +100,18 @@ impl TaskOptions {
     pub fn build(self) -> Result<TaskConfig> {
         let d = TaskConfig::default();
         let control_rate = self.control_rate.unwrap_or(d.control_rate);
+        let preset = self.plant.unwrap_or(Plant::Realistic).config();
+        let plant = PlantConfig {
+            actuators: self.actuators.unwrap_or(preset.actuators),
+            rotational_gusts: self.rotational_gusts.unwrap_or(preset.rotational_gusts),
+            deflection_drag: self.deflection_drag.unwrap_or(preset.deflection_drag),
+            sensors: self.sensors.unwrap_or(preset.sensors),
+            action_delay: self.action_delay.unwrap_or(preset.action_delay),
+        };
+        let mut airframe = self.airframe.unwrap_or(d.airframe);
+        airframe.deflection_drag = plant.deflection_drag;
         let config = TaskConfig {
-            airframe: self.airframe.unwrap_or(d.airframe),
+            airframe,
             turbulence: self.turbulence.unwrap_or(d.turbulence),
             gust_model: self.gust_model.unwrap_or(d.gust_model),
             wind_speed: self.wind_speed.unwrap_or(d.wind_speed),
@@ -98,6 +122,7 @@ impl TaskOptions {
             start_distance: self.start_distance.unwrap_or(d.start_distance),
             control_rate,
             substeps: self.substeps.unwrap_or_else(|| default_substeps(control_rate)),
+            plant,
         };
         config.validate()?;
         Ok(config)
@@ -110,10 +135,14 @@ pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
 impl Default for TaskConfig {
     /// Light turbulence, wind 0–4 m/s from any direction, 4° glide slope at 13 m/s (the
     /// Zagi's steepest steady descent at 13 m/s is about 4.8°), dispersion 1, 300 m out,
-    /// 50 Hz control with 2 RK4 sub-steps (100 Hz).
+    /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant.
     fn default() -> Self {
+        let plant = PlantConfig::default();
         TaskConfig {
-            airframe: Airframe::zagi(),
+            airframe: Airframe {
+                deflection_drag: plant.deflection_drag,
+                ..Airframe::zagi()
+            },
             turbulence: Turbulence::Light,
             gust_model: GustModel::MilF8785c,
             wind_speed: (0.0, 4.0),
@@ -124,6 +153,7 @@ impl Default for TaskConfig {
             start_distance: 300.0,
             control_rate: 50.0,
             substeps: 2,
+            plant,
         }
     }
 }
@@ -141,6 +171,13 @@ impl TaskConfig {
     /// Checks every field except the trim (see [`LandingTask::new`](crate::task::episode::LandingTask::new)); errors name the field.
     pub fn validate(&self) -> Result<()> {
         self.airframe.validate()?;
+        self.plant.validate()?;
+        if self.airframe.deflection_drag != self.plant.deflection_drag {
+            return Err(Error::invalid(
+                "deflection_drag",
+                "the airframe's deflection_drag must be the plant's (TaskOptions::build sets it)",
+            ));
+        }
         let (lo, hi) = self.wind_speed;
         require_finite("wind_speed", lo)?;
         require_finite("wind_speed", hi)?;
@@ -226,6 +263,14 @@ impl TaskConfig {
             ));
         }
         Ok(())
+    }
+
+    /// The same task on the thesis' ideal plant (instant surfaces, no rotational gusts,
+    /// linear deflection drag, true state observed).
+    pub fn on_ideal_plant(mut self) -> TaskConfig {
+        self.plant = Plant::Ideal.config();
+        self.airframe.deflection_drag = self.plant.deflection_drag;
+        self
     }
 
     /// The RK4 step, s.

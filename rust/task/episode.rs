@@ -9,6 +9,12 @@
 //! [`touchdown::judge`]); the attitude, the corridor and finiteness are checked after the
 //! control step.
 //!
+//! The plant ([`crate::task::plant`]): with actuators the simulator's servos start at rest
+//! on the trim and move within the sub-steps; with an action delay of n control steps the
+//! servos are commanded with the action of n steps earlier (the first n steps: the trim's).
+//!
+
+use std::collections::VecDeque;
 
 use crate::analysis::trim::SixDofTrim;
 use crate::control::flight::Runway;
@@ -17,7 +23,7 @@ use crate::dynamics::models::six_dof::{Controls, SixDof, State};
 use crate::dynamics::simulator::Simulator;
 use crate::error::{Error, Result};
 use crate::guidance::touchdown::{self, Criteria, Touchdown};
-use crate::task::action::{action_to_controls, check_action, clip_action, ACTION_SIZE};
+use crate::task::action::{action_to_controls, check_action, clip_action, controls_to_action, ACTION_SIZE};
 use crate::task::config::{approach_trim, GlidePath, TaskConfig};
 use crate::task::observation::{check_observation_buffer, encode_observation};
 use crate::task::outcome::{in_flight_end, EpisodeEnd, Outcome, Reason, END_FIGURES};
@@ -53,6 +59,7 @@ pub struct LandingTask {
     sim: Option<Simulator<SixDof>>,
     flight: Flight,
     last_action: [f64; ACTION_SIZE],
+    pending: VecDeque<[f64; ACTION_SIZE]>,
     potential: f64,
     wind: EpisodeWind,
     end: Option<EpisodeEnd>,
@@ -88,6 +95,7 @@ impl LandingTask {
             sim: None,
             flight: Flight::default(),
             last_action: [0.0; ACTION_SIZE],
+            pending: VecDeque::new(),
             potential: 0.0,
             wind: EpisodeWind::default(),
             end: None,
@@ -147,7 +155,15 @@ impl LandingTask {
         self.wind = start.record;
         let dt = self.config.integration_step();
         // Rebuilt every episode: the steady wind is part of the simulator.
-        let sim = Simulator::new(self.model.clone(), start.state, start.wind, dt, start.record.gust_seed)?;
+        let plant = &self.config.plant;
+        let wind = start.wind.with_rotational_gusts(plant.rotational_gusts);
+        let mut sim = Simulator::new(self.model.clone(), start.state, wind, dt, start.record.gust_seed)?;
+        if let Some(actuators) = plant.actuators {
+            sim = sim.with_actuators(actuators)?;
+            sim.settle_actuators(&self.trim.controls);
+        }
+        let trim_action = controls_to_action(&self.trim.controls, &self.config.airframe);
+        self.pending = std::iter::repeat_n(trim_action, plant.action_delay).collect();
         self.flight = Flight::measure(&sim, &self.runway);
         self.sim = Some(sim);
         self.last_action = [0.0; ACTION_SIZE];
@@ -170,7 +186,14 @@ impl LandingTask {
             return Err(Error::ResetNeeded("the episode has ended: call reset()".into()));
         }
         let clipped = clip_action(action);
-        let controls = action_to_controls(&clipped, &self.config.airframe);
+        let applied = match self.pending.pop_front() {
+            Some(earlier) => {
+                self.pending.push_back(clipped);
+                earlier
+            }
+            None => clipped,
+        };
+        let controls = action_to_controls(&applied, &self.config.airframe);
         let change: f64 = clipped
             .iter()
             .zip(&self.last_action)

@@ -7,6 +7,7 @@
 //! - [`observation`]: the normalized observation vector.
 //! - [`reward`]: shaping potential, action-change penalty and terminal score.
 //! - [`outcome`]: how an episode ends, and why.
+//! - [`plant`]: actuators, rotational gusts, deflection drag, sensors and delay: the two presets.
 //! - [`episode`]: [`episode::LandingTask`], one landing, composed of the above.
 //! - [`batch`]: N tasks stepped in one call (the native vector env).
 //! - [`policy`]: the PID and LQR reference policies that see only the observation.
@@ -19,6 +20,7 @@ pub mod config;
 pub mod episode;
 pub mod observation;
 pub mod outcome;
+pub mod plant;
 pub mod policy;
 pub mod reward;
 pub mod scenario;

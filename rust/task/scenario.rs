@@ -44,6 +44,7 @@ use crate::guidance::landing::LandingConfig;
 use crate::guidance::path::{Orbit, StraightLine};
 use crate::guidance::touchdown::{self, FailReason, Touchdown};
 use crate::math::wrap_angle;
+use crate::task::plant::{Plant, PlantConfig};
 use crate::task::action::{action_to_controls, clip_action};
 use crate::task::config::{default_substeps, TaskConfig};
 use crate::task::episode::LandingTask;
@@ -688,6 +689,11 @@ pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
         start_distance: LANDING_START,
         control_rate,
         substeps: default_substeps(control_rate),
+        // The thesis' plant, with the scenario airframe's own deflection drag.
+        plant: PlantConfig {
+            deflection_drag: config.airframe.deflection_drag,
+            ..Plant::Ideal.config()
+        },
     }
 }
 

@@ -17,6 +17,7 @@ pub mod six_dof;
 
 use nalgebra::Vector3;
 
+use crate::dynamics::actuators::Channels;
 use crate::dynamics::integrate::StateVector;
 
 /// The air the vehicle flies through at one instant.
@@ -55,4 +56,15 @@ pub trait Model {
     const USES_WIND: bool;
     /// The wingspan b, m, that scales the rotational gusts (models in calm air: unused).
     fn span(&self) -> f64;
+}
+
+/// A model driven through physical surfaces and a motor, which servos can move
+/// ([`crate::dynamics::actuators`]).
+pub trait Surfaces: Model {
+    /// The physical channels (right elevon rad, left elevon rad, throttle) of `u`.
+    fn to_channels(u: &Self::Controls) -> Channels;
+    /// The controls that the physical channels `c` make.
+    fn from_channels(c: &Channels) -> Self::Controls;
+    /// Each surface's deflection limit, rad.
+    fn surface_limit(&self) -> f64;
 }

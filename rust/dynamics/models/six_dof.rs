@@ -20,7 +20,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{AirMass, Model};
+use super::{AirMass, Model, Surfaces};
+use crate::dynamics::actuators::Channels;
 use crate::dynamics::aero;
 use crate::dynamics::params::Airframe;
 use crate::named_vector;
@@ -540,6 +541,19 @@ impl Model for SixDof {
 
     fn airspeed(&self, x: &State, air: &AirMass) -> f64 {
         (x.velocity_body() - x.rotation().tr_mul(&air.steady_ned) - air.gust_body).norm()
+    }
+}
+
+impl Surfaces for SixDof {
+    fn to_channels(u: &Controls) -> Channels {
+        let (right, left) = u.elevons();
+        [right, left, u.delta_t]
+    }
+    fn from_channels(c: &Channels) -> Controls {
+        Controls::from_elevons(c[0], c[1], c[2])
+    }
+    fn surface_limit(&self) -> f64 {
+        self.airframe.elevon_limit
     }
 }
 

@@ -1,0 +1,244 @@
+"""Ray for ``zagi evaluate --ray``, ``zagi sweep`` and RLlib: connecting to a cluster, the
+evaluation's work units and ``ZagiLanding-v0`` as an RLlib env.
+
+Ray is imported only inside the functions that need it: ``import zagi`` and a local
+``zagi evaluate`` never import it (``tests/test_layers.py`` checks).
+
+Connecting (``connect``): ADDRESS is what ``ray.init(address=...)`` takes: None (or "") for
+Ray's default (``RAY_ADDRESS``, else a cluster started on this machine with ``ray start``,
+else a new local Ray), ``"local"`` for a new local Ray, ``"auto"`` for a running cluster,
+``HOST:PORT`` (a head node's GCS port, 6379 by default) or ``ray://HOST:PORT`` (Ray Client,
+10001 by default). A ``HOST:PORT`` address is first tried with a plain TCP connect of a few
+seconds, so a wrong or unreachable address is a ValueError at once rather than Ray's own
+retries (a minute or more). A process that already called ``ray.init`` keeps its Ray.
+
+Evaluation work units (``run_grid``): a grid's episodes are cut, per cell and policy, into
+blocks of consecutive episodes; each (cell, policy, block) is one Ray task that carries the
+cell's full env keyword arguments and the block's seeds and runs the local code path on them
+(``zagi.policies.make_policy`` and ``zagi.rollout.run_episodes``), keeping the tracks of the
+grid's first ``tracks`` episodes. Episode k is still reset with seed ``seeds[k]`` in an env
+of the same arguments, and the envs of a native batch do not interact, so the blocks merged
+in episode order are the episodes a local run flies: the same results.json, tables, CSV and
+plots whatever the block size and the number of workers. (Bit for bit for the autopilots; a
+PPO forward pass in a batch of another size may round differently in the last bit on some
+BLAS kernels, which can flip a borderline landing.) The PPO model's files travel through
+Ray's object store, so the workers need no copy of the model folder; they need ``zagi``
+installed, as every node of a Ray cluster needs the driver's packages.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import socket
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from zagi.policies import MODEL_FILE, NORMALIZE_FILE, SHIPPED_MODEL, Policy, make_policy
+from zagi.rollout import Cell, Episodes, cell_kwargs, run_episodes
+
+__all__ = [
+    "CONNECT_TIMEOUT_S",
+    "DEFAULT_BLOCK",
+    "blocks",
+    "check_address",
+    "check_ray",
+    "connect",
+    "merge_episodes",
+    "register_rllib_env",
+    "run_grid",
+]
+
+#: Episodes per work unit of ``zagi evaluate --ray`` unless ``block`` says otherwise.
+DEFAULT_BLOCK = 25
+#: Seconds the TCP check of a ``HOST:PORT`` address waits for the head node.
+CONNECT_TIMEOUT_S = 5.0
+#: The RLlib env name that ``register_rllib_env`` registers by default: the Gymnasium id.
+RLLIB_ENV = "ZagiLanding-v0"
+
+_INSTALL = "Ray is not installed; install the ray extra: pip install 'zagi[ray]'"
+
+
+# -- connecting -------------------------------------------------------------------------------
+def _host_port(address: str) -> tuple[str, int] | None:
+    """(host, port) of a ``HOST:PORT`` or ``ray://HOST:PORT`` address; None for the
+    addresses Ray resolves itself (``auto``, ``local``); ValueError naming ``ray`` otherwise."""
+    if address in ("auto", "local"):
+        return None
+    rest = address[len("ray://"):] if address.startswith("ray://") else address
+    host, sep, port = rest.rpartition(":")
+    host = host.strip("[]")  # [::1]:6379
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536 or "/" in rest:
+        raise ValueError(f"ray: expected HOST:PORT, ray://HOST:PORT, auto or local (as ray.init takes an address), "
+                         f"got {address!r}")
+    return host, int(port)
+
+
+def check_address(address: str | None, timeout: float = CONNECT_TIMEOUT_S) -> None:
+    """ValueError naming ``ray`` where ``address`` is malformed, or is a ``HOST:PORT`` that
+    no server answers within ``timeout`` seconds; None and ``auto``/``local`` pass."""
+    if not address:
+        return
+    target = _host_port(address)
+    if target is None:
+        return
+    try:
+        with socket.create_connection(target, timeout=timeout):
+            pass
+    except OSError as e:
+        reason = "timed out" if isinstance(e, TimeoutError) else (e.strerror or str(e))
+        raise ValueError(f"ray: cannot reach the Ray cluster at {address} ({reason} within {timeout:g} s); "
+                         f"is its head node running (`ray start --head`) and the port open?") from e
+
+
+def check_ray(address: str | None) -> None:
+    """ValueError naming ``ray`` where Ray is not installed or ``address`` is bad
+    (``check_address``); imports no Ray."""
+    if importlib.util.find_spec("ray") is None:
+        raise ValueError(f"ray: {_INSTALL}")
+    check_address(address)
+
+
+def connect(address: str | None, **init_kwargs: Any) -> bool:
+    """Connects this process to Ray at ``address`` (see the module's doc); True where it
+    called ``ray.init`` (the caller then calls ``ray.shutdown``), False where the process
+    already had Ray. ValueError naming ``ray`` for a bad or unreachable address, or no Ray."""
+    try:
+        import ray
+    except ImportError as e:
+        raise ValueError(f"ray: {_INSTALL}") from e
+    if ray.is_initialized():
+        return False
+    check_address(address)
+    kwargs: dict[str, Any] = {"include_dashboard": False, "logging_level": "WARNING", **init_kwargs}
+    try:
+        ray.init(address=address or None, **kwargs)
+    except ConnectionError as e:
+        raise ValueError(f"ray: cannot connect to the Ray cluster at {address!r}: {e}") from e
+    return True
+
+
+def _disconnect(started: bool) -> None:
+    if started:
+        import ray
+
+        ray.shutdown()
+
+
+# -- evaluation work units --------------------------------------------------------------------
+def blocks(n: int, size: int) -> list[tuple[int, int]]:
+    """The (start, stop) episode ranges of ``n`` episodes cut into blocks of ``size``."""
+    if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+        raise ValueError(f"block: expected a positive integer (episodes per work unit), got {size!r}")
+    return [(lo, min(lo + size, n)) for lo in range(0, n, size)]
+
+
+def merge_episodes(parts: Sequence[Episodes]) -> Episodes:
+    """The episodes of consecutive blocks as one :class:`Episodes`, in block order."""
+    if len(parts) == 1:
+        return parts[0]
+    return Episodes(
+        seeds=[s for p in parts for s in p.seeds],
+        end={name: np.concatenate([p.end[name] for p in parts]) for name in parts[0].end},
+        start=np.concatenate([p.start for p in parts]),
+        returns=np.concatenate([p.returns for p in parts]),
+        steps=np.concatenate([p.steps for p in parts]),
+        effort=np.concatenate([p.effort for p in parts]),
+        variation=np.concatenate([p.variation for p in parts]),
+        tracks=[t for p in parts for t in p.tracks],
+    )
+
+
+def _model_files(model: Path | None) -> dict[str, bytes]:
+    """The PPO model folder's files that ``PpoPolicy.load`` reads, as bytes."""
+    path = SHIPPED_MODEL if model is None else Path(model)
+    return {name: (path / name).read_bytes() for name in (MODEL_FILE, NORMALIZE_FILE) if (path / name).is_file()}
+
+
+# The PPO policies a worker process has loaded, by the digest of their files.
+_LOADED: dict[str, Policy] = {}
+
+
+def _worker_ppo(files: dict[str, bytes]) -> Policy:
+    digest = hashlib.sha256(b"".join(hashlib.sha256(files[k]).digest() for k in sorted(files))).hexdigest()
+    if digest not in _LOADED:
+        folder = Path(tempfile.mkdtemp(prefix="zagi-ppo-"))
+        for name, data in files.items():
+            (folder / name).write_bytes(data)
+        _LOADED[digest] = make_policy("ppo", {}, folder)
+    return _LOADED[digest]
+
+
+def _run_block(name: str, env_kwargs: dict[str, Any], seeds: list[int], tracks: int,
+               model_files: dict[str, bytes] | None) -> Episodes:
+    """One work unit: policy ``name`` on the env of ``env_kwargs`` for the block's seeds,
+    through the local path (``make_policy``, ``run_episodes``)."""
+    policy = _worker_ppo(model_files) if name == "ppo" and model_files is not None else make_policy(name, env_kwargs)
+    return run_episodes(policy, seeds, env_kwargs, tracks=tracks)
+
+
+def run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Path | None, tracks: int, progress: bool,
+             address: str | None, block: int = DEFAULT_BLOCK) -> dict[str, dict[Cell, Episodes]]:
+    """``zagi.evaluate``'s grid on Ray: every policy's episodes in every cell, as the local
+    ``_run_grid`` returns them, from one Ray task per (cell, policy, block)."""
+    from tqdm import tqdm  # type: ignore[import-untyped, unused-ignore]
+
+    ranges = blocks(len(seeds), block)
+    started = connect(address)
+    try:
+        import ray
+
+        task = ray.remote(num_cpus=1)(_run_block)
+        files = ray.put(_model_files(model)) if "ppo" in policies else None
+        pending: dict[Any, tuple[str, Cell, int]] = {}
+        for cell in cells:
+            kwargs = cell_kwargs(cell)
+            for name in policies:
+                for b, (lo, hi) in enumerate(ranges):
+                    ref = task.remote(name, kwargs, seeds[lo:hi], max(0, min(tracks - lo, hi - lo)),
+                                      files if name == "ppo" else None)
+                    pending[ref] = (name, cell, b)
+        done: dict[tuple[str, Cell, int], Episodes] = {}
+        with tqdm(total=len(pending), unit="block", desc="evaluate (ray)", disable=not progress) as bar:
+            waiting = list(pending)
+            while waiting:
+                ready, waiting = ray.wait(waiting, num_returns=1)
+                for ref in ready:
+                    done[pending[ref]] = ray.get(ref)
+                    bar.update(1)
+    finally:
+        _disconnect(started)
+    # The local path's order: per policy, the cells in grid order.
+    results: dict[str, dict[Cell, Episodes]] = {p: {} for p in policies}
+    for cell in cells:
+        for name in policies:
+            results[name][cell] = merge_episodes([done[(name, cell, b)] for b in range(len(ranges))])
+    return results
+
+
+# -- RLlib ------------------------------------------------------------------------------------
+def _make_rllib_env(env_config: Any) -> Any:
+    """RLlib's env creator: ``ZagiLanding-v0`` with the env config as its keyword arguments
+    (importing ``zagi`` in the env runner registers the Gymnasium id)."""
+    import gymnasium as gym
+
+    import zagi  # noqa: F401
+
+    return gym.make("ZagiLanding-v0", **dict(env_config or {}))
+
+
+def register_rllib_env(name: str = RLLIB_ENV) -> str:
+    """Registers ``ZagiLanding-v0`` with Ray Tune's registry under ``name`` (by default
+    its Gymnasium id), so that RLlib's env runners, on any node, build it by name:
+    ``PPOConfig().environment(name, env_config={...})`` with ``env_config`` its keyword
+    arguments. Returns ``name``."""
+    try:
+        from ray.tune.registry import register_env
+    except ImportError as e:
+        raise ValueError(f"ray: {_INSTALL}") from e
+    register_env(name, _make_rllib_env)
+    return name
