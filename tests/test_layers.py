@@ -1,5 +1,6 @@
 """The package's module layers: imports between python/zagi modules point one way (no
-circle), lower layers never import higher ones, and the lower layers import without torch."""
+circle), lower layers never import higher ones, the lower layers import without torch, and
+nothing but ``--ray``, ``zagi sweep`` and RLlib imports Ray."""
 
 import ast
 import subprocess
@@ -15,8 +16,8 @@ LAYERS = [
     {"env", "metrics"},
     {"vector", "policies"},
     {"__init__", "rollout"},
-    {"plots"},
-    {"simulate", "evaluate", "train", "demo"},
+    {"plots", "distributed"},
+    {"simulate", "evaluate", "train", "demo", "sweep"},
     {"cli"},
 ]
 
@@ -96,3 +97,24 @@ def test_policies_rollout_and_evaluate_import_without_torch():
             "import zagi.policies, zagi.rollout, zagi.metrics, zagi.plots, zagi.evaluate, zagi.train, zagi.cli")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
+
+
+def test_no_module_imports_ray_and_a_local_evaluation_runs_without_it(tmp_path):
+    # Ray is imported only inside the functions that use it (zagi.distributed, zagi.sweep).
+    code = ("import sys; import zagi, zagi.env, zagi.vector, zagi.policies, zagi.rollout, zagi.metrics, zagi.plots, "
+            "zagi.evaluate, zagi.train, zagi.simulate, zagi.demo, zagi.distributed, zagi.sweep, zagi.cli; "
+            "loaded = sorted(m for m in sys.modules if m == 'ray' or m.startswith('ray.')); "
+            "assert not loaded, loaded")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    # Without Ray installed: zagi evaluate runs, and --ray is one line naming it and the extra.
+    code = ("import sys; sys.modules['ray'] = None; from zagi import cli; "
+            f"args = ['evaluate', '--policies', 'pid', '--episodes', '1', '--turbulence', 'none', '--crosswind', '0', "
+            f"'--trajectories', '1', '--no-progress', '--out', {str(tmp_path / 'local')!r}]; "
+            "assert cli.main(args) == 0; "
+            f"sys.exit(cli.main([*args[:-1], {str(tmp_path / 'ray')!r}, '--ray']))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 2, out.stderr
+    last = out.stderr.strip().splitlines()[-1]
+    assert last.startswith("zagi evaluate: error: ray:") and "zagi[ray]" in last, out.stderr
+    assert (tmp_path / "local" / "results.json").is_file() and not (tmp_path / "ray").exists()

@@ -19,11 +19,12 @@ cell's full env keyword arguments and the block's seeds and runs the local code 
 grid's first ``tracks`` episodes. Episode k is still reset with seed ``seeds[k]`` in an env
 of the same arguments, and the envs of a native batch do not interact, so the blocks merged
 in episode order are the episodes a local run flies: the same results.json, tables, CSV and
-plots whatever the block size and the number of workers. (Bit for bit for the autopilots; a
-PPO forward pass in a batch of another size may round differently in the last bit on some
-BLAS kernels, which can flip a borderline landing.) The PPO model's files travel through
-Ray's object store, so the workers need no copy of the model folder; they need ``zagi``
-installed, as every node of a Ray cluster needs the driver's packages.
+plots whatever the block size and the number of workers. The autopilots act env by env; the
+PPO network acts on the whole batch, and a matrix product over fewer rows rounds
+differently in the last bit (torch's CPU kernels do), so a PPO block pads its observations
+to the local run's batch, at the rows its episodes have there (``_Padded``). The PPO model's
+files travel through Ray's object store, so the workers need no copy of the model folder;
+they need ``zagi`` installed, as every node of a Ray cluster needs the driver's packages.
 """
 
 from __future__ import annotations
@@ -173,11 +174,37 @@ def _worker_ppo(files: dict[str, bytes]) -> Policy:
     return _LOADED[digest]
 
 
+class _Padded:
+    """A batch policy that acts on the rows ``offset ... offset + m`` of a batch of
+    ``total`` observations (the others zero), as it would on the whole grid's batch."""
+
+    def __init__(self, policy: Policy, offset: int, total: int) -> None:
+        self.policy, self.offset, self.total = policy, offset, total
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation)
+        rows = slice(self.offset, self.offset + len(obs))
+        full = np.zeros((self.total, *obs.shape[1:]), dtype=obs.dtype)
+        full[rows] = obs
+        starts = None
+        if episode_start is not None:
+            starts = np.zeros(self.total, dtype=np.bool_)
+            starts[rows] = episode_start
+        actions, state = self.policy.predict(full, state=state, episode_start=starts, deterministic=deterministic)
+        return actions[rows], state
+
+
 def _run_block(name: str, env_kwargs: dict[str, Any], seeds: list[int], tracks: int,
-               model_files: dict[str, bytes] | None) -> Episodes:
+               model_files: dict[str, bytes] | None, offset: int = 0, total: int = 0) -> Episodes:
     """One work unit: policy ``name`` on the env of ``env_kwargs`` for the block's seeds,
-    through the local path (``make_policy``, ``run_episodes``)."""
-    policy = _worker_ppo(model_files) if name == "ppo" and model_files is not None else make_policy(name, env_kwargs)
+    through the local path (``make_policy``, ``run_episodes``); the block's episodes are
+    ``offset ...`` of the grid's ``total`` (PPO acts on a batch of that size)."""
+    policy: Policy
+    if name == "ppo" and model_files is not None:
+        policy = _Padded(_worker_ppo(model_files), offset, max(total, offset + len(seeds)))
+    else:
+        policy = make_policy(name, env_kwargs)
     return run_episodes(policy, seeds, env_kwargs, tracks=tracks)
 
 
@@ -200,7 +227,7 @@ def run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Pa
             for name in policies:
                 for b, (lo, hi) in enumerate(ranges):
                     ref = task.remote(name, kwargs, seeds[lo:hi], max(0, min(tracks - lo, hi - lo)),
-                                      files if name == "ppo" else None)
+                                      files if name == "ppo" else None, lo, len(seeds))
                     pending[ref] = (name, cell, b)
         done: dict[tuple[str, Cell, int], Episodes] = {}
         with tqdm(total=len(pending), unit="block", desc="evaluate (ray)", disable=not progress) as bar:

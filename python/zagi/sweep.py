@@ -214,17 +214,19 @@ def load_sweep(path: Path, *, out: Path | None = None, overrides: list[str] | tu
     if clash:
         raise ValueError(f"set: {clash[0]}: the entry is a grid entry of the sweep")
 
+    # Checked entry by entry first, so that an error names the table of the entry it is about.
+    common = [*fixed, *overrides]
+    _load(base, common, "set")
+    for key, values in grid.items():
+        for value in values:
+            _load(base, [*common, f"{key}={_toml(value, f'grid: {key}')}"], "grid")
     trials: list[Trial] = []
     names: set[str] = set()
     for combo in itertools.product(*grid.values()):
         point = dict(zip(grid, combo))
         for seed in seeds:
-            texts = [*fixed, *overrides, *(f"{k}={_toml(v, f'grid: {k}')}" for k, v in point.items()), f"run.seed={seed}"]
-            try:
-                config = load_config(base, texts)
-            except ValueError as e:
-                where = "grid" if any(str(e).startswith(k) for k in point) else "set"
-                raise ValueError(f"{where}: {e}") from e
+            texts = [*common, *(f"{k}={_toml(v, f'grid: {k}')}" for k, v in point.items()), f"run.seed={seed}"]
+            config = _load(base, texts, f"grid: {_label(point)}, seed {seed}" if point else f"sweep.seeds: {seed}")
             name = _UNSAFE.sub("_", f"{_label(point) + '_' if point else ''}seed={seed}")
             if name in names:
                 raise ValueError(f"grid: two trials would share the folder trials/{name}; give values that differ in "
@@ -245,6 +247,13 @@ def load_sweep(path: Path, *, out: Path | None = None, overrides: list[str] | tu
     )
 
 
+def _load(base: Path, texts: list[str], where: str) -> TrainConfig:
+    try:
+        return load_config(base, texts)
+    except ValueError as e:
+        raise ValueError(f"{where}: {e}") from e
+
+
 def _train_command(base: Path, overrides: list[str], out: Path) -> str:
     """The ``zagi train`` command that repeats a trial."""
     words = ["zagi", "train", "--config", str(base)]
@@ -254,13 +263,14 @@ def _train_command(base: Path, overrides: list[str], out: Path) -> str:
     return " ".join(shlex.quote(w) for w in words)
 
 
-def _run_trial(config: dict[str, Any]) -> None:
-    """Tune's function trainable: one trial's ``zagi.train.train``."""
+def _run_trial(config: dict[str, Any], specs: dict[str, dict[str, Any]]) -> None:
+    """Tune's function trainable: the ``zagi.train.train`` of the trial ``config["trial"]``
+    (a name of ``specs``)."""
     from ray import tune
 
     from zagi import train
 
-    trial = config["trial"]
+    trial = specs[config["trial"]]
     folder = Path(trial["folder"])
     if folder.is_dir():  # an unfinished earlier try: start afresh
         shutil.rmtree(folder)
@@ -285,17 +295,19 @@ def _tune(sweep: Sweep, todo: list[Trial], address: str | None, progress: bool) 
         from ray import tune
 
         out = sweep.out.resolve()
-        params = [{"name": t.name, "folder": str(out / "trials" / t.name), "base": str(sweep.train_config),
-                   "overrides": t.overrides, "command": _train_command(sweep.train_config, t.overrides, out / "trials" / t.name)}
-                  for t in todo]
+        specs = {t.name: {"folder": str(out / "trials" / t.name), "base": str(sweep.train_config), "overrides": t.overrides,
+                          "command": _train_command(sweep.train_config, t.overrides, out / "trials" / t.name)}
+                 for t in todo}
         resources = {"cpu": sweep.cpus_per_trial, "gpu": sweep.gpus_per_trial}
         tuner = tune.Tuner(
-            tune.with_resources(_run_trial, resources),
-            param_space={"trial": tune.grid_search(params)},
+            tune.with_resources(tune.with_parameters(_run_trial, specs=specs), resources),
+            param_space={"trial": tune.grid_search(list(specs))},
             tune_config=tune.TuneConfig(
                 max_concurrent_trials=sweep.max_concurrent_trials or None,
-                trial_name_creator=lambda t: str(t.config["trial"]["name"]),
-                trial_dirname_creator=lambda t: str(t.config["trial"]["name"]),
+                trial_name_creator=lambda t: str(t.config["trial"]),
+                trial_dirname_creator=lambda t: str(t.config["trial"]),
+                # One process per concurrent trial, kept for the next: torch and SB3 load once.
+                reuse_actors=True,
             ),
             run_config=tune.RunConfig(
                 name=time.strftime("run-%Y%m%d-%H%M%S"),
@@ -306,9 +318,10 @@ def _tune(sweep: Sweep, todo: list[Trial], address: str | None, progress: bool) 
         )
         grid = tuner.fit()
         errors: dict[str, dict[str, Any]] = {}
-        for result in grid:
+        for i in range(len(grid)):
+            result = grid[i]
             if result.error is not None:
-                name = result.config["trial"]["name"] if result.config else "?"
+                name = str(result.config["trial"]) if result.config else "?"
                 errors[name] = {"error": _error_line(result.error), "error_file": str(Path(result.path) / "error.txt")}
         return errors
     finally:

@@ -6,12 +6,16 @@
 //! - [`commands`]: what guidance asks for ([`commands::Commands`]).
 //! - [`schedule`]: the trim feed-forward both families share.
 //! - [`design`]: operating point, tracking coordinates and stability checks of the designs.
+//! - [`actuated`]: linear models with the servos and motor lag appended.
 //! - [`pid_autopilot`], [`lqr_autopilot`]: the two inner-law families (PID by successive
 //!   loop closure, LQR with integral action), both designed from the airframe's trim and
 //!   linear model at an operating point.
 //! - [`autopilot`]: the [`autopilot::Autopilot`] interface both families implement.
 //! - [`kind`]: [`kind::ControllerKind`] and [`kind::AnyAutopilot`], either family by name.
+//! - [`navigation`]: [`navigation::Navigator`], the [`Flight`] record estimated from the raw
+//!   sensors of [`crate::dynamics::sensors`] (α and β included).
 
+pub mod actuated;
 pub mod autopilot;
 pub mod commands;
 pub mod design;
@@ -19,6 +23,7 @@ pub mod flight;
 pub mod kind;
 pub mod lqr;
 pub mod lqr_autopilot;
+pub mod navigation;
 pub mod pid;
 pub mod pid_autopilot;
 pub mod schedule;

@@ -30,6 +30,7 @@ use nalgebra::DMatrix;
 
 use crate::analysis::linearize::{Linearization, TransferFunctions};
 use crate::analysis::trim::{SixDofTrim, TrimTarget};
+use crate::control::actuated::{closed_loop_through, least_damping, InputDynamics};
 use crate::control::autopilot::Autopilot;
 use crate::control::commands::Commands;
 use crate::control::design::{
@@ -39,6 +40,7 @@ use crate::control::lqr_autopilot::{LateralLqr, LqrDesign};
 use crate::control::pid::{AntiWindup, Pid, PidGains};
 use crate::control::schedule::{SurfaceLimits, TrimSchedule};
 use crate::control::Flight;
+use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::models::six_dof::{Controls, SixDof};
 use crate::dynamics::params::Airframe;
 use crate::error::{require_positive, Error, Result};
@@ -105,6 +107,48 @@ impl Default for PidDesign {
             tau: 0.05,
             anti_windup: AntiWindup::BackCalculation,
         }
+    }
+}
+
+/// The altitude-loop separations W_h that [`PidDesign::for_actuators`] tries: from the
+/// book's 5–15 to 40 (an altitude bandwidth no slower than ω_θ/40 ≈ 0.3 rad/s here).
+pub const ALTITUDE_SEPARATIONS: [f64; 8] = [8.0, 12.0, 16.0, 20.0, 25.0, 30.0, 35.0, 40.0];
+/// The airspeed-throttle bandwidths ω_nV (rad/s) that [`PidDesign::for_actuators`] tries.
+pub const AIRSPEED_BANDWIDTHS: [f64; 4] = [0.5, 0.8, 1.2, 1.6];
+
+impl PidDesign {
+    /// The default design with W_h and ω_nV chosen for the best-damped longitudinal loops
+    /// on the linear model flown through `actuators`: the largest least damping ratio
+    /// ([`least_damping`]) over [`ALTITUDE_SEPARATIONS`] × [`AIRSPEED_BANDWIDTHS`].
+    ///
+    /// The book's successive loop closure assumes each outer loop much slower than the
+    /// inner one; on the Zagi's approach the default W_h = 12 leaves an altitude–phugoid
+    /// pair at ζ ≈ 0.07 (−0.16 ± 2.46i 1/s with the default servos), which servo lag and
+    /// gusts excite. The choice here is the design's own: no simulation is involved.
+    pub fn for_actuators(lin: &Linearization, actuators: &ActuatorConfig) -> Result<PidDesign> {
+        let tf = lin.transfer_functions();
+        let mut best: Option<(f64, PidDesign)> = None;
+        for w_h in ALTITUDE_SEPARATIONS {
+            for omega_v in AIRSPEED_BANDWIDTHS {
+                let design = PidDesign {
+                    w_h,
+                    omega_v,
+                    ..PidDesign::default()
+                };
+                let gains = PidGainSet::design(&lin.airframe, &tf, &lin.trim, &design)?;
+                let damping = least_damping(&PidAutopilot::longitudinal_through(lin, &gains, actuators));
+                if best.is_none_or(|(b, _)| damping > b) {
+                    best = Some((damping, design));
+                }
+            }
+        }
+        let (damping, design) = best.expect("the grids are not empty");
+        if damping <= 0.0 {
+            return Err(Error::Numerical(format!(
+                "no PID design of the grid is stable with these actuators (least damping {damping:.3})"
+            )));
+        }
+        Ok(design)
     }
 }
 
@@ -357,8 +401,17 @@ impl PidAutopilot {
         k[(0, 4)] = kp_phi * g.course.kp;
         k[(0, 5)] = -kp_phi * g.course.ki;
         let lateral = eigenvalues(&(&aa - &bb * &k));
-        // Longitudinal in (V, α, q, θ, h): θ_c = k_ph(−h) + k_ih I_h, δe = k_pθ(θ_c − θ) − k_dθ q,
-        // σ = k_pV(−V) + k_iV I_V; İ_h = −h, İ_V = −V.
+        let (aa, bb, k) = Self::longitudinal_loop(lin, g);
+        let longitudinal = eigenvalues(&(&aa - &bb * &k));
+        require_stable("PID longitudinal", &longitudinal)?;
+        Ok((lateral, longitudinal))
+    }
+
+    /// The longitudinal loops as a state feedback on the linear model in (V, α, q, θ, h)
+    /// with the integrators (∫h̃, ∫Ṽ) appended: (A, B, K), inputs (δe, σ).
+    /// θ_c = k_ph(−h) + k_ih I_h, δe = k_pθ(θ_c − θ) − k_dθ q, σ = k_pV(−V) + k_iV I_V;
+    /// İ_h = −h, İ_V = −V.
+    fn longitudinal_loop(lin: &Linearization, g: &PidGainSet) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let (a, b) = longitudinal_tracking(lin);
         let mut c = DMatrix::zeros(2, 5);
         c[(0, 4)] = -1.0;
@@ -372,9 +425,15 @@ impl PidAutopilot {
         k[(0, 5)] = -kpt * g.altitude.ki;
         k[(1, 0)] = g.airspeed_throttle.kp;
         k[(1, 6)] = -g.airspeed_throttle.ki;
-        let longitudinal = eigenvalues(&(&aa - &bb * &k));
-        require_stable("PID longitudinal", &longitudinal)?;
-        Ok((lateral, longitudinal))
+        (aa, bb, k)
+    }
+
+    /// Eigenvalues of the longitudinal loops flown through the servos and motor lag of
+    /// `actuators` ([`crate::control::actuated`]).
+    pub fn longitudinal_through(lin: &Linearization, g: &PidGainSet, actuators: &ActuatorConfig) -> Eigenvalues {
+        let (aa, bb, k) = Self::longitudinal_loop(lin, g);
+        let inputs = [InputDynamics::servo(actuators), InputDynamics::throttle(actuators)];
+        eigenvalues(&closed_loop_through(&aa, &bb, &k, &inputs))
     }
 }
 

@@ -6,6 +6,8 @@
 //! - [`models`]: the thesis' four models, each a pure derivative.
 //! - [`wind`]: steady wind and Dryden gusts.
 //! - [`rotational_gusts`]: the Dryden gust gradients felt as rates (p_g, q_g, r_g).
+//! - [`sensors`]: the raw sensors of a small UAV (gyros, accelerometers, air data, GPS,
+//!   rangefinder, AHRS output), seeded.
 //! - [`integrate`]: the fixed-step RK4 and the flat-vector view of a state.
 //! - [`simulator`]: the one owner of a flight's mutable state (model, wind, clock).
 //!
@@ -17,5 +19,6 @@ pub mod integrate;
 pub mod models;
 pub mod params;
 pub mod rotational_gusts;
+pub mod sensors;
 pub mod simulator;
 pub mod wind;

@@ -36,8 +36,23 @@
 //! h_ref(x) = (h_e + h0) exp(−(x − x_e)/(τ V_e)) − h0,   ḣ_ref = −V_x (h_ref + h0)/(τ V_e).
 //! ```
 //!
-//! The throttle is cut in the flare (both ArduPlane and PX4 do so): the airframe bleeds
-//! speed while the elevator holds the path. The flare covers
+//! The throttle in the flare ([`FlareThrottle`]) is either cut (ArduPlane and PX4 do so;
+//! the thesis' plant, whose deflection drag falls as the elevons rise, lands that way) or
+//! kept on the airspeed loop. On a plant where deflection never lowers the drag, the
+//! raised elevons of the flare add drag and a cut throttle turns the propeller into a brake
+//! (the book's propeller gives T ∝ (k δt)² − V², strongly negative at δt = 0): the wing
+//! sinks through the flare and lands hard. There the guidance slows to the touchdown speed
+//! V_td *before* the flare, as ArduPlane's pre-flare airspeed does (LAND_PF_ALT,
+//! LAND_PF_ARSPD), with the airspeed command falling linearly with height from the
+//! pre-flare height h_pf to h_f and held at V_td through the flare:
+//!
+//! ```text
+//! V_c = V_td + (V_app − V_td) clamp((h − h_f) / (h_pf − h_f), 0, 1).
+//! ```
+//!
+//! Slowing on the approach, not in the flare, matters in a crosswind: the crab angle
+//! asin(V_w / V_a) grows as the wing slows (17.9° → 21.3° from 13 to 11 m/s in 4 m/s), and
+//! the heading can follow while the roll limit is the approach's 25°, not the flare's 5°. The flare covers
 //! L = τ V_e ln((h_f + h0)/h0) of ground; h_aim is chosen so that the nominal touchdown
 //! (at the approach speed, calm air) lands [`LandingConfig::touchdown_target`] metres past
 //! the aim point: h_aim = h_f + (x_td − L) tan γ_gs, the glide path then meets the ground
@@ -47,6 +62,21 @@ use crate::control::commands::{Commands, FlightMode, PathTrack};
 use crate::control::Flight;
 use crate::error::{require_positive, Error, Result};
 use crate::guidance::path::StraightLine;
+
+/// The throttle in the flare (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub enum FlareThrottle {
+    /// δt = 0 from flare entry; the airspeed loop is idle.
+    Cut,
+    /// The airspeed loop stays closed; its command falls to `touchdown_speed` from
+    /// `pre_flare_height` down to the flare and holds it through the flare.
+    Bleed {
+        /// Airspeed commanded at touchdown, m/s.
+        touchdown_speed: f64,
+        /// Height where the slowing begins, m (above the flare height).
+        pre_flare_height: f64,
+    },
+}
 
 /// Parameters of the landing guidance.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -73,6 +103,8 @@ pub struct LandingConfig {
     pub chi_inf: f64,
     /// k_path of the centreline field, 1/m.
     pub k_path: f64,
+    /// The throttle in the flare.
+    pub flare_throttle: FlareThrottle,
 }
 
 impl Default for LandingConfig {
@@ -95,6 +127,7 @@ impl Default for LandingConfig {
             flare_pitch: (0.0, 15f64.to_radians()),
             chi_inf: StraightLine::CHI_INF,
             k_path: StraightLine::K_PATH,
+            flare_throttle: FlareThrottle::Cut,
         }
     }
 }
@@ -109,6 +142,26 @@ impl LandingConfig {
         require_positive("landing.flare_roll_limit", self.flare_roll_limit)?;
         require_positive("landing.approach_roll_limit", self.approach_roll_limit)?;
         crate::error::require_finite("landing.touchdown_target", self.touchdown_target)?;
+        if let FlareThrottle::Bleed {
+            touchdown_speed,
+            pre_flare_height,
+        } = self.flare_throttle
+        {
+            require_positive("landing.touchdown_speed", touchdown_speed)?;
+            crate::error::require_finite("landing.pre_flare_height", pre_flare_height)?;
+            if pre_flare_height <= self.flare_height {
+                return Err(Error::invalid(
+                    "landing.pre_flare_height",
+                    format!("must lie above the flare height {} m, got {pre_flare_height}", self.flare_height),
+                ));
+            }
+            if touchdown_speed > self.approach_speed {
+                return Err(Error::invalid(
+                    "landing.touchdown_speed",
+                    format!("must not exceed the approach speed {} m/s, got {touchdown_speed}", self.approach_speed),
+                ));
+            }
+        }
         if self.glide_slope >= 0.5 {
             return Err(Error::invalid("landing.glide_slope", "must be below 0.5 rad"));
         }
@@ -239,7 +292,16 @@ impl LandingGuidance {
                 course_rate: 0.0,
                 altitude: self.glide_path(f.x),
                 climb_rate: -f.vx * tan_gs,
-                airspeed: c.approach_speed,
+                airspeed: match c.flare_throttle {
+                    FlareThrottle::Cut => c.approach_speed,
+                    FlareThrottle::Bleed {
+                        touchdown_speed,
+                        pre_flare_height,
+                    } => {
+                        let share = ((f.h - c.flare_height) / (pre_flare_height - c.flare_height)).clamp(0.0, 1.0);
+                        touchdown_speed + (c.approach_speed - touchdown_speed) * share
+                    }
+                },
                 throttle_cut: false,
                 roll_limit: c.approach_roll_limit,
                 pitch_min: c.approach_pitch.0,
@@ -250,13 +312,17 @@ impl LandingGuidance {
             Some(fl) => {
                 let s = (f.x - fl.x_entry).max(0.0) / (fl.tau * fl.v_entry);
                 let h_ref = (fl.h_entry + fl.h0) * (-s).exp() - fl.h0;
+                let (airspeed, throttle_cut) = match c.flare_throttle {
+                    FlareThrottle::Cut => (c.approach_speed, true),
+                    FlareThrottle::Bleed { touchdown_speed, .. } => (touchdown_speed, false),
+                };
                 Commands {
                     course: lateral.course,
                     course_rate: 0.0,
                     altitude: h_ref,
                     climb_rate: -f.vx * (h_ref + fl.h0) / (fl.tau * fl.v_entry),
-                    airspeed: c.approach_speed,
-                    throttle_cut: true,
+                    airspeed,
+                    throttle_cut,
                     roll_limit: c.flare_roll_limit,
                     pitch_min: c.flare_pitch.0,
                     pitch_max: c.flare_pitch.1,

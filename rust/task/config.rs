@@ -12,7 +12,8 @@ use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::params::Airframe;
 use crate::dynamics::wind::{GustModel, Turbulence};
 use crate::error::{require_finite, require_positive, Error, Result};
-use crate::guidance::landing::LandingConfig;
+use crate::dynamics::aero::stall_speed;
+use crate::guidance::landing::{FlareThrottle, LandingConfig};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::params::DeflectionDrag;
@@ -128,6 +129,14 @@ impl TaskOptions {
         Ok(config)
     }
 }
+
+/// The touchdown airspeed the reference policies' flare aims at, in stall speeds: inside
+/// the good band V_s … 1.3 V_s (`docs/landing.md`) with room for gusts either way.
+pub const TOUCHDOWN_SPEED_RATIO: f64 = 1.2;
+
+/// Where the reference policies' slowing to the touchdown speed begins, m: about 9 s of
+/// the 4° glide path at 13 m/s before the 2 m flare.
+pub const PRE_FLARE_HEIGHT: f64 = 20.0;
 
 /// The finest RK4 step the task accepts, s (integration at 100 Hz or finer).
 pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
@@ -292,11 +301,22 @@ impl TaskConfig {
         })
     }
 
-    /// The landing-guidance settings whose glide path the task uses.
+    /// The landing-guidance settings whose glide path the task uses. The flare throttle
+    /// follows the plant's drag: cut where deflection drag falls as the elevons rise (the
+    /// thesis' plant), bled on the airspeed loop to [`TOUCHDOWN_SPEED_RATIO`] × V_s where
+    /// deflection never lowers the drag ([`crate::guidance::landing`]).
     pub fn guidance(&self) -> LandingConfig {
+        let flare_throttle = match self.plant.deflection_drag {
+            DeflectionDrag::Linear => FlareThrottle::Cut,
+            DeflectionDrag::Absolute => FlareThrottle::Bleed {
+                touchdown_speed: (TOUCHDOWN_SPEED_RATIO * stall_speed(&self.airframe)).min(self.approach_speed),
+                pre_flare_height: PRE_FLARE_HEIGHT,
+            },
+        };
         LandingConfig {
             approach_speed: self.approach_speed,
             glide_slope: self.glide_slope,
+            flare_throttle,
             ..LandingConfig::default()
         }
     }

@@ -7,6 +7,7 @@
 use crate::analysis::trim::TrimTarget;
 use crate::control::autopilot::Autopilot;
 use crate::control::commands::Commands;
+use crate::control::design::operating_point;
 use crate::control::kind::{AnyAutopilot, ControllerKind};
 use crate::control::lqr_autopilot::LqrDesign;
 use crate::control::pid_autopilot::PidDesign;
@@ -32,14 +33,19 @@ pub struct ReferencePolicy {
 impl ReferencePolicy {
     /// Designs the `kind` autopilot for the task's approach (its airspeed and glide slope)
     /// with the default design choices and the task's landing guidance.
+    ///
+    /// On a plant with actuators the PID design is tuned on the linear model with the
+    /// actuators in it ([`PidDesign::for_actuators`]).
     pub fn new(kind: ControllerKind, config: &TaskConfig) -> Result<ReferencePolicy> {
-        Self::with_designs(
-            kind,
-            config,
-            config.guidance(),
-            &PidDesign::default(),
-            &LqrDesign::default(),
-        )
+        let pid = match &config.plant.actuators {
+            Some(actuators) => {
+                let model = SixDof::new(config.airframe.clone());
+                let target = TrimTarget::straight(config.approach_speed, -config.glide_slope);
+                PidDesign::for_actuators(&operating_point(&model, &target)?, actuators)?
+            }
+            None => PidDesign::default(),
+        };
+        Self::with_designs(kind, config, config.guidance(), &pid, &LqrDesign::default())
     }
 
     /// As [`ReferencePolicy::new`] with the given guidance settings and design choices.
