@@ -22,6 +22,7 @@ import pytest
 # address for every node address it hands out (set before Ray is imported; the subprocess
 # driver inherits it).
 os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+os.environ["RAY_USAGE_STATS_ENABLED"] = "0"  # no report to Ray's makers
 
 pytest.importorskip("ray")
 pytest.importorskip("torch")
@@ -190,6 +191,10 @@ def test_a_sweep_reports_its_failures_and_resumes(ray_address, tmp_path, capsys)
     before = (out / "summary.md").read_text()
     assert sweep.run_sweep(sweep.load_sweep(config), address="127.0.0.1:1")["ran"] == []
     assert (out / "summary.md").read_text() == before
+    # A changed sweep into the same folder is refused, not mixed with the old trials.
+    assert cli.main(["sweep", "--config", str(config), "--set", "run.total_timesteps=4096"]) == 2
+    err = capsys.readouterr().err
+    assert "error: out:" in err and "total_timesteps" in err and names[0] in err
 
 
 @pytest.mark.parametrize(

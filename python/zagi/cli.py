@@ -15,6 +15,8 @@ Bad input is a usage error, exit status 2: argparse refuses malformed options (a
 outside 0 ... 2**64 - 1, a non-finite number), and a ValueError of the core or of a
 config is one line ``zagi <command>: error: ...`` naming the argument. Output folders are
 created and checked writable before any work, so a run never fails at its end for them.
+``zagi sweep`` exits with status 1 when trials failed (listed in its summary), having run the
+others.
 """
 
 from __future__ import annotations
@@ -348,7 +350,7 @@ def _error(command: str, err: BaseException) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Runs one command; returns the exit status (2: bad input; 1: an I/O failure while
-    working), having written any error as one line on stderr."""
+    working, or failed sweep trials), having written any error as one line on stderr."""
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args = build_parser().parse_args(argv)

@@ -10,7 +10,8 @@ else a new local Ray), ``"local"`` for a new local Ray, ``"auto"`` for a running
 ``HOST:PORT`` (a head node's GCS port, 6379 by default) or ``ray://HOST:PORT`` (Ray Client,
 10001 by default). A ``HOST:PORT`` address is first tried with a plain TCP connect of a few
 seconds, so a wrong or unreachable address is a ValueError at once rather than Ray's own
-retries (a minute or more). A process that already called ``ray.init`` keeps its Ray.
+retries (a minute or more). A process that already called ``ray.init`` keeps its Ray. Ray's
+usage statistics (reported to its makers) are off unless ``RAY_USAGE_STATS_ENABLED`` is set.
 
 Evaluation work units (``run_grid``): a grid's episodes are cut, per cell and policy, into
 blocks of consecutive episodes; each (cell, policy, block) is one Ray task that carries the
@@ -31,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import os
 import socket
 import tempfile
 from collections.abc import Sequence
@@ -115,10 +117,11 @@ def connect(address: str | None, **init_kwargs: Any) -> bool:
     if ray.is_initialized():
         return False
     check_address(address)
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     kwargs: dict[str, Any] = {"include_dashboard": False, "logging_level": "WARNING", **init_kwargs}
     try:
         ray.init(address=address or None, **kwargs)
-    except ConnectionError as e:
+    except (ConnectionError, RuntimeError) as e:  # no cluster there, or another Ray version
         raise ValueError(f"ray: cannot connect to the Ray cluster at {address!r}: {e}") from e
     return True
 

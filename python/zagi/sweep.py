@@ -24,7 +24,8 @@ calls ``zagi.train.train`` into ``OUT/trials/<trial name>/`` (the model folder t
 TensorBoard logs and checkpoints in its ``logs/``); its ``training.json`` records the plain
 ``zagi train`` command that repeats it. A trial is finished when its folder holds
 ``training.json`` (written last): rerunning the same sweep into the same folder (resuming)
-skips the finished trials and runs the others again from the start. A trial that fails is
+skips the finished trials and runs the others again from the start (a finished trial whose
+recorded config is not the sweep's is a ValueError naming ``out``). A trial that fails is
 listed, with its error, in the summary (Tune's ``error.txt`` under ``OUT/tune/`` has the
 traceback); ``run_sweep`` does not raise for it.
 
@@ -50,7 +51,7 @@ import re
 import shlex
 import shutil
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -107,7 +108,20 @@ class Sweep:
         return self.out / "trials" / trial.name
 
     def finished(self, trial: Trial) -> bool:
-        return (self.folder(trial) / FINISHED).is_file()
+        """Whether the trial's folder holds its complete result; ValueError naming ``out``
+        where that result was trained with another config (a changed sweep into the same
+        folder)."""
+        record = self.folder(trial) / FINISHED
+        if not record.is_file():
+            return False
+        trained = json.loads(record.read_text()).get("config")
+        wanted = json.loads(json.dumps(asdict(trial.config)))
+        if trained != wanted:
+            keys = sorted(k for k in wanted if not isinstance(trained, dict) or trained.get(k) != wanted[k])
+            raise ValueError(f"out: the finished trial {trial.name} in {self.out} was trained with another config "
+                             f"(it differs in {', '.join(keys) or 'its fields'}); give the sweep another out folder, "
+                             "or remove that trial's folder to train it again")
+        return True
 
 
 def _toml(value: Any, name: str) -> str:
@@ -158,12 +172,12 @@ def _entries(table: Any, where: str) -> dict[str, Any]:
     return out
 
 
-def _number(sweep: dict[str, Any], key: str, default: float, integer: bool = False) -> Any:
+def _number(sweep: dict[str, Any], key: str, default: float, integer: bool = False, positive: bool = False) -> Any:
     value = sweep.get(key, default)
     ok = (isinstance(value, int) or (isinstance(value, float) and not integer)) and not isinstance(value, bool)
-    if not ok or not math.isfinite(value) or value < 0:
+    if not ok or not math.isfinite(value) or value < 0 or (positive and value == 0):
         kind = "an integer" if integer else "a number"
-        raise ValueError(f"sweep.{key}: expected {kind} >= 0, got {value!r}")
+        raise ValueError(f"sweep.{key}: expected {kind} {'>' if positive else '>='} 0, got {value!r}")
     return value
 
 
@@ -240,7 +254,7 @@ def load_sweep(path: Path, *, out: Path | None = None, overrides: list[str] | tu
         seeds=list(seeds),
         fixed=[*fixed, *overrides],
         grid=grid,
-        cpus_per_trial=float(_number(sweep, "cpus_per_trial", 1)),
+        cpus_per_trial=float(_number(sweep, "cpus_per_trial", 1, positive=True)),
         gpus_per_trial=float(_number(sweep, "gpus_per_trial", 0)),
         max_concurrent_trials=int(_number(sweep, "max_concurrent_trials", 0, integer=True)),
         trials=trials,

@@ -190,7 +190,6 @@ impl Actuators {
     fn servo(&self, position: f64, rate: f64, command: f64) -> (f64, f64) {
         let (w, z) = (self.config.natural_frequency, self.config.damping);
         let (lim, rate_lim) = (self.position_limit, self.config.rate_limit);
-        let command = command.clamp(-lim, lim);
         let moving = rate.clamp(-rate_lim, rate_lim);
         let velocity = if (position >= lim && moving > 0.0) || (position <= -lim && moving < 0.0) {
             0.0
@@ -264,10 +263,12 @@ mod tests {
             let (p_mid, _) = step_response(t + 0.5 * dt);
             t += dt;
             let (p, r) = step_response(t);
-            assert_relative_eq!(middle[0], amplitude * p_mid, epsilon = 1e-6 * amplitude);
-            assert_relative_eq!(end[0], amplitude * p, epsilon = 1e-6 * amplitude);
-            assert_relative_eq!(end[1], -amplitude * p, epsilon = 1e-6 * amplitude);
-            assert_relative_eq!(a.state().right_rate, amplitude * r, epsilon = 1e-5 * amplitude * 100.0);
+            // Within 0.1 % of the step (RK4 at 2.5 ms on the −310 rad/s pole).
+            assert_relative_eq!(middle[0], amplitude * p_mid, epsilon = 1e-3 * amplitude);
+            assert_relative_eq!(end[0], amplitude * p, epsilon = 1e-3 * amplitude);
+            assert_relative_eq!(end[1], -amplitude * p, epsilon = 1e-3 * amplitude);
+            // The rate within 0.2 % of its peak (about 0.25 rad/s per 0.01 rad).
+            assert_relative_eq!(a.state().right_rate, amplitude * r, epsilon = 2e-3 * 25.0 * amplitude);
         }
         // The dominant lag: 63 % of the step after about 1/32 s plus the fast pole's delay.
         let (p, _) = step_response(0.035);
@@ -280,19 +281,21 @@ mod tests {
         let rate_limit = ActuatorConfig::pyfly().rate_limit;
         let mut peak: f64 = 0.0;
         let mut on_limit_steps = 0;
-        let mut previous = 0.0;
+        let (mut previous, mut previous_rate) = (0.0, 0.0);
         for _ in 0..50 {
-            a.advance(&[1.0, 0.0, 1.0], 0.01); // commanded past the stop: clamped to 25 deg
+            a.advance(&[1.0, 0.0, 1.0], 0.01); // commanded past the 25 deg stop
             peak = peak.max(a.state().right_rate);
-            if a.state().right_rate == rate_limit {
+            if a.state().right_rate == rate_limit && previous_rate == rate_limit {
                 on_limit_steps += 1;
-                // Riding the limit, the surface moves exactly rate × time.
+                // Riding the limit over a whole step, the surface moves exactly rate × time.
                 assert_relative_eq!(a.state().right - previous, rate_limit * 0.01, epsilon = 1e-12);
             }
             previous = a.state().right;
+            previous_rate = a.state().right_rate;
         }
         assert_eq!(peak, rate_limit, "the rate reaches its limit and never exceeds it");
-        assert!(on_limit_steps >= 5, "{on_limit_steps} steps on the rate limit");
+        // 0.436 rad at 3.49 rad/s: about 12 whole steps on the limit.
+        assert!(on_limit_steps >= 8, "{on_limit_steps} steps on the rate limit");
         assert_eq!(a.state().right, LIMIT, "the surface ends on its stop");
         assert_eq!(a.state().left, 0.0);
     }

@@ -730,4 +730,63 @@ mod tests {
         assert_ne!(plain_end, rotating_end);
         assert_eq!(fly(wind.with_rotational_gusts(true)).1, rotating_end);
     }
+
+    fn six_dof_sim() -> Simulator<SixDof> {
+        match AnySimulator::new(ModelKind::SixDof, Airframe::zagi(), Wind::calm(), 0.01, 0)
+            .unwrap()
+            .model
+        {
+            ModelSimulator::SixDof(s) => s,
+            _ => unreachable!(),
+        }
+    }
+
+    /// Servos at rest on a held command deliver exactly that command: the flight is the
+    /// instant plant's to round-off; a step command reaches the airframe late.
+    #[test]
+    fn settled_actuators_fly_the_instant_plant_and_a_step_arrives_late() {
+        let held = six_dof::Controls {
+            delta_e: -0.35,
+            delta_a: 0.08,
+            delta_t: 0.7,
+        };
+        let mut instant = six_dof_sim();
+        let mut servo = six_dof_sim().with_actuators(ActuatorConfig::pyfly()).unwrap();
+        servo.settle_actuators(&held);
+        assert!(instant.delivered_controls().is_none());
+        for _ in 0..200 {
+            instant.step(&held).unwrap();
+            servo.step(&held).unwrap();
+        }
+        for (a, b) in instant.state().to_vec().iter().zip(servo.state().to_vec()) {
+            assert_relative_eq!(*a, b, epsilon = 1e-9, max_relative = 1e-9);
+        }
+        let delivered = servo.delivered_controls().unwrap();
+        assert_relative_eq!(delivered.delta_e, held.delta_e, epsilon = 1e-12);
+        assert_relative_eq!(delivered.delta_t, held.delta_t, epsilon = 1e-12);
+        // A nose-up step: after one 10 ms step the servo has delivered a small part of it,
+        // and the pitch rate lags the instant plant's.
+        let step = six_dof::Controls {
+            delta_e: held.delta_e - 0.1,
+            ..held
+        };
+        instant.step(&step).unwrap();
+        servo.step(&step).unwrap();
+        let moved = held.delta_e - servo.delivered_controls().unwrap().delta_e;
+        assert!((0.0..0.05).contains(&moved), "delivered {moved} of 0.1 rad");
+        assert!(servo.state().q < instant.state().q, "{} vs {}", servo.state().q, instant.state().q);
+        assert!(servo.actuators().unwrap().state().right_rate < 0.0);
+    }
+
+    #[test]
+    fn bad_actuators_are_refused_by_name() {
+        let bad = ActuatorConfig {
+            damping: -1.0,
+            ..ActuatorConfig::pyfly()
+        };
+        match six_dof_sim().with_actuators(bad) {
+            Err(Error::InvalidInput { field, .. }) => assert_eq!(field, "actuators.damping"),
+            other => panic!("{other:?}"),
+        }
+    }
 }

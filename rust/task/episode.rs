@@ -162,7 +162,7 @@ impl LandingTask {
             sim = sim.with_actuators(actuators)?;
             sim.settle_actuators(&self.trim.controls);
         }
-        let trim_action = controls_to_action(&self.trim.controls, &self.config.airframe);
+        let trim_action = clip_action(&controls_to_action(&self.trim.controls, &self.config.airframe));
         self.pending = std::iter::repeat_n(trim_action, plant.action_delay).collect();
         self.flight = Flight::measure(&sim, &self.runway);
         self.sim = Some(sim);
@@ -282,7 +282,9 @@ mod tests {
     use crate::dynamics::wind::Turbulence;
     use crate::math::wrap_angle;
     use crate::task::action::controls_to_action;
+    use crate::dynamics::integrate::StateVector;
     use crate::task::config::{default_substeps, steepest_glide_slope};
+    use crate::task::plant::PlantConfig;
     use crate::task::observation::{decode_observation, Observed, OBSERVATION_FIELDS, OBSERVATION_SIZE};
     use approx::assert_relative_eq;
     use rand::{Rng, SeedableRng};
@@ -557,12 +559,14 @@ mod tests {
 
     #[test]
     fn infeasible_glide_slope_names_the_needed_value() {
-        // 12 m/s: no steady descent steeper than about 3.2 deg exists.
+        // 12 m/s on the thesis' plant: no steady descent steeper than about 3.2 deg exists
+        // (with the linear deflection drag the wing is slippery).
         let config = TaskConfig {
             approach_speed: 12.0,
             glide_slope: 5f64.to_radians(),
             ..TaskConfig::default()
-        };
+        }
+        .on_ideal_plant();
         let e = LandingTask::new(config).unwrap_err();
         let text = e.to_string();
         assert!(text.contains("glide_slope"), "{text}");
@@ -579,6 +583,66 @@ mod tests {
             ..TaskConfig::default()
         };
         assert_eq!(field_of(LandingTask::new(slow).unwrap_err()), "approach_speed");
+    }
+
+    /// On the realistic plant the servos start at rest on the trim: the trim action holds
+    /// the trimmed descent as on the instant plant.
+    #[test]
+    fn realistic_plant_starts_on_the_trim() {
+        let config = TaskConfig {
+            turbulence: Turbulence::None,
+            wind_speed: (0.0, 0.0),
+            dispersion: 0.0,
+            ..TaskConfig::default()
+        };
+        assert!(config.plant.actuators.is_some());
+        let mut t = task(config.clone());
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        t.reset(3, &mut obs).unwrap();
+        let trim_action = controls_to_action(&t.trim().controls, &config.airframe);
+        let h0 = t.flight().h - t.glide_path().height(t.flight().x);
+        for _ in 0..250 {
+            t.step(&trim_action, &mut obs).unwrap();
+        }
+        let f = *t.flight();
+        assert!((f.h - t.glide_path().height(f.x) - h0).abs() < 0.05, "{f:?}");
+        assert!((f.va - config.approach_speed).abs() < 0.02, "{}", f.va);
+        assert!(f.q.abs() < 1e-3 && f.phi.abs() < 1e-3);
+    }
+
+    /// An action delay of n steps flies the actions n steps late, the trim's first: the
+    /// same flight as the undelayed task given the shifted actions.
+    #[test]
+    fn action_delay_shifts_the_actions() {
+        let base = TaskConfig::default();
+        let delayed = TaskConfig {
+            plant: PlantConfig {
+                action_delay: 3,
+                ..base.plant
+            },
+            ..base.clone()
+        };
+        let (mut late, mut plain) = (task(delayed), task(base.clone()));
+        let (mut o1, mut o2) = ([0f32; OBSERVATION_SIZE], [0f32; OBSERVATION_SIZE]);
+        late.reset(11, &mut o1).unwrap();
+        plain.reset(11, &mut o2).unwrap();
+        assert_eq!(late.state().unwrap().to_vec(), plain.state().unwrap().to_vec(), "reset");
+        let trim_action = controls_to_action(&plain.trim().controls, &base.airframe);
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let actions: Vec<[f64; ACTION_SIZE]> = (0..60)
+            .map(|_| {
+                let mut a = trim_action;
+                a[0] += rng.random_range(-0.1..0.1);
+                a[1] += rng.random_range(-0.05..0.05);
+                a
+            })
+            .collect();
+        for k in 0..actions.len() {
+            late.step(&actions[k], &mut o1).unwrap();
+            plain.step(if k < 3 { &trim_action } else { &actions[k - 3] }, &mut o2).unwrap();
+            assert_eq!(late.state().unwrap().to_vec(), plain.state().unwrap().to_vec(), "step {k}");
+        }
+        assert_eq!(late.last_action(), &clip_action(actions.last().unwrap()), "the observation shows what was sent");
     }
 
     #[test]
