@@ -1170,8 +1170,11 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ACTION_NAMES", pyo3::types::PyTuple::new(m.py(), ACTION_NAMES)?)?;
     m.add("MAX_EPISODE_STEPS", MAX_EPISODE_STEPS)?;
     m.add("TASK_DEFAULTS", task_defaults(m.py())?)?;
-    m.add("PLANTS", Plant::ALL.map(|p| p.name()).to_vec())?;
-    m.add("SENSOR_SUITES", SensorSuite::ALL.map(|p| p.name()).to_vec())?;
+    m.add("PLANTS", pyo3::types::PyTuple::new(m.py(), Plant::ALL.map(|p| p.name()))?)?;
+    m.add(
+        "SENSOR_SUITES",
+        pyo3::types::PyTuple::new(m.py(), SensorSuite::ALL.map(|s| s.name()))?,
+    )?;
     let presets = PyDict::new(m.py());
     for p in Plant::ALL {
         let items = PyDict::new(m.py());

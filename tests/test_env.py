@@ -201,10 +201,13 @@ def test_unknown_arguments_and_infeasible_glide_slopes():
         ZagiLandingEnv(glideslope=0.07)
     with pytest.raises(TypeError, match="wind"):
         gym.make("ZagiLanding-v0", wind=3.0)
-    # 12 m/s: the steepest steady descent is about 3.2 deg; 5 deg cannot be flown.
+    # 12 m/s on the thesis' plant: the steepest steady descent is about 3.2 deg; 5 deg
+    # cannot be flown. Where deflection never lowers the drag (the realistic plant) it can.
     with pytest.raises(ValueError, match="glide_slope.*steepest") as e:
-        ZagiLandingEnv(approach_speed=12.0, glide_slope=math.radians(5.0))
+        ZagiLandingEnv(approach_speed=12.0, glide_slope=math.radians(5.0), plant="ideal")
     assert "0.05" in str(e.value)  # the steepest value, in rad (about 0.056)
+    realistic = ZagiLandingEnv(approach_speed=12.0, glide_slope=math.radians(5.0))
+    assert 0.55 < realistic.trim_action[2] < 0.75  # δt* ≈ 0.82: normalized 2 δt* − 1 ≈ 0.64
     steepest = zagi.steepest_glide_slope(13.0)
     assert math.radians(4.0) < steepest < math.radians(5.5)
     # Faster, a steeper path is feasible (about 6.8 deg at 14 m/s): the env flies the 6 deg asked for.

@@ -32,7 +32,7 @@ def random_episode(level: str, seed: int) -> dict[str, np.ndarray]:
 
     import zagi  # noqa: F401  (registers the env)
 
-    env = gym.make("ZagiLanding-v0", turbulence=level)
+    env = gym.make("ZagiLanding-v0", turbulence=level, plant="ideal")
     env.action_space.seed(seed)
     obs, _ = env.reset(seed=seed)
     observations, rewards, flags = [obs], [], []

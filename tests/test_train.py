@@ -199,10 +199,12 @@ SHIPPED = pytest.mark.skipif(not (SHIPPED_MODEL / "model.zip").is_file(), reason
 
 
 def shipped_success(episodes: int) -> tuple[float, Counter]:
+    """The shipped model on the plant it was trained on: the ideal one (instant surfaces,
+    no rotational gusts, the thesis' deflection drag)."""
     import torch
 
     torch.set_num_threads(1)
-    result = run_episodes(PpoPolicy.load(SHIPPED_MODEL), list(range(episodes)), {})
+    result = run_episodes(PpoPolicy.load(SHIPPED_MODEL), list(range(episodes)), {"plant": "ideal"})
     return result.success_rate, Counter(str(o) for o in result.end["reason"])
 
 

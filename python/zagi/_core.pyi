@@ -11,6 +11,9 @@ import numpy.typing as npt
 from typing_extensions import Self
 
 __all__ = [
+    "PLANTS",
+    "PLANT_PRESETS",
+    "SENSOR_SUITES",
     "Airframe",
     "Linearization",
     "Simulator",
@@ -300,12 +303,28 @@ class _TaskDefaults(TypedDict):
     control_rate: float
     substeps: int | None
     airframe: Airframe | None
+    plant: str
+    actuators: bool | dict[str, float] | None
+    rotational_gusts: bool | None
+    deflection_drag: str | None
+    sensors: str | None
+    action_delay: int | None
+
+PLANTS: tuple[str, ...]
+"""The plant presets: ("ideal", "realistic") (``docs/plant.md``)."""
+SENSOR_SUITES: tuple[str, ...]
+"""The sensors behind the observation: ("ideal", "typical")."""
+PLANT_PRESETS: dict[str, dict[str, object]]
+"""Each preset's items: actuators (False for instant surfaces, else the servo and motor
+figures natural_frequency rad/s, damping, rate_limit rad/s, throttle_time_constant s),
+rotational_gusts, deflection_drag ("linear" or "absolute"), sensors and action_delay
+(control steps)."""
 
 TASK_DEFAULTS: _TaskDefaults
 """The landing task's keyword arguments and their defaults (SI units, radians), as
 ``LandingTaskConfig()`` takes them: wind_speed (m/s) and wind_direction (rad) as (min, max)
 ranges; substeps None (the fewest RK4 sub-steps at 100 Hz or finer) and airframe None (the
-Zagi)."""
+Zagi); plant "realistic" with its items None (the preset's, ``PLANT_PRESETS``)."""
 
 class _TouchdownCriteria(TypedDict):
     stall_speed: float
@@ -334,7 +353,8 @@ stall_speed (m/s). ``LandingTask.criteria`` gives them for a task's airframe."""
 class LandingTaskConfig:
     """The landing task's settings; every argument defaults to the task's default
     (light turbulence, wind 0-4 m/s from anywhere, 4 deg glide slope at 13 m/s, dispersion
-    1, 300 m out, 50 Hz with RK4 sub-steps at 100 Hz). Bad values raise ``ValueError``
+    1, 300 m out, 50 Hz with RK4 sub-steps at 100 Hz, the realistic plant: ``plant`` picks
+    a preset of ``PLANT_PRESETS`` and the plant items override it). Bad values raise ``ValueError``
     naming the argument."""
     def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]:
         """Pickle and copy support: the constructor's arguments."""
@@ -353,6 +373,12 @@ class LandingTaskConfig:
         control_rate: float | None = None,
         substeps: int | None = None,
         airframe: Airframe | None = None,
+        plant: str | None = None,
+        actuators: bool | dict[str, float] | None = None,
+        rotational_gusts: bool | None = None,
+        deflection_drag: str | None = None,
+        sensors: str | None = None,
+        action_delay: int | None = None,
     ) -> Self: ...
     def to_dict(self) -> dict[str, object]:
         """Every setting by name."""

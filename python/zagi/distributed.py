@@ -23,7 +23,8 @@ in episode order are the episodes a local run flies: the same results.json, tabl
 plots whatever the block size and the number of workers. The autopilots act env by env; the
 PPO network acts on the whole batch, and a matrix product over fewer rows rounds
 differently in the last bit (torch's CPU kernels do), so a PPO block pads its observations
-to the local run's batch, at the rows its episodes have there (``_Padded``). The PPO model's
+to the local run's batch, at the rows its episodes have there (``_Padded``); workers of
+another CPU kind than the local machine may still round PPO's products otherwise. The PPO model's
 files travel through Ray's object store, so the workers need no copy of the model folder;
 they need ``zagi`` installed, as every node of a Ray cluster needs the driver's packages.
 """

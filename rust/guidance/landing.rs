@@ -44,15 +44,17 @@
 //! sinks through the flare and lands hard. There the guidance slows to the touchdown speed
 //! V_td *before* the flare, as ArduPlane's pre-flare airspeed does (LAND_PF_ALT,
 //! LAND_PF_ARSPD), with the airspeed command falling linearly with height from the
-//! pre-flare height h_pf to h_f and held at V_td through the flare:
+//! pre-flare height h_pf to a height h_s ≥ h_f and held at V_td from there to touchdown:
 //!
 //! ```text
-//! V_c = V_td + (V_app − V_td) clamp((h − h_f) / (h_pf − h_f), 0, 1).
+//! V_c = V_td + (V_app − V_td) clamp((h − h_s) / (h_pf − h_s), 0, 1).
 //! ```
 //!
 //! Slowing on the approach, not in the flare, matters in a crosswind: the crab angle
 //! asin(V_w / V_a) grows as the wing slows (17.9° → 21.3° from 13 to 11 m/s in 4 m/s), and
-//! the heading can follow while the roll limit is the approach's 25°, not the flare's 5°. The flare covers
+//! the heading can follow while the roll limit is the approach's 25°, not the flare's 5°;
+//! the steady stretch below h_s gives the lateral law time to take out the drift that the
+//! slowing left. The flare covers
 //! L = τ V_e ln((h_f + h0)/h0) of ground; h_aim is chosen so that the nominal touchdown
 //! (at the approach speed, calm air) lands [`LandingConfig::touchdown_target`] metres past
 //! the aim point: h_aim = h_f + (x_td − L) tan γ_gs, the glide path then meets the ground
@@ -69,12 +71,14 @@ pub enum FlareThrottle {
     /// δt = 0 from flare entry; the airspeed loop is idle.
     Cut,
     /// The airspeed loop stays closed; its command falls to `touchdown_speed` from
-    /// `pre_flare_height` down to the flare and holds it through the flare.
+    /// `pre_flare_height` down to `slowed_height` and holds it from there to touchdown.
     Bleed {
         /// Airspeed commanded at touchdown, m/s.
         touchdown_speed: f64,
-        /// Height where the slowing begins, m (above the flare height).
+        /// Height where the slowing begins, m (above `slowed_height`).
         pre_flare_height: f64,
+        /// Height where the touchdown speed is commanded, m (at or above the flare height).
+        slowed_height: f64,
     },
 }
 
@@ -145,14 +149,22 @@ impl LandingConfig {
         if let FlareThrottle::Bleed {
             touchdown_speed,
             pre_flare_height,
+            slowed_height,
         } = self.flare_throttle
         {
             require_positive("landing.touchdown_speed", touchdown_speed)?;
+            crate::error::require_finite("landing.slowed_height", slowed_height)?;
             crate::error::require_finite("landing.pre_flare_height", pre_flare_height)?;
-            if pre_flare_height <= self.flare_height {
+            if slowed_height < self.flare_height {
+                return Err(Error::invalid(
+                    "landing.slowed_height",
+                    format!("must not lie below the flare height {} m, got {slowed_height}", self.flare_height),
+                ));
+            }
+            if pre_flare_height <= slowed_height {
                 return Err(Error::invalid(
                     "landing.pre_flare_height",
-                    format!("must lie above the flare height {} m, got {pre_flare_height}", self.flare_height),
+                    format!("must lie above the slowed height {slowed_height} m, got {pre_flare_height}"),
                 ));
             }
             if touchdown_speed > self.approach_speed {
@@ -297,8 +309,9 @@ impl LandingGuidance {
                     FlareThrottle::Bleed {
                         touchdown_speed,
                         pre_flare_height,
+                        slowed_height,
                     } => {
-                        let share = ((f.h - c.flare_height) / (pre_flare_height - c.flare_height)).clamp(0.0, 1.0);
+                        let share = ((f.h - slowed_height) / (pre_flare_height - slowed_height)).clamp(0.0, 1.0);
                         touchdown_speed + (c.approach_speed - touchdown_speed) * share
                     }
                 },

@@ -130,13 +130,16 @@ impl TaskOptions {
     }
 }
 
-/// The touchdown airspeed the reference policies' flare aims at, in stall speeds: inside
+/// The touchdown airspeed the reference policies aim at, in stall speeds: inside
 /// the good band V_s … 1.3 V_s (`docs/landing.md`) with room for gusts either way.
-pub const TOUCHDOWN_SPEED_RATIO: f64 = 1.2;
+pub const TOUCHDOWN_SPEED_RATIO: f64 = 1.25;
 
-/// Where the reference policies' slowing to the touchdown speed begins, m: about 9 s of
-/// the 4° glide path at 13 m/s before the 2 m flare.
-pub const PRE_FLARE_HEIGHT: f64 = 20.0;
+/// Where the reference policies' slowing to the touchdown speed begins, m (about 110 m of
+/// track before the 2 m flare on the 4° glide path).
+pub const PRE_FLARE_HEIGHT: f64 = 14.0;
+/// Where the reference policies fly the touchdown speed from, m (about 60 m of steady
+/// approach before the flare).
+pub const SLOWED_HEIGHT: f64 = 6.0;
 
 /// The finest RK4 step the task accepts, s (integration at 100 Hz or finer).
 pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
@@ -311,6 +314,7 @@ impl TaskConfig {
             DeflectionDrag::Absolute => FlareThrottle::Bleed {
                 touchdown_speed: (TOUCHDOWN_SPEED_RATIO * stall_speed(&self.airframe)).min(self.approach_speed),
                 pre_flare_height: PRE_FLARE_HEIGHT,
+                slowed_height: SLOWED_HEIGHT,
             },
         };
         LandingConfig {
