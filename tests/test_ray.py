@@ -235,7 +235,11 @@ def test_the_shipped_sweep_loads():
 
 
 # -- RLlib ------------------------------------------------------------------------------------
-def test_the_rllib_example_trains_two_iterations(ray_address):
+def test_the_rllib_example_trains_two_iterations(ray_address, tmp_path, monkeypatch):
+    import ray.tune.trainable.trainable as trainable
+
+    # An algorithm outside Tune keeps its logs in ~/ray_results; here, in the test's folder.
+    monkeypatch.setattr(trainable, "DEFAULT_STORAGE_PATH", str(tmp_path))
     spec = importlib.util.spec_from_file_location("rllib_ppo", ROOT / "agents" / "rllib_ppo.py")
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
@@ -244,3 +248,4 @@ def test_the_rllib_example_trains_two_iterations(ray_address):
                          env_config={"start_distance": 150.0}, verbose=False)
     assert [r["iteration"] for r in rows] == [1, 2]
     assert rows[-1]["env_steps"] >= 256
+    assert list(tmp_path.iterdir())  # its logs went here

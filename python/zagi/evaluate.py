@@ -29,6 +29,10 @@ episode) and the plots (``zagi.plots``) ``touchdowns.png`` (touchdown points on 
 ``sink_rate.png`` (sink-rate histograms), ``success_rate.png`` (success and good rates
 against crosswind) and ``trajectories.png`` (the first few episodes of the grid's first and
 last cells, side and top view).
+
+With ``ray`` (``zagi evaluate --ray [ADDRESS]``) the episodes are flown as Ray tasks of
+``block`` episodes each, on a local Ray or a cluster (``zagi.distributed``), and the outputs
+are the same files, byte for byte.
 """
 
 from __future__ import annotations

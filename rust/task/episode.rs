@@ -18,7 +18,9 @@ use std::collections::VecDeque;
 
 use crate::analysis::trim::SixDofTrim;
 use crate::control::flight::Runway;
+use crate::control::navigation::Navigator;
 use crate::control::Flight;
+use crate::dynamics::sensors::{SensorConfig, Sensors};
 use crate::dynamics::models::six_dof::{Controls, SixDof, State};
 use crate::dynamics::simulator::Simulator;
 use crate::error::{Error, Result};
@@ -27,6 +29,7 @@ use crate::task::action::{action_to_controls, check_action, clip_action, control
 use crate::task::config::{approach_trim, GlidePath, TaskConfig};
 use crate::task::observation::{check_observation_buffer, encode_observation};
 use crate::task::outcome::{in_flight_end, EpisodeEnd, Outcome, Reason, END_FIGURES};
+use crate::task::plant::SensorSuite;
 use crate::task::reward::{potential, terminal_reward, RewardWeights};
 use crate::task::start::{self, EpisodeWind, DISPERSION, WIND_FIGURES};
 
@@ -46,6 +49,13 @@ pub struct StepOutcome {
     pub terminated: bool,
 }
 
+/// The sensors and the onboard estimate the observation is built from (typical sensors).
+#[derive(Debug, Clone)]
+struct Sensing {
+    sensors: Sensors,
+    navigator: Navigator,
+}
+
 /// One landing: configuration, simulator and episode bookkeeping.
 #[derive(Debug, Clone)]
 pub struct LandingTask {
@@ -58,6 +68,8 @@ pub struct LandingTask {
     runway: Runway,
     sim: Option<Simulator<SixDof>>,
     flight: Flight,
+    sensing: Option<Sensing>,
+    observed: Flight,
     last_action: [f64; ACTION_SIZE],
     pending: VecDeque<[f64; ACTION_SIZE]>,
     potential: f64,
@@ -94,6 +106,8 @@ impl LandingTask {
             runway: Runway::ned(),
             sim: None,
             flight: Flight::default(),
+            sensing: None,
+            observed: Flight::default(),
             last_action: [0.0; ACTION_SIZE],
             pending: VecDeque::new(),
             potential: 0.0,
@@ -126,9 +140,15 @@ impl LandingTask {
     pub fn is_ready(&self) -> bool {
         self.sim.is_some()
     }
-    /// The current measured flight (at the contact instant after a touchdown).
+    /// The true flight (at the contact instant after a touchdown): what the outcome and
+    /// the reward are judged on.
     pub fn flight(&self) -> &Flight {
         &self.flight
+    }
+    /// The flight as the observation has it: the true flight with ideal sensors, the
+    /// onboard estimate from the sensors otherwise.
+    pub fn observed(&self) -> &Flight {
+        &self.observed
     }
     /// The simulator's 6-DoF state (None before the first reset).
     pub fn state(&self) -> Option<&State> {
@@ -165,11 +185,19 @@ impl LandingTask {
         let trim_action = clip_action(&controls_to_action(&self.trim.controls, &self.config.airframe));
         self.pending = std::iter::repeat_n(trim_action, plant.action_delay).collect();
         self.flight = Flight::measure(&sim, &self.runway);
+        self.sensing = match plant.sensors {
+            SensorSuite::Ideal => None,
+            SensorSuite::Typical => Some(Sensing {
+                sensors: Sensors::new(SensorConfig::typical(), start.record.gust_seed)?,
+                navigator: Navigator::new(1.0 / self.config.control_rate),
+            }),
+        };
         self.sim = Some(sim);
+        self.observe();
         self.last_action = [0.0; ACTION_SIZE];
         self.potential = potential(&self.flight, &self.glide, self.config.approach_speed, &self.weights);
         self.end = None;
-        encode_observation(&self.flight, &self.last_action, &self.glide, obs);
+        encode_observation(&self.observed, &self.last_action, &self.glide, obs);
         Ok(())
     }
 
@@ -221,7 +249,8 @@ impl LandingTask {
             reward += terminal_reward(&e, &self.criteria, &self.weights);
             self.end = Some(e);
         }
-        encode_observation(&self.flight, &self.last_action, &self.glide, obs);
+        self.observe();
+        encode_observation(&self.observed, &self.last_action, &self.glide, obs);
         if !reward.is_finite() {
             reward = self.weights.crash;
         }
@@ -229,6 +258,16 @@ impl LandingTask {
             reward,
             terminated: self.end.is_some(),
         })
+    }
+
+    /// Reads the sensors (one control period after the last read) into `observed`.
+    fn observe(&mut self) {
+        let (Some(sensing), Some(sim)) = (self.sensing.as_mut(), self.sim.as_ref()) else {
+            self.observed = self.flight;
+            return;
+        };
+        let readings = sensing.sensors.read(sim, 1.0 / self.config.control_rate);
+        self.observed = sensing.navigator.estimate(&readings, &self.runway, sim.time());
     }
 
     fn measure(&self) -> Flight {
@@ -284,7 +323,7 @@ mod tests {
     use crate::task::action::controls_to_action;
     use crate::dynamics::integrate::StateVector;
     use crate::task::config::{default_substeps, steepest_glide_slope};
-    use crate::task::plant::PlantConfig;
+    use crate::task::plant::{PlantConfig, SensorSuite};
     use crate::task::observation::{decode_observation, Observed, OBSERVATION_FIELDS, OBSERVATION_SIZE};
     use approx::assert_relative_eq;
     use rand::{Rng, SeedableRng};
@@ -643,6 +682,41 @@ mod tests {
             assert_eq!(late.state().unwrap().to_vec(), plain.state().unwrap().to_vec(), "step {k}");
         }
         assert_eq!(late.last_action(), &clip_action(actions.last().unwrap()), "the observation shows what was sent");
+    }
+
+    /// With typical sensors the observation is the onboard estimate: close to the truth,
+    /// never equal to it, the same under a seed; the truth (`flight`) judges the episode.
+    #[test]
+    fn typical_sensors_observe_an_estimate() {
+        let config = TaskConfig {
+            plant: PlantConfig {
+                sensors: SensorSuite::Typical,
+                ..PlantConfig::default()
+            },
+            ..TaskConfig::default()
+        };
+        let run = |seed: u64| {
+            let mut t = task(config.clone());
+            let mut obs = [0f32; OBSERVATION_SIZE];
+            t.reset(seed, &mut obs).unwrap();
+            let trim_action = controls_to_action(&t.trim().controls, &config.airframe);
+            let mut observations = vec![obs.to_vec()];
+            for _ in 0..100 {
+                t.step(&trim_action, &mut obs).unwrap();
+                let (seen, truth) = (*t.observed(), *t.flight());
+                assert!(seen.x != truth.x && seen.va != truth.va && seen.beta != truth.beta);
+                assert!((seen.x - truth.x).abs() < 2.0 && (seen.h - truth.h).abs() < 3.0, "{seen:?} {truth:?}");
+                assert!((seen.va - truth.va).abs() < 1.0 && (seen.phi - truth.phi).abs() < 0.05);
+                observations.push(obs.to_vec());
+            }
+            observations
+        };
+        assert_eq!(run(5), run(5));
+        assert_ne!(run(5), run(6));
+        let mut ideal = task(TaskConfig::default());
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        ideal.reset(5, &mut obs).unwrap();
+        assert_eq!(ideal.observed(), ideal.flight());
     }
 
     #[test]
