@@ -584,8 +584,8 @@ fn solve_dare<'py>(
 /// per step, columns `Sample.NAMES`), their names, the flight modes, and the summary
 /// (metrics, landing, end) as JSON.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller, turbulence="none", crosswind=0.0, seed=1))]
-#[allow(clippy::type_complexity)]
+#[pyo3(signature = (scenario, controller, turbulence="none", crosswind=0.0, seed=1, plant=None, sensors=None))]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn run_scenario<'py>(
     py: Python<'py>,
     scenario: &str,
@@ -593,12 +593,25 @@ fn run_scenario<'py>(
     turbulence: &str,
     crosswind: f64,
     seed: u64,
+    plant: Option<&str>,
+    sensors: Option<&str>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<&'static str>, Vec<&'static str>, String)> {
     guard(|| {
         let mut config = ScenarioConfig::new(scenario.parse()?, controller.parse()?);
         config.turbulence = turbulence.parse()?;
         config.crosswind = crosswind;
         config.seed = seed;
+        // The landing's plant; the thesis' other scenarios fly the thesis' plant only.
+        if plant.is_some() || sensors.is_some() {
+            if config.scenario != scenario::ScenarioKind::Landing {
+                return Err(Error::invalid("plant", "only the landing scenario flies another plant than the thesis'").into());
+            }
+            let mut items = plant.map(str::parse::<Plant>).transpose()?.unwrap_or(Plant::Realistic).config();
+            if let Some(s) = sensors {
+                items.sensors = s.parse()?;
+            }
+            config.plant = Some(items);
+        }
         let run = py.detach(|| scenario::run(&config))?;
         let values: Vec<f64> = run.samples.iter().flat_map(|s| s.values()).collect();
         let samples = Array2::from_shape_vec((run.samples.len(), Sample::NAMES.len()), values)

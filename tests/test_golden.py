@@ -66,7 +66,7 @@ def evaluation(out: Path) -> tuple[str, str]:
     """The grid's results.json and episodes.csv, as text."""
     from zagi.evaluate import evaluate
 
-    evaluate(out, progress=False)
+    evaluate(out, progress=False, plant="ideal")
     return (out / "results.json").read_text(), (out / "episodes.csv").read_text()
 
 

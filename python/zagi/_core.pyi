@@ -486,13 +486,16 @@ def run_scenario(
     turbulence: str = "none",
     crosswind: float = 0.0,
     seed: int = 1,
+    plant: str | None = None,
+    sensors: str | None = None,
 ) -> tuple[npt.NDArray[np.float64], list[str], list[str], str]:
     """Runs one of ``SCENARIOS`` with one of ``CONTROLLERS``. Returns the samples (one row
     per step; SI, radians, runway frame), their column names, the flight mode per sample
     and a JSON summary: ``metrics`` (RMS tracking errors), ``landing`` (None, or
     ``touchdown`` figures and ``verdict``) and ``end`` (None, or the landing episode's
     ``outcome`` and ``reason``). The landing is a ``ZagiLanding-v0`` episode without
-    dispersion flown by the reference policy."""
+    dispersion flown by the reference policy; on the thesis' plant unless ``plant`` (one of
+    ``PLANTS``) or ``sensors`` names another (the landing only; ValueError otherwise)."""
 
 @final
 class ReferencePolicy:

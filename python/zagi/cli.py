@@ -164,8 +164,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = writable_folder(args.out, "--out")
     for scenario in scenarios:
         for controller in controllers:
+            # The plant options are the landing's; the other scenarios are the thesis' own.
+            plant = {"plant": args.plant, "sensors": args.sensors} if scenario == "landing" else {}
             report = simulate.simulate_to(out, scenario, controller, turbulence=args.turbulence,
-                                          crosswind=args.crosswind, seed=args.seed)
+                                          crosswind=args.crosswind, seed=args.seed, **plant)
             print(_simulation_line(scenario, controller, report))
     print(f"wrote CSV, PNG and JSON files to {out}")
     return 0
@@ -215,11 +217,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         "tracks": args.trajectories,
         "model": None if args.model is None else Path(args.model),
     }
+    plant = {"plant": args.plant, "sensors": args.sensors}
+    evaluate.plant_keywords(**plant)
     # The grid's arguments are checked before the folder is made, the folder before any flying.
     evaluate.check_grid(**grid)
     evaluate.check_ray(args.ray, args.block)
     out = writable_folder(args.out, "--out")
-    document = evaluate.evaluate(out, **grid, progress=not args.no_progress, ray=args.ray, block=args.block)
+    document = evaluate.evaluate(out, **grid, **plant, progress=not args.no_progress, ray=args.ray, block=args.block)
     print(evaluate.markdown_table(document))
     print(f"wrote results.json, results.md, episodes.csv and the plots to {out}")
     return 0
@@ -237,6 +241,10 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
     ev.add_argument("--model", default=None, help="PPO model folder (default: the shipped model, zagi/data/ppo_zagi_landing)")
     ev.add_argument("--trajectories", type=int, default=3, help="episodes per policy drawn in trajectories.png")
     ev.add_argument("--out", default=out, help=f"folder for results.json, results.md, episodes.csv and plots (default {out})")
+    ev.add_argument("--plant", default="realistic", choices=zagi.PLANTS,
+                    help="the plant preset (docs/plant.md; default realistic)")
+    ev.add_argument("--sensors", default=None, choices=zagi.SENSOR_SUITES,
+                    help="the sensors behind the observation (default: the plant's, ideal)")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_ray_argument(ev, "fly the grid as Ray tasks of --block episodes (the same results as without)")
     ev.add_argument("--block", type=int, default=None,
@@ -257,6 +265,10 @@ def _add_simulate(sub: argparse._SubParsersAction) -> None:
     sim.add_argument("--turbulence", default="none", choices=zagi.TURBULENCE_LEVELS)
     sim.add_argument("--crosswind", type=finite_float, default=0.0, help="steady crosswind from the right, m/s")
     sim.add_argument("--seed", type=seed_value, default=1, help="seed of the Dryden gusts, 0 ... 2**64 - 1")
+    sim.add_argument("--plant", default=None, choices=zagi.PLANTS,
+                     help="the landing's plant (docs/plant.md; default: the thesis' plant); the other scenarios fly the thesis'")
+    sim.add_argument("--sensors", default=None, choices=zagi.SENSOR_SUITES,
+                     help="the landing's sensors (with --plant realistic by default)")
     sim.add_argument("--out", required=True, help="folder for the CSV, PNG and JSON files")
     sim.set_defaults(func=cmd_simulate)
 

@@ -213,9 +213,11 @@ def _run_block(name: str, env_kwargs: dict[str, Any], seeds: list[int], tracks: 
 
 
 def run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Path | None, tracks: int, progress: bool,
-             address: str | None, block: int = DEFAULT_BLOCK) -> dict[str, dict[Cell, Episodes]]:
+             address: str | None, block: int = DEFAULT_BLOCK,
+             plant: dict[str, Any] | None = None) -> dict[str, dict[Cell, Episodes]]:
     """``zagi.evaluate``'s grid on Ray: every policy's episodes in every cell, as the local
-    ``_run_grid`` returns them, from one Ray task per (cell, policy, block)."""
+    ``_run_grid`` returns them, from one Ray task per (cell, policy, block); ``plant``: the
+    plant keywords of every cell's env."""
     from tqdm import tqdm  # type: ignore[import-untyped, unused-ignore]
 
     ranges = blocks(len(seeds), block)
@@ -227,7 +229,7 @@ def run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Pa
         files = ray.put(_model_files(model)) if "ppo" in policies else None
         pending: dict[Any, tuple[str, Cell, int]] = {}
         for cell in cells:
-            kwargs = cell_kwargs(cell)
+            kwargs = cell_kwargs(cell, plant)
             for name in policies:
                 for b, (lo, hi) in enumerate(ranges):
                     ref = task.remote(name, kwargs, seeds[lo:hi], max(0, min(tracks - lo, hi - lo)),

@@ -320,6 +320,20 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     - ``substeps=None``: RK4 sub-steps per action; None picks the fewest that integrate
       at 100 Hz or finer (finer than 100 Hz is required).
     - ``airframe=None``: a ``zagi.Airframe`` (default: the Zagi).
+    - ``plant="realistic"``: the plant preset (``docs/plant.md``), "realistic" (servos,
+      rotational gusts, drag that never helps, ideal sensors) or "ideal" (the thesis'
+      plant: instant surfaces, no rotational gusts, the linear deflection drag). The steepest
+      glide slopes above are the ideal plant's; the realistic one trims 3-6 deg at 11-14 m/s.
+    - ``actuators=None``: the preset's; False (commands act at once), True (PyFly's servos,
+      omega0 100 rad/s, zeta 1.71, 200 deg/s, and a 0.2 s throttle lag) or a dict over
+      those figures (natural_frequency, damping, rate_limit, throttle_time_constant).
+    - ``rotational_gusts=None``: the preset's; True adds MIL-F-8785C p_g, q_g, r_g.
+    - ``deflection_drag=None``: the preset's; "linear" or "absolute" (replaces the airframe's).
+    - ``sensors=None``: the preset's; "ideal" (the observation is the true state) or
+      "typical" (gyros, accelerometers, pitot, barometer, GPS, rangefinder, AHRS with noise,
+      bias and rates; alpha and beta estimated; ``docs/sensors.md``). The outcome, the reward
+      and ``flight()`` are the truth.
+    - ``action_delay=None``: the preset's (0); whole control steps from action to servo.
     Unknown names raise ``TypeError``; bad values raise ``ValueError`` naming the argument.
 
     ## Seeding

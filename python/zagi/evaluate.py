@@ -133,6 +133,15 @@ def check_ray(ray: str | None, block: int | None) -> None:
     distributed.check_ray(ray)
 
 
+def plant_keywords(plant: str, sensors: str | None) -> dict[str, Any]:
+    """The env keywords of a plant preset and sensor suite; ValueError naming a bad one."""
+    if plant not in _core.PLANTS:
+        raise ValueError(f"plant: expected {_either(_core.PLANTS)}, got {plant!r}")
+    if sensors is not None and sensors not in _core.SENSOR_SUITES:
+        raise ValueError(f"sensors: expected {_either(_core.SENSOR_SUITES)}, got {sensors!r}")
+    return {"plant": plant} if sensors is None else {"plant": plant, "sensors": sensors}
+
+
 def _check_policies(policies: Sequence[str]) -> None:
     if not policies:
         raise ValueError("policies: give at least one of " + ", ".join(POLICIES))
@@ -144,8 +153,8 @@ def _check_policies(policies: Sequence[str]) -> None:
 
 
 def _run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Path | None, tracks: int,
-              progress: bool) -> dict[str, dict[Cell, Episodes]]:
-    """Every policy's episodes in every cell."""
+              progress: bool, plant: dict[str, Any] | None = None) -> dict[str, dict[Cell, Episodes]]:
+    """Every policy's episodes in every cell (``plant``: the plant keywords of every env)."""
     from tqdm import tqdm  # type: ignore[import-untyped, unused-ignore]
 
     results: dict[str, dict[Cell, Episodes]] = {p: {} for p in policies}
@@ -153,7 +162,7 @@ def _run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: P
     ppo = make_policy("ppo", {}, model) if "ppo" in policies else None
     with tqdm(total=len(policies) * len(cells) * len(seeds), unit="ep", desc="evaluate", disable=not progress) as bar:
         for cell in cells:
-            kwargs = cell_kwargs(cell)
+            kwargs = cell_kwargs(cell, plant)
             for name in policies:
                 bar.set_postfix_str(f"{name}: {cell.label}")
                 policy = ppo if name == "ppo" and ppo is not None else make_policy(name, kwargs, model)
@@ -174,6 +183,8 @@ def evaluate(
     progress: bool = True,
     ray: str | None = None,
     block: int | None = None,
+    plant: str = "realistic",
+    sensors: str | None = None,
 ) -> dict[str, Any]:
     """Runs the grid, writes the JSON, Markdown table, CSV and plots to ``out`` and returns
     the JSON document. The arguments are checked (``check_grid``, ``check_ray``) and the
@@ -182,22 +193,27 @@ def evaluate(
     ``ray``: None flies the grid here; otherwise the Ray address (as ``ray.init`` takes it;
     "" for Ray's default, a local Ray) whose tasks fly it, ``block`` episodes per task
     (default ``zagi.distributed.DEFAULT_BLOCK``), with the same results (``zagi.distributed``).
+
+    ``plant`` (a preset of ``zagi.PLANTS``) and ``sensors`` (None: the preset's; one of
+    ``zagi.SENSOR_SUITES``) are the plant keywords of every env (``docs/plant.md``).
     """
     policies = list(policies)
     check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model)
+    plant_kwargs = plant_keywords(plant, sensors)
     check_ray(ray, block)
     out.mkdir(parents=True, exist_ok=True)
     cells = [Cell(t, float(w)) for t in turbulence for w in crosswinds]
     seeds = list(range(seed, seed + episodes))
     if ray is None:
-        results = _run_grid(policies, cells, seeds, model, tracks, progress)
+        results = _run_grid(policies, cells, seeds, model, tracks, progress, plant_kwargs)
     else:
         from zagi import distributed
 
         results = distributed.run_grid(policies, cells, seeds, model, tracks, progress, ray,
-                                       distributed.DEFAULT_BLOCK if block is None else block)
+                                       distributed.DEFAULT_BLOCK if block is None else block, plant_kwargs)
 
     document = _document(results, cells, seeds, policies, model)
+    document["conditions"]["plant"] = {**_core.PLANT_PRESETS[plant], **plant_kwargs}
     (out / "results.json").write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")
     (out / "results.md").write_text(markdown_table(document))
     _write_episodes_csv(out / "episodes.csv", results, cells)

@@ -118,11 +118,14 @@ def run_episodes(
     max_episode_steps: int = MAX_EPISODE_STEPS,
     deterministic: bool = True,
     on_episode_end: Callable[[int], None] | None = None,
+    on_step: Callable[[npt.NDArray[Any], npt.NDArray[np.float32], npt.NDArray[np.bool_]], None] | None = None,
 ) -> Episodes:
     """Flies one episode per seed (env k reset with ``seeds[k]``), all in one vector env.
 
     ``tracks``: how many of the first episodes keep their (x, y, h) track.
-    ``on_episode_end(n)`` is called after each step in which n episodes ended.
+    ``on_episode_end(n)`` is called after each step in which n episodes ended;
+    ``on_step(actions, observations, live)`` after every step with the actions sent, the
+    observations they led to and the mask of the episodes that were still running.
     """
     n = len(seeds)
     venv = ZagiLandingVectorEnv(n, max_episode_steps=max_episode_steps, **(env_kwargs or {}))
@@ -143,6 +146,8 @@ def run_episodes(
         live = ~done
         control.add(actions, live)
         obs, rewards, terminated, truncated, _ = venv.step(actions)
+        if on_step is not None:
+            on_step(actions, obs, live)
         returns[live] += rewards[live]
         steps[live] += 1
         for i in range(kept):

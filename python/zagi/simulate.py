@@ -4,6 +4,10 @@ a metrics JSON. The flying happens in Rust (``zagi._core.run_scenario``, which a
 the tracking metrics); the control effort and variation are ``zagi.metrics``' (the
 evaluation's definitions); this module writes the files (the plot is
 ``zagi.plots.plot_scenario``).
+
+Every scenario flies the thesis' plant by default. The landing can fly another
+(``plant``, ``sensors``: ``zagi.PLANTS``, ``zagi.SENSOR_SUITES``; ``docs/plant.md``): it is
+then the landing task's episode flown by that plant's reference policy.
 """
 
 from __future__ import annotations
@@ -26,12 +30,13 @@ CONTROLLERS: tuple[str, ...] = _core.CONTROLLERS
 
 
 def run(scenario: str, controller: str, *, turbulence: str = "none", crosswind: float = 0.0,
-        seed: int = 1) -> dict[str, Any]:
+        seed: int = 1, plant: str | None = None, sensors: str | None = None) -> dict[str, Any]:
     """Runs one scenario; returns ``columns`` (name -> array), ``modes``, ``metrics`` and,
     for landings, ``landing`` (``touchdown`` figures and ``verdict``, None without a
     touchdown) and ``end`` (the episode's ``outcome`` and ``reason``)."""
     samples, names, modes, summary = _core.run_scenario(
-        scenario.replace("-", "_"), controller, turbulence=turbulence, crosswind=crosswind, seed=seed)
+        scenario.replace("-", "_"), controller, turbulence=turbulence, crosswind=crosswind, seed=seed,
+        plant=plant, sensors=sensors)
     result: dict[str, Any] = json.loads(summary)
     result["columns"] = {name: samples[:, i] for i, name in enumerate(names)}
     result["modes"] = modes
@@ -68,7 +73,8 @@ def metrics_report(result: dict[str, Any], scenario: str, controller: str, turbu
 
 
 def simulate_to(out: Path, scenario: str, controller: str, *, turbulence: str = "none",
-                crosswind: float = 0.0, seed: int = 1) -> dict[str, Any]:
+                crosswind: float = 0.0, seed: int = 1, plant: str | None = None,
+                sensors: str | None = None) -> dict[str, Any]:
     """Runs a scenario and writes ``<scenario>_<controller>.{csv,png,json}`` under ``out``."""
     if scenario not in SCENARIOS:
         raise ValueError(f"scenario: unknown '{scenario}'; expected one of {', '.join(SCENARIOS)}")
@@ -77,7 +83,8 @@ def simulate_to(out: Path, scenario: str, controller: str, *, turbulence: str = 
     if not math.isfinite(crosswind):
         raise ValueError("crosswind: must be finite")
     out.mkdir(parents=True, exist_ok=True)
-    result = run(scenario, controller, turbulence=turbulence, crosswind=crosswind, seed=seed)
+    result = run(scenario, controller, turbulence=turbulence, crosswind=crosswind, seed=seed, plant=plant,
+                 sensors=sensors)
     stem = out / f"{scenario}_{controller}"
     write_csv(result, stem.with_suffix(".csv"))
     report = metrics_report(result, scenario, controller, turbulence, crosswind, seed)

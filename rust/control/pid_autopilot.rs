@@ -489,3 +489,38 @@ impl Autopilot for PidAutopilot {
         &self.schedule
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::params::DeflectionDrag;
+
+    /// With the servos and motor lag in the model, the book's separations leave a barely
+    /// damped altitude–phugoid pair on the approach; the design chosen for the actuators
+    /// damps it (least damping ratio 0.066 → 0.51 with the |δe| drag).
+    #[test]
+    fn the_design_for_actuators_damps_the_altitude_phugoid_pair() {
+        let actuators = ActuatorConfig::pyfly();
+        for drag in [DeflectionDrag::Linear, DeflectionDrag::Absolute] {
+            let model = SixDof::new(Airframe {
+                deflection_drag: drag,
+                ..Airframe::zagi()
+            });
+            let lin = operating_point(&model, &TrimTarget::straight(13.0, -4f64.to_radians())).unwrap();
+            let tf = lin.transfer_functions();
+            let damping = |d: &PidDesign| {
+                let g = PidGainSet::design(&lin.airframe, &tf, &lin.trim, d).unwrap();
+                let eig = PidAutopilot::longitudinal_through(&lin, &g, &actuators);
+                // Airframe, integrators, servo (2) and motor (1) states.
+                assert_eq!(eig.len(), 10);
+                least_damping(&eig)
+            };
+            let book = damping(&PidDesign::default());
+            let chosen = PidDesign::for_actuators(&lin, &actuators).unwrap();
+            let tuned = damping(&chosen);
+            assert!(book < 0.1, "{drag:?}: book design {book}");
+            assert!(tuned > 0.45, "{drag:?}: chosen design {tuned} ({chosen:?})");
+            assert!(ALTITUDE_SEPARATIONS.contains(&chosen.w_h) && AIRSPEED_BANDWIDTHS.contains(&chosen.omega_v));
+        }
+    }
+}

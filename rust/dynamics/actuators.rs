@@ -33,7 +33,7 @@ use crate::named_vector;
 pub const MAX_SUBSTEP: f64 = 0.0025;
 
 /// Servo and motor parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ActuatorConfig {
     /// Servo natural frequency ω0, rad/s.
     pub natural_frequency: f64,

@@ -77,7 +77,8 @@ impl FromStr for Plant {
 }
 
 /// Which sensors the observation is built from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum SensorSuite {
     /// The true state.
     Ideal,
@@ -114,7 +115,7 @@ impl FromStr for SensorSuite {
 }
 
 /// The plant's items (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct PlantConfig {
     /// Servos and motor lag; `None`: commands act at once.
     pub actuators: Option<ActuatorConfig>,

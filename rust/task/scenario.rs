@@ -144,6 +144,10 @@ pub struct ScenarioConfig {
     pub pid: PidDesign,
     /// LQR design choices (also the PID autopilot's lateral law).
     pub lqr: LqrDesign,
+    /// The landing's plant: `None` flies the thesis' plant with the design choices and
+    /// guidance above; a plant flies the landing task's own reference policy for it
+    /// ([`ReferencePolicy::new`]). The other scenarios always fly the thesis' plant.
+    pub plant: Option<PlantConfig>,
 }
 
 impl ScenarioConfig {
@@ -168,6 +172,7 @@ impl ScenarioConfig {
             airframe: Airframe::zagi(),
             pid: PidDesign::default(),
             lqr: LqrDesign::default(),
+            plant: None,
         }
     }
 
@@ -674,7 +679,7 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
 /// The landing task of a landing scenario (see the module docs).
 pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
     let control_rate = 1.0 / config.dt;
-    TaskConfig {
+    let task = TaskConfig {
         airframe: config.airframe.clone(),
         turbulence: config.turbulence,
         gust_model: GustModel::default(),
@@ -694,6 +699,17 @@ pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
             deflection_drag: config.airframe.deflection_drag,
             ..Plant::Ideal.config()
         },
+    };
+    match config.plant {
+        Some(plant) => TaskConfig {
+            airframe: Airframe {
+                deflection_drag: plant.deflection_drag,
+                ..task.airframe
+            },
+            plant,
+            ..task
+        },
+        None => task,
     }
 }
 
@@ -701,14 +717,11 @@ pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
 fn run_landing(config: &ScenarioConfig) -> Result<ScenarioRun> {
     let task_config = landing_task(config);
     let mut task = LandingTask::new(task_config.clone())?;
-    let mut policy = ReferencePolicy::with_designs(
-        config.controller,
-        &task_config,
-        config.landing,
-        &config.pid,
-        &config.lqr,
-    )?;
-    let model = SixDof::new(config.airframe.clone());
+    let mut policy = match config.plant {
+        None => ReferencePolicy::with_designs(config.controller, &task_config, config.landing, &config.pid, &config.lqr)?,
+        Some(_) => ReferencePolicy::new(config.controller, &task_config)?,
+    };
+    let model = SixDof::new(task_config.airframe.clone());
     let steps = (config.duration / config.dt).round() as usize;
     let mut samples = Vec::with_capacity(steps.min(1 << 20));
     let mut obs = [0f32; OBSERVATION_SIZE];
@@ -716,7 +729,7 @@ fn run_landing(config: &ScenarioConfig) -> Result<ScenarioRun> {
     for _ in 0..steps {
         let action = policy.act(&obs)?;
         let commands = *policy.last_commands().expect("set by act");
-        let applied = model.apply_limits(&action_to_controls(&clip_action(&action), &config.airframe));
+        let applied = model.apply_limits(&action_to_controls(&clip_action(&action), &task_config.airframe));
         let flight = *task.flight();
         samples.push(Sample::new(&flight, &commands, flight.y, &applied));
         if task.step(&action, &mut obs)?.terminated {
