@@ -10,6 +10,11 @@ the same run, through ``gym.make`` (with its default wrappers, like the single Z
 and every rate is also given as a multiple of Pendulum-v1's. Every figure is measured in
 this run; none is compared with a fixed goal.
 
+The indented rows compare the plants (``docs/plant.md``): the ideal one, the realistic one
+(servos inside the RK4 step, rotational gusts) and the realistic one with typical sensors;
+the last lines give each one's cost per env step over the ideal plant's, as the median over
+the rounds of the ratio in each round.
+
 Per row: env steps per second, its multiple of Pendulum-v1, the threads that step it (one
 for a single env; the native batch's stepping threads) and the cost of one env step per
 core, threads x 1e6 / (steps per second) in microseconds: what a core spends on a step.
@@ -118,11 +123,23 @@ def rss_mib() -> float:
 Row = tuple[str, Slice | None, int, int | None, str]
 
 
+#: The plants compared (``docs/plant.md``): each gets a single-env and a one-thread batch row.
+PLANTS: tuple[tuple[str, dict[str, Any]], ...] = (
+    ("ideal", {"plant": "ideal"}),
+    ("realistic", {"plant": "realistic"}),
+    ("realistic + typical sensors", {"plant": "realistic", "sensors": "typical"}),
+)
+
+
 def _rows(steps: int) -> list[Row]:
     rows: list[Row] = [
         ("Pendulum-v1, gym.make", single_env("Pendulum-v1"), steps, 1, ""),
         ("ZagiLanding-v0, gym.make (one env)", single_env("ZagiLanding-v0"), steps, 1, ""),
     ]
+    for plant, kwargs in PLANTS:
+        rows.append((f"  {plant}, gym.make (one env)", single_env("ZagiLanding-v0", **kwargs), steps, 1, ""))
+        vec, used = vector_env(256, threads=1, **kwargs)
+        rows.append((f"  {plant}, native N = 256 (1 thread)", vec, 4 * steps, used, ""))
     # With threads=1 beside the default: what the other cores add at N = 256.
     for n, threads in ((1, 0), (16, 0), (256, 0), (256, 1), (1024, 0)):
         vec, used = vector_env(n, threads=threads)
@@ -167,6 +184,14 @@ def throughput(steps: int, rounds: int) -> None:
         shown = "-" if threads is None else str(threads)
         print(f"{name:48s} {rate:12,.0f} {statistics.median(ratios):14.1f} {spread:>13s} {shown:>8s} {cost:>13s}  {note}")
     print(f"(median of {rounds} rounds; cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f})")
+    # The cost of each plant per env step against the ideal plant's, round by round.
+    names = [r[0] for r in rows]
+    for kind in ("gym.make (one env)", "native N = 256 (1 thread)"):
+        ideal = rates[names.index(f"  ideal, {kind}")]
+        for plant, _ in PLANTS[1:]:
+            other = rates[names.index(f"  {plant}, {kind}")]
+            ratio = statistics.median(i / o for i, o in zip(ideal, other))
+            print(f"cost per env step, {plant} / ideal, {kind}: {ratio:.2f}")
 
 
 def soak(total_steps: int, num_envs: int) -> None:

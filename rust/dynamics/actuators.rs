@@ -18,18 +18,24 @@
 //! further out, and its rate does not grow past the rate limit; after every sub-step the
 //! state is clamped onto the limits, so a saturated surface sits exactly on them.
 //!
-//! **Integration.** The fast servo pole (−310 rad/s) is outside RK4's stability region at
-//! the task's 100 Hz step (|λ h| = 3.1 > 2.8). The servos do not feel the airframe (no
-//! hinge moments), so they are integrated on their own finer clock inside each airframe RK4
-//! step ([`Actuators::advance`]: RK4 sub-cycles of at most [`MAX_SUBSTEP`]), and the airframe's
-//! RK4 stages see the surfaces where they are at the stage times t, t + h/2 and t + h. The
-//! surfaces move within a step, as they would on the aircraft.
+//! **Integration.** The servos do not feel the airframe (no hinge moments), so they are
+//! advanced on their own inside each airframe RK4 step ([`Actuators::advance`]), and the
+//! airframe's RK4 stages see the surfaces where they are at the stage times t, t + h/2 and
+//! t + h: the surfaces move within a step, as they would on the aircraft. Away from the
+//! limits the servo and the motor are linear, and each half step is their exact transition
+//! (x − x_c)⁺ = e^{A h/2} (x − x_c), checked at the quarter and the half step; where a limit
+//! would be touched the half step is integrated with the limits in the vector field, by RK4
+//! sub-steps of at most [`MAX_SUBSTEP`] (the fast servo pole, −310 rad/s, is outside RK4's
+//! stability region at the task's 10 ms step).
+
+use nalgebra::{Matrix2, Vector2};
 
 use crate::dynamics::integrate::rk4_step;
 use crate::error::{require_positive, Error, Result};
 use crate::named_vector;
 
-/// The longest actuator RK4 sub-step, s: |λ h| ≤ 0.78 for the default servo's fast pole.
+/// The longest actuator RK4 sub-step near the limits, s: |λ h| ≤ 0.78 for the default
+/// servo's fast pole, inside RK4's stability region (2.78).
 pub const MAX_SUBSTEP: f64 = 0.0025;
 
 /// Servo and motor parameters.
@@ -108,12 +114,22 @@ named_vector!(ActuatorState {
 /// The commands of the physical channels: (right elevon rad, left elevon rad, throttle 0…1).
 pub type Channels = [f64; 3];
 
+/// The exact linear transitions over a quarter and a half of a step of length `dt`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Transition {
+    dt: f64,
+    quarter: Matrix2<f64>,
+    half: Matrix2<f64>,
+    throttle_half: f64,
+}
+
 /// The servos and the motor of one aircraft.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Actuators {
     config: ActuatorConfig,
     position_limit: f64,
     state: ActuatorState,
+    transition: Option<Transition>,
 }
 
 impl Actuators {
@@ -125,6 +141,7 @@ impl Actuators {
             config,
             position_limit,
             state: ActuatorState::default(),
+            transition: None,
         })
     }
 
@@ -158,18 +175,66 @@ impl Actuators {
     /// Advances the state over `dt` s toward `command` (held), and returns the delivered
     /// channels at t + dt/2 and at t + dt (the airframe RK4's stage times).
     pub fn advance(&mut self, command: &Channels, dt: f64) -> (Channels, Channels) {
-        // An even number of sub-steps puts one boundary at the half step.
-        let half = ((0.5 * dt / MAX_SUBSTEP) - 1e-9).ceil().max(1.0) as usize;
-        let h = dt / (2 * half) as f64;
-        let mut middle = self.channels();
-        for i in 0..2 * half {
+        let transition = match self.transition {
+            Some(t) if t.dt == dt => t,
+            _ => {
+                let t = self.transition_for(dt);
+                self.transition = Some(t);
+                t
+            }
+        };
+        self.half_step(command, &transition);
+        let middle = self.channels();
+        self.half_step(command, &transition);
+        (middle, self.channels())
+    }
+
+    fn transition_for(&self, dt: f64) -> Transition {
+        let (w, z) = (self.config.natural_frequency, self.config.damping);
+        let a = Matrix2::new(0.0, 1.0, -w * w, -2.0 * z * w);
+        Transition {
+            dt,
+            quarter: (a * (0.25 * dt)).exp(),
+            half: (a * (0.5 * dt)).exp(),
+            throttle_half: (-0.5 * dt / self.config.throttle_time_constant).exp(),
+        }
+    }
+
+    /// Half a step: the exact linear transition where no limit is touched, otherwise RK4
+    /// sub-steps with the limits.
+    fn half_step(&mut self, command: &Channels, t: &Transition) {
+        if let Some(next) = self.linear_half_step(command, t) {
+            self.state = next;
+            return;
+        }
+        let n = ((0.5 * t.dt / MAX_SUBSTEP) - 1e-9).ceil().max(1.0) as usize;
+        let h = 0.5 * t.dt / n as f64;
+        for _ in 0..n {
             let next = rk4_step(&self.state, h, |x| self.derivative(x, command));
             self.state = self.onto_limits(&next);
-            if i + 1 == half {
-                middle = self.channels();
-            }
         }
-        (middle, self.channels())
+    }
+
+    /// The exact half step of the linear servos and motor, or `None` where a surface would
+    /// reach its stop or its rate limit (at the start, the quarter or the half step).
+    fn linear_half_step(&self, command: &Channels, t: &Transition) -> Option<ActuatorState> {
+        let (lim, rate_lim) = (self.position_limit, self.config.rate_limit);
+        let servo = |position: f64, rate: f64, c: f64| -> Option<(f64, f64)> {
+            let e = Vector2::new(position - c, rate);
+            let (q, h) = (t.quarter * e, t.half * e);
+            let inside = |p: f64, r: f64| p.abs() < lim && r.abs() < rate_lim;
+            (inside(position, rate) && inside(c + q.x, q.y) && inside(c + h.x, h.y)).then_some((c + h.x, h.y))
+        };
+        let (right, right_rate) = servo(self.state.right, self.state.right_rate, command[0])?;
+        let (left, left_rate) = servo(self.state.left, self.state.left_rate, command[1])?;
+        let throttle_command = command[2].clamp(0.0, 1.0);
+        Some(ActuatorState {
+            right,
+            right_rate,
+            left,
+            left_rate,
+            throttle: throttle_command + (self.state.throttle - throttle_command) * t.throttle_half,
+        })
     }
 
     /// The vector field with the limits in it.
@@ -263,12 +328,11 @@ mod tests {
             let (p_mid, _) = step_response(t + 0.5 * dt);
             t += dt;
             let (p, r) = step_response(t);
-            // Within 0.1 % of the step (RK4 at 2.5 ms on the −310 rad/s pole).
-            assert_relative_eq!(middle[0], amplitude * p_mid, epsilon = 1e-3 * amplitude);
-            assert_relative_eq!(end[0], amplitude * p, epsilon = 1e-3 * amplitude);
-            assert_relative_eq!(end[1], -amplitude * p, epsilon = 1e-3 * amplitude);
-            // The rate within 0.2 % of its peak (about 0.25 rad/s per 0.01 rad).
-            assert_relative_eq!(a.state().right_rate, amplitude * r, epsilon = 2e-3 * 25.0 * amplitude);
+            // Away from the limits each half step is the exact transition.
+            assert_relative_eq!(middle[0], amplitude * p_mid, epsilon = 1e-9 * amplitude);
+            assert_relative_eq!(end[0], amplitude * p, epsilon = 1e-9 * amplitude);
+            assert_relative_eq!(end[1], -amplitude * p, epsilon = 1e-9 * amplitude);
+            assert_relative_eq!(a.state().right_rate, amplitude * r, epsilon = 1e-9 * 25.0 * amplitude);
         }
         // The dominant lag: 63 % of the step after about 1/32 s plus the fast pole's delay.
         let (p, _) = step_response(0.035);
@@ -298,6 +362,35 @@ mod tests {
         assert!(on_limit_steps >= 8, "{on_limit_steps} steps on the rate limit");
         assert_eq!(a.state().right, LIMIT, "the surface ends on its stop");
         assert_eq!(a.state().left, 0.0);
+    }
+
+    /// A step that meets the rate limit is integrated with the limit in the vector field;
+    /// the RK4 sub-steps then follow the linear servo wherever the limit is not reached: a
+    /// step just below the limit agrees with the exact response to 0.1 %.
+    #[test]
+    fn the_limited_integration_agrees_with_the_exact_one_below_the_limits() {
+        let config = ActuatorConfig {
+            rate_limit: 100.0,
+            ..ActuatorConfig::pyfly()
+        };
+        let mut a = Actuators::new(config, LIMIT).unwrap();
+        let mut t = 0.0;
+        for _ in 0..10 {
+            // Forced through the limited path: as in `half_step` after a refused linear step.
+            let transition = a.transition_for(0.01);
+            for _ in 0..2 {
+                let n = (0.005 / MAX_SUBSTEP).ceil() as usize;
+                let h = 0.005 / n as f64;
+                for _ in 0..n {
+                    let next = rk4_step(&a.state, h, |x| a.derivative(x, &[0.2, 0.0, 0.0]));
+                    a.state = a.onto_limits(&next);
+                }
+            }
+            assert!(transition.dt == 0.01);
+            t += 0.01;
+            let (p, _) = step_response(t);
+            assert_relative_eq!(a.state().right, 0.2 * p, epsilon = 1e-3 * 0.2);
+        }
     }
 
     #[test]
