@@ -40,6 +40,10 @@ import numpy as np
 import zagi  # noqa: F401  (registers ZagiLanding-v0)
 import zagi.vector
 
+# The random actions' amplitude (``--action-scale``): 1 spans the action space; small values
+# keep the surfaces off their rate limits and the episodes long, as a flown approach does.
+ACTION_SCALE = 1.0
+
 # A row's slice: runs that many env steps (continuing where the last slice stopped) and
 # returns the env steps it ran.
 Slice = Callable[[int], int]
@@ -49,7 +53,7 @@ def single_env(env_id: str, **kwargs: Any) -> Slice:
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     env.action_space.seed(0)
-    actions = [env.action_space.sample() for _ in range(1024)]
+    actions = [ACTION_SCALE * env.action_space.sample() for _ in range(1024)]
     count = 0
 
     def run(steps: int) -> int:
@@ -67,7 +71,7 @@ def single_env(env_id: str, **kwargs: Any) -> Slice:
 def batched(venv: Any, num_envs: int) -> Slice:
     """Steps a vector env (Gymnasium's or SB3's ``step``), at least one call per slice."""
     rng = np.random.default_rng(0)
-    actions = rng.uniform(-1, 1, (16, num_envs, 3)).astype(np.float32)
+    actions = (ACTION_SCALE * rng.uniform(-1, 1, (16, num_envs, 3))).astype(np.float32)
     count = 0
 
     def run(env_steps: int) -> int:
@@ -230,9 +234,14 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=100_000, help="steps per single-env row (vector rows: 4x)")
     parser.add_argument("--rounds", type=int, default=5, help="turns the rows take (each runs 1/rounds of its steps)")
     parser.add_argument("--soak", action="store_true", help="run the soak test instead of the table")
+    parser.add_argument("--action-scale", type=float, default=1.0,
+                        help="amplitude of the random actions (1: the whole action space; e.g. 0.02: near the trim, "
+                             "the servos off their rate limits)")
     parser.add_argument("--soak-steps", type=int, default=10_000_000)
     parser.add_argument("--soak-envs", type=int, default=256)
     args = parser.parse_args()
+    global ACTION_SCALE
+    ACTION_SCALE = args.action_scale
     if args.soak:
         soak(args.soak_steps, args.soak_envs)
     else:

@@ -59,10 +59,13 @@ def test_episode_start_resets_the_controller(policy_cls):
 
 
 @pytest.mark.parametrize("policy_cls", POLICIES)
-def test_policies_land_in_steady_wind_from_the_observation(policy_cls):
+@pytest.mark.parametrize(("plant", "least"), [("ideal", 0.9), ("realistic", 0.8)])
+def test_policies_land_in_steady_wind_from_the_observation(policy_cls, plant, least):
     # Steady wind of random speed (0-4 m/s) and direction, the default start dispersion
-    # (position, heading, airspeed, attitude), no turbulence.
-    assert success_rate(policy_cls, 30, turbulence="none") >= 0.9
+    # (position, heading, airspeed, attitude), no turbulence. On the realistic plant the
+    # slower touchdown speed leaves less time to take out the capture's cross-track error:
+    # PID 28/30 and LQR 25/30 land on these seeds (off_strip), 30/30 and 29/30 on the ideal.
+    assert success_rate(policy_cls, 30, turbulence="none", plant=plant) >= least
 
 
 @pytest.mark.xfail(

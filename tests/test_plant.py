@@ -1,0 +1,119 @@
+"""The plant keywords of ZagiLanding-v0 (docs/plant.md): presets, overrides, bad values,
+determinism with everything on, and the autopilots' calm-air landings on the realistic plant."""
+
+import math
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import zagi
+from zagi import _core
+from zagi.env import ZagiLandingEnv, make_task_config
+from zagi.rollout import run_episodes
+from zagi.policies import make_policy
+from zagi.vector import ZagiLandingVectorEnv
+
+EVERYTHING = dict(plant="realistic", sensors="typical", action_delay=2, turbulence="light")
+
+
+def test_the_realistic_plant_is_the_default_and_each_item_overrides_its_preset():
+    assert zagi.env.DEFAULTS["plant"] == "realistic"
+    real = make_task_config().to_dict()
+    assert real["actuators"] == {"natural_frequency": 100.0, "damping": 1.71,
+                                 "rate_limit": pytest.approx(math.radians(200.0)), "throttle_time_constant": 0.2}
+    assert (real["rotational_gusts"], real["deflection_drag"], real["sensors"], real["action_delay"]) == (
+        True, "absolute", "ideal", 0)
+    # The deflection drag is the airframe's too: one keyword decides it.
+    assert real["airframe"].to_dict()["deflection_drag"] == "absolute"
+    ideal = make_task_config(plant="ideal").to_dict()
+    assert {k: ideal[k] for k in _core.PLANT_PRESETS["ideal"]} == _core.PLANT_PRESETS["ideal"]
+    mixed = make_task_config(plant="ideal", actuators={"rate_limit": 2.0}, sensors="typical", action_delay=3).to_dict()
+    assert mixed["actuators"]["rate_limit"] == 2.0 and mixed["actuators"]["damping"] == 1.71
+    assert (mixed["rotational_gusts"], mixed["deflection_drag"], mixed["sensors"], mixed["action_delay"]) == (
+        False, "linear", "typical", 3)
+    # The settings round-trip (pickling rebuilds the config from them).
+    config = make_task_config(**{k: v for k, v in EVERYTHING.items()})
+    assert pickle.loads(pickle.dumps(config)) == config
+    assert _core.LandingTaskConfig(**config.to_dict()) == config
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"plant": "real"}, "plant"),
+        ({"plant": None}, "plant"),
+        ({"actuators": "yes"}, "actuators"),
+        ({"actuators": {"rate_limit": -1.0}}, "actuators.rate_limit"),
+        ({"actuators": {"damping": "high"}}, "actuators.damping"),
+        ({"actuators": {"speed": 1.0}}, "actuators.speed"),
+        ({"actuators": {"natural_frequency": math.nan}}, "actuators.natural_frequency"),
+        ({"rotational_gusts": "yes"}, "rotational_gusts"),
+        ({"deflection_drag": "quadratic"}, "deflection_drag"),
+        ({"deflection_drag": 1}, "deflection_drag"),
+        ({"sensors": "noisy"}, "sensors"),
+        ({"action_delay": -1}, "action_delay"),
+        ({"action_delay": 1.5}, "action_delay"),
+        ({"action_delay": 1000}, "action_delay"),
+    ],
+)
+def test_bad_plant_keywords_name_themselves(kwargs, field):
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        gym.make("ZagiLanding-v0", **kwargs)
+
+
+def _episode(env, seed, steps=300):
+    obs, info = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    trim = np.asarray(env.unwrapped.trim_action, dtype=np.float32)
+    observations, rewards = [obs], []
+    for _ in range(steps):
+        action = np.clip(trim + rng.normal(0.0, 0.05, 3), -1, 1).astype(np.float32)
+        obs, reward, terminated, truncated, info = env.step(action)
+        observations.append(obs)
+        rewards.append(reward)
+        if terminated or truncated:
+            break
+    return np.array(observations), np.array(rewards)
+
+
+def test_everything_on_is_deterministic_under_a_seed_single_and_vector():
+    env = gym.make("ZagiLanding-v0", **EVERYTHING)
+    a_obs, a_rew = _episode(env, 3)
+    b_obs, b_rew = _episode(env, 3)
+    assert a_obs.tobytes() == b_obs.tobytes() and a_rew.tobytes() == b_rew.tobytes()
+    c_obs, _ = _episode(env, 4)
+    assert c_obs[1:20].tobytes() != a_obs[1:20].tobytes()
+    # The native vector env flies the same episodes as the single envs.
+    venv = ZagiLandingVectorEnv(2, **EVERYTHING)
+    obs, _ = venv.reset(seed=[3, 4])
+    np.testing.assert_array_equal(obs[0], a_obs[0])
+    np.testing.assert_array_equal(obs[1], c_obs[0])
+    trim = np.asarray(env.unwrapped.trim_action, dtype=np.float32)
+    rngs = [np.random.default_rng(3), np.random.default_rng(4)]
+    for k in range(1, 50):
+        actions = np.stack([np.clip(trim + r.normal(0.0, 0.05, 3), -1, 1) for r in rngs]).astype(np.float32)
+        obs, *_ = venv.step(actions)
+        np.testing.assert_array_equal(obs[0], a_obs[k])
+        np.testing.assert_array_equal(obs[1], c_obs[k])
+
+
+def test_typical_sensors_feed_the_observation_and_the_truth_judges():
+    env = ZagiLandingEnv(sensors="typical", turbulence="none", wind_speed=0.0)
+    obs, _ = env.reset(seed=1)
+    for _ in range(50):
+        obs, *_ = env.step(np.asarray(env.trim_action, dtype=np.float32))
+    seen, truth = zagi.decode_observation(obs), env.flight()
+    assert seen["va"] != truth["va"] and abs(seen["va"] - truth["va"]) < 1.0
+    assert abs(seen["h"] - truth["h"]) < 2.0 and abs(seen["x"] - truth["x"]) < 2.0
+
+
+@pytest.mark.parametrize("policy", ["pid", "lqr"])
+def test_the_autopilots_land_in_calm_air_on_the_realistic_plant(policy):
+    # The plant issue's target: >= 98 % in calm air with a 0-6 m/s crosswind (50 seeds).
+    kwargs = dict(turbulence="none", wind_speed=(0.0, 6.0), wind_direction=math.pi / 2)
+    episodes = run_episodes(make_policy(policy, kwargs), list(range(50)), kwargs)
+    assert episodes.success_rate >= 0.98, dict(zip(*np.unique(episodes.end["reason"], return_counts=True)))
+    # Slow, soft and on the centreline is possible: good landings (1.25 V_s aimed at).
+    assert episodes.good_rate > 0.5
