@@ -604,9 +604,17 @@ fn run_scenario<'py>(
         // The landing's plant; the thesis' other scenarios fly the thesis' plant only.
         if plant.is_some() || sensors.is_some() {
             if config.scenario != scenario::ScenarioKind::Landing {
-                return Err(Error::invalid("plant", "only the landing scenario flies another plant than the thesis'").into());
+                return Err(Error::invalid(
+                    "plant",
+                    "only the landing scenario flies another plant than the thesis'",
+                )
+                .into());
             }
-            let mut items = plant.map(str::parse::<Plant>).transpose()?.unwrap_or(Plant::Realistic).config();
+            let mut items = plant
+                .map(str::parse::<Plant>)
+                .transpose()?
+                .unwrap_or(Plant::Realistic)
+                .config();
             if let Some(s) = sensors {
                 items.sensors = s.parse()?;
             }
@@ -695,6 +703,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2};
 
+use crate::dynamics::actuators::ActuatorConfig;
+use crate::dynamics::params::DeflectionDrag;
 use crate::guidance::touchdown::Criteria;
 use crate::task::action::{self, ACTION_NAMES};
 use crate::task::batch::{AutoReset, Batch, StepBuffers};
@@ -704,8 +714,6 @@ use crate::task::observation::{self, OBSERVATION_FIELDS};
 use crate::task::outcome::{Outcome, Reason, END_FIGURES};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::task::start::WIND_FIGURES;
-use crate::dynamics::actuators::ActuatorConfig;
-use crate::dynamics::params::DeflectionDrag;
 use pyo3::types::PyBool;
 
 /// The actuator fields a dict may set (`actuators={...}`), in `ActuatorConfig` order.
@@ -729,9 +737,15 @@ fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<A
         let key: String = key
             .extract()
             .map_err(|_| Error::invalid("actuators", format!("{expected}: keys must be strings")))?;
-        let number: f64 = item
-            .extract()
-            .map_err(|_| Error::invalid(format!("actuators.{key}"), format!("must be a number, got {}", item.repr().map(|r| r.to_string()).unwrap_or_default())))?;
+        let number: f64 = item.extract().map_err(|_| {
+            Error::invalid(
+                format!("actuators.{key}"),
+                format!(
+                    "must be a number, got {}",
+                    item.repr().map(|r| r.to_string()).unwrap_or_default()
+                ),
+            )
+        })?;
         match key.as_str() {
             "natural_frequency" => config.natural_frequency = number,
             "damping" => config.damping = number,
@@ -891,7 +905,13 @@ fn task_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     dict.set_item("substeps", py.None())?;
     dict.set_item("airframe", py.None())?;
     dict.set_item("plant", Plant::Realistic.name())?;
-    for item in ["actuators", "rotational_gusts", "deflection_drag", "sensors", "action_delay"] {
+    for item in [
+        "actuators",
+        "rotational_gusts",
+        "deflection_drag",
+        "sensors",
+        "action_delay",
+    ] {
         dict.set_item(item, py.None())?;
     }
     Ok(dict)
@@ -1183,7 +1203,10 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ACTION_NAMES", pyo3::types::PyTuple::new(m.py(), ACTION_NAMES)?)?;
     m.add("MAX_EPISODE_STEPS", MAX_EPISODE_STEPS)?;
     m.add("TASK_DEFAULTS", task_defaults(m.py())?)?;
-    m.add("PLANTS", pyo3::types::PyTuple::new(m.py(), Plant::ALL.map(|p| p.name()))?)?;
+    m.add(
+        "PLANTS",
+        pyo3::types::PyTuple::new(m.py(), Plant::ALL.map(|p| p.name()))?,
+    )?;
     m.add(
         "SENSOR_SUITES",
         pyo3::types::PyTuple::new(m.py(), SensorSuite::ALL.map(|s| s.name()))?,

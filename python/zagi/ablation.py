@@ -74,7 +74,7 @@ class _Signature:
 def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], ppo: Any) -> dict[str, Any]:
     env_kwargs = dict(kwargs)
     pilot = ppo if policy == "ppo" else make_policy(policy, env_kwargs)
-    limit = _core.Airframe().to_dict()["elevon_limit"]
+    limit = float(_core.Airframe().to_dict()["elevon_limit"])
     signature = _Signature(len(seeds), limit, 1.0 / _core.TASK_DEFAULTS["control_rate"])
     e = run_episodes(pilot, seeds, env_kwargs, on_step=signature)
     n = len(seeds)

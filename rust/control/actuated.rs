@@ -65,7 +65,11 @@ impl InputDynamics {
 
 /// (A, B) with each input column j behind `inputs[j]` (see the module docs): the airframe's
 /// states first, then each input's states in input order; the new inputs are the commands.
-pub fn with_input_dynamics(a: &DMatrix<f64>, b: &DMatrix<f64>, inputs: &[InputDynamics]) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn with_input_dynamics(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    inputs: &[InputDynamics],
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let (n, m) = (a.nrows(), b.ncols());
     assert_eq!(inputs.len(), m, "one input dynamics per column of B");
     let extra: usize = inputs.iter().map(InputDynamics::states).sum();
@@ -102,7 +106,12 @@ pub fn with_input_dynamics(a: &DMatrix<f64>, b: &DMatrix<f64>, inputs: &[InputDy
 /// The closed loop of a state feedback u_c = −K x designed on the airframe's states alone
 /// (K has `a.nrows()` columns), flown through the input dynamics: the actuator states are
 /// not fed back.
-pub fn closed_loop_through(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>, inputs: &[InputDynamics]) -> DMatrix<f64> {
+pub fn closed_loop_through(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    inputs: &[InputDynamics],
+) -> DMatrix<f64> {
     let (aa, bb) = with_input_dynamics(a, b, inputs);
     let mut kk = DMatrix::zeros(k.nrows(), aa.ncols());
     kk.view_mut((0, 0), (k.nrows(), k.ncols())).copy_from(k);
@@ -159,7 +168,11 @@ mod tests {
         let b = DMatrix::from_row_slice(2, 2, &[0.0, 0.3, 1.0, 0.0]);
         let (aa, bb) = with_input_dynamics(&a, &b, &[InputDynamics::Instant, InputDynamics::Instant]);
         assert_eq!((aa.clone(), bb.clone()), (a.clone(), b.clone()));
-        let (aa, _) = with_input_dynamics(&a, &b, &[InputDynamics::Instant, InputDynamics::Lag { time_constant: 0.2 }]);
+        let (aa, _) = with_input_dynamics(
+            &a,
+            &b,
+            &[InputDynamics::Instant, InputDynamics::Lag { time_constant: 0.2 }],
+        );
         assert!(eigenvalues(&aa).iter().any(|e| (e.0 + 5.0).abs() < 1e-9 && e.1 == 0.0));
     }
 

@@ -75,7 +75,10 @@ impl ActuatorConfig {
         if self.natural_frequency > 1000.0 {
             return Err(Error::invalid(
                 "actuators.natural_frequency",
-                format!("at most 1000 rad/s (a servo, not an ideal surface), got {}", self.natural_frequency),
+                format!(
+                    "at most 1000 rad/s (a servo, not an ideal surface), got {}",
+                    self.natural_frequency
+                ),
             ));
         }
         Ok(())
@@ -429,14 +432,41 @@ mod tests {
     #[test]
     fn bad_parameters_name_the_field() {
         for (field, config) in [
-            ("actuators.natural_frequency", ActuatorConfig { natural_frequency: 0.0, ..ActuatorConfig::pyfly() }),
-            ("actuators.damping", ActuatorConfig { damping: f64::NAN, ..ActuatorConfig::pyfly() }),
-            ("actuators.rate_limit", ActuatorConfig { rate_limit: -1.0, ..ActuatorConfig::pyfly() }),
+            (
+                "actuators.natural_frequency",
+                ActuatorConfig {
+                    natural_frequency: 0.0,
+                    ..ActuatorConfig::pyfly()
+                },
+            ),
+            (
+                "actuators.damping",
+                ActuatorConfig {
+                    damping: f64::NAN,
+                    ..ActuatorConfig::pyfly()
+                },
+            ),
+            (
+                "actuators.rate_limit",
+                ActuatorConfig {
+                    rate_limit: -1.0,
+                    ..ActuatorConfig::pyfly()
+                },
+            ),
             (
                 "actuators.throttle_time_constant",
-                ActuatorConfig { throttle_time_constant: 0.0, ..ActuatorConfig::pyfly() },
+                ActuatorConfig {
+                    throttle_time_constant: 0.0,
+                    ..ActuatorConfig::pyfly()
+                },
             ),
-            ("actuators.natural_frequency", ActuatorConfig { natural_frequency: 5000.0, ..ActuatorConfig::pyfly() }),
+            (
+                "actuators.natural_frequency",
+                ActuatorConfig {
+                    natural_frequency: 5000.0,
+                    ..ActuatorConfig::pyfly()
+                },
+            ),
         ] {
             match Actuators::new(config, LIMIT) {
                 Err(Error::InvalidInput { field: f, .. }) => assert_eq!(f, field),

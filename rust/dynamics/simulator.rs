@@ -172,7 +172,9 @@ impl<M: Model> Simulator<M> {
     /// The controls the air sees now: the surfaces' positions and the delivered throttle
     /// with actuators, otherwise `None` (the commanded controls act at once).
     pub fn delivered_controls(&self) -> Option<M::Controls> {
-        self.actuated.as_ref().map(|a| (a.from_channels)(&a.actuators.channels()))
+        self.actuated
+            .as_ref()
+            .map(|a| (a.from_channels)(&a.actuators.channels()))
     }
 
     /// The current state.
@@ -774,7 +776,12 @@ mod tests {
         servo.step(&step).unwrap();
         let moved = held.delta_e - servo.delivered_controls().unwrap().delta_e;
         assert!((0.0..0.05).contains(&moved), "delivered {moved} of 0.1 rad");
-        assert!(servo.state().q < instant.state().q, "{} vs {}", servo.state().q, instant.state().q);
+        assert!(
+            servo.state().q < instant.state().q,
+            "{} vs {}",
+            servo.state().q,
+            instant.state().q
+        );
         assert!(servo.actuators().unwrap().state().right_rate < 0.0);
     }
 

@@ -158,7 +158,10 @@ impl LandingConfig {
             if slowed_height < self.flare_height {
                 return Err(Error::invalid(
                     "landing.slowed_height",
-                    format!("must not lie below the flare height {} m, got {slowed_height}", self.flare_height),
+                    format!(
+                        "must not lie below the flare height {} m, got {slowed_height}",
+                        self.flare_height
+                    ),
                 ));
             }
             if pre_flare_height <= slowed_height {
@@ -170,7 +173,10 @@ impl LandingConfig {
             if touchdown_speed > self.approach_speed {
                 return Err(Error::invalid(
                     "landing.touchdown_speed",
-                    format!("must not exceed the approach speed {} m/s, got {touchdown_speed}", self.approach_speed),
+                    format!(
+                        "must not exceed the approach speed {} m/s, got {touchdown_speed}",
+                        self.approach_speed
+                    ),
                 ));
             }
         }

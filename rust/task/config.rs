@@ -8,15 +8,15 @@
 //! chosen so that the nominal flare from 2 m lands 5 m past the aim point.
 
 use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
+use crate::dynamics::actuators::ActuatorConfig;
+use crate::dynamics::aero::stall_speed;
 use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::params::Airframe;
+use crate::dynamics::params::DeflectionDrag;
 use crate::dynamics::wind::{GustModel, Turbulence};
 use crate::error::{require_finite, require_positive, Error, Result};
-use crate::dynamics::aero::stall_speed;
 use crate::guidance::landing::{FlareThrottle, LandingConfig};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
-use crate::dynamics::actuators::ActuatorConfig;
-use crate::dynamics::params::DeflectionDrag;
 
 /// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
 /// The time limit is not the task's: the registry's `max_episode_steps` truncates.

@@ -20,8 +20,8 @@ use crate::analysis::trim::SixDofTrim;
 use crate::control::flight::Runway;
 use crate::control::navigation::Navigator;
 use crate::control::Flight;
-use crate::dynamics::sensors::{SensorConfig, Sensors};
 use crate::dynamics::models::six_dof::{Controls, SixDof, State};
+use crate::dynamics::sensors::{SensorConfig, Sensors};
 use crate::dynamics::simulator::Simulator;
 use crate::error::{Error, Result};
 use crate::guidance::touchdown::{self, Criteria, Touchdown};
@@ -317,14 +317,14 @@ impl LandingTask {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::integrate::StateVector;
     use crate::dynamics::params::Airframe;
     use crate::dynamics::wind::Turbulence;
     use crate::math::wrap_angle;
     use crate::task::action::controls_to_action;
-    use crate::dynamics::integrate::StateVector;
     use crate::task::config::{default_substeps, steepest_glide_slope};
-    use crate::task::plant::{PlantConfig, SensorSuite};
     use crate::task::observation::{decode_observation, Observed, OBSERVATION_FIELDS, OBSERVATION_SIZE};
+    use crate::task::plant::{PlantConfig, SensorSuite};
     use approx::assert_relative_eq;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -678,10 +678,20 @@ mod tests {
             .collect();
         for k in 0..actions.len() {
             late.step(&actions[k], &mut o1).unwrap();
-            plain.step(if k < 3 { &trim_action } else { &actions[k - 3] }, &mut o2).unwrap();
-            assert_eq!(late.state().unwrap().to_vec(), plain.state().unwrap().to_vec(), "step {k}");
+            plain
+                .step(if k < 3 { &trim_action } else { &actions[k - 3] }, &mut o2)
+                .unwrap();
+            assert_eq!(
+                late.state().unwrap().to_vec(),
+                plain.state().unwrap().to_vec(),
+                "step {k}"
+            );
         }
-        assert_eq!(late.last_action(), &clip_action(actions.last().unwrap()), "the observation shows what was sent");
+        assert_eq!(
+            late.last_action(),
+            &clip_action(actions.last().unwrap()),
+            "the observation shows what was sent"
+        );
     }
 
     /// With typical sensors the observation is the onboard estimate: close to the truth,
@@ -705,7 +715,10 @@ mod tests {
                 t.step(&trim_action, &mut obs).unwrap();
                 let (seen, truth) = (*t.observed(), *t.flight());
                 assert!(seen.x != truth.x && seen.va != truth.va && seen.beta != truth.beta);
-                assert!((seen.x - truth.x).abs() < 2.0 && (seen.h - truth.h).abs() < 3.0, "{seen:?} {truth:?}");
+                assert!(
+                    (seen.x - truth.x).abs() < 2.0 && (seen.h - truth.h).abs() < 3.0,
+                    "{seen:?} {truth:?}"
+                );
                 assert!((seen.va - truth.va).abs() < 1.0 && (seen.phi - truth.phi).abs() < 0.05);
                 observations.push(obs.to_vec());
             }

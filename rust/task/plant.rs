@@ -70,7 +70,10 @@ impl FromStr for Plant {
         Plant::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| {
             Error::invalid(
                 "plant",
-                format!("unknown plant '{s}'; expected one of {}", Plant::ALL.map(|p| p.name()).join(", ")),
+                format!(
+                    "unknown plant '{s}'; expected one of {}",
+                    Plant::ALL.map(|p| p.name()).join(", ")
+                ),
             )
         })
     }
@@ -138,7 +141,10 @@ impl PlantConfig {
         if self.action_delay > MAX_ACTION_DELAY {
             return Err(Error::invalid(
                 "action_delay",
-                format!("must lie in [0, {MAX_ACTION_DELAY}] control steps, got {}", self.action_delay),
+                format!(
+                    "must lie in [0, {MAX_ACTION_DELAY}] control steps, got {}",
+                    self.action_delay
+                ),
             ));
         }
         Ok(())

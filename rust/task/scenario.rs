@@ -44,11 +44,11 @@ use crate::guidance::landing::LandingConfig;
 use crate::guidance::path::{Orbit, StraightLine};
 use crate::guidance::touchdown::{self, FailReason, Touchdown};
 use crate::math::wrap_angle;
-use crate::task::plant::{Plant, PlantConfig};
 use crate::task::action::{action_to_controls, clip_action};
 use crate::task::config::{default_substeps, TaskConfig};
 use crate::task::episode::LandingTask;
 use crate::task::observation::OBSERVATION_SIZE;
+use crate::task::plant::{Plant, PlantConfig};
 use crate::task::policy::ReferencePolicy;
 
 /// The four simulations.
@@ -718,7 +718,13 @@ fn run_landing(config: &ScenarioConfig) -> Result<ScenarioRun> {
     let task_config = landing_task(config);
     let mut task = LandingTask::new(task_config.clone())?;
     let mut policy = match config.plant {
-        None => ReferencePolicy::with_designs(config.controller, &task_config, config.landing, &config.pid, &config.lqr)?,
+        None => ReferencePolicy::with_designs(
+            config.controller,
+            &task_config,
+            config.landing,
+            &config.pid,
+            &config.lqr,
+        )?,
         Some(_) => ReferencePolicy::new(config.controller, &task_config)?,
     };
     let model = SixDof::new(task_config.airframe.clone());
