@@ -17,7 +17,7 @@ LAYERS = [
     {"vector", "policies"},
     {"__init__", "rollout"},
     {"plots", "distributed"},
-    {"simulate", "evaluate", "train", "demo", "sweep"},
+    {"simulate", "evaluate", "ablation", "train", "demo", "sweep"},
     {"cli"},
 ]
 
