@@ -236,7 +236,7 @@ def test_a_turbulence_mix_trains_on_equal_shares_seeded_as_one_batch():
     venv.seed(5)
     obs = venv.reset()
     for part, (level, offset) in zip(venv.parts, [("none", 0), ("light", 2)]):
-        alone = sb3_vec_env(2, turbulence=level, start_distance=150.0)
+        alone = sb3_vec_env(2, turbulence=level, start_distance=150.0, plant="ideal")
         alone.seed(5 + offset)
         np.testing.assert_array_equal(obs[offset : offset + 2], alone.reset())
     obs, rewards, dones, infos = venv.step(np.zeros((4, 3), dtype=np.float32))
