@@ -396,6 +396,33 @@ mod tests {
         }
     }
 
+    /// A ramp command (held over each 10 ms step) is followed with the second-order
+    /// system's velocity lag 2ζ/ω0 = 34.2 ms plus the hold's half step; a ramp faster than
+    /// the rate limit is followed at exactly the limit.
+    #[test]
+    fn ramps_lag_by_two_zeta_over_omega_and_fast_ramps_ride_the_rate_limit() {
+        let dt = 0.01;
+        let lag = 2.0 * 1.71 / 100.0 + 0.5 * dt;
+        let mut a = servo();
+        let slope = 0.5; // rad/s, well below 3.49
+        let mut before = 0.0;
+        for k in 0..40 {
+            before = a.state().right;
+            a.advance(&[slope * k as f64 * dt, 0.0, 0.0], dt);
+        }
+        // The command of the last step was issued at t = 0.39 s; the surface is at 0.40 s.
+        let t = 40.0 * dt;
+        assert_relative_eq!(a.state().right, slope * (t - lag), epsilon = 2e-4);
+        // Over a step the surface moves as fast as the ramp.
+        assert_relative_eq!((a.state().right - before) / dt, slope, epsilon = 1e-3);
+        let mut fast = servo();
+        let slope = 10.0; // rad/s, past the limit
+        for k in 0..4 {
+            fast.advance(&[slope * k as f64 * dt, 0.0, 0.0], dt);
+        }
+        assert_eq!(fast.state().right_rate, ActuatorConfig::pyfly().rate_limit);
+    }
+
     #[test]
     fn a_surface_on_its_stop_stays_there_under_an_outward_command() {
         let mut a = servo();
