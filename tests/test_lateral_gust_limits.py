@@ -17,6 +17,9 @@ approach (13 m/s, 4 deg descent):
    derivative a few times the critical one the same design holds the centreline to
    decimetres.
 
+3. On the realistic plant (the |delta_e| drag's trim, the aileron behind its servo, the
+   rotational gusts p_g and r_g) the same bound falls from P = 0.30 to 0.12.
+
 This bounds the design family of the reference autopilots (linear lateral laws on the
 decoupled lateral model, aileron only), not the airframe: the learned PPO policy, which
 is nonlinear and uses all three controls together, holds the centreline to about half a
@@ -33,8 +36,8 @@ import zagi
 BOOK_C_N_BETA = -0.0004
 
 
-def lateral_model(c_n_beta: float):
-    airframe = zagi.Airframe(c_n_beta=c_n_beta)
+def lateral_model(c_n_beta: float, deflection_drag: str = "linear"):
+    airframe = zagi.Airframe(c_n_beta=c_n_beta, deflection_drag=deflection_drag)
     trim = zagi.trim(13.0, gamma=math.radians(-4.0), airframe=airframe)
     lateral = zagi.linearize(trim).lateral()
     assert lateral.state_names == ["v", "p", "r", "phi", "psi"]
@@ -69,28 +72,60 @@ def test_the_critical_weathercock_derivative_decides_roll_held_stability():
     assert roll_held_eigenvalues(1.25 * critical).real.max() < 0.0
 
 
-def full_information_bound(c_n_beta: float) -> dict[str, float]:
+def full_information_bound(c_n_beta: float, realistic: bool = False) -> dict[str, float]:
     """The best Gaussian estimate of P(|y| <= 2 m and |phi| <= 10 deg) over a grid of
-    Bryson weights, for LQR with the side gust as a known state, and its RMS figures."""
-    airframe, trim, a, b = lateral_model(c_n_beta)
+    Bryson weights, for LQR with the side gust as a known state, and its RMS figures.
+
+    ``realistic``: the realistic plant (docs/plant.md): the |delta_e| drag's trim, the aileron
+    behind the elevon servo (omega0 100 rad/s, zeta 1.71; its two states known to the law)
+    and the rotational gusts p_g (an Ornstein-Uhlenbeck state, T_p = 4b/(pi V)) and
+    r_g = (v_g - z)/(V T_r), z the side gust lagged by T_r = 3b/(pi V), entering the
+    aerodynamic terms only (the rigid-body kinematics keep the body rates)."""
+    airframe, trim, a, b = lateral_model(c_n_beta, "absolute" if realistic else "linear")
     gust = zagi.dryden_parameters("light", 10.0)
     sigma, length, va = gust["sigma_v"], gust["l_v"], 13.0
     u, w = trim.state["u"], trim.state["w"]
-    # States (v, p, r, phi, psi, y, v_gust); the gust enters the aerodynamic terms as -v_gust.
-    aa = np.zeros((7, 7))
+    span = airframe.to_dict()["span"]
+    # States (v, p, r, phi, psi, y, v_gust[, p_g, z, delta_a, delta_a_dot]); the gusts enter
+    # the aerodynamic terms as -v_gust, -p_g, -r_g.
+    n = 11 if realistic else 7
+    aa = np.zeros((n, n))
     aa[:5, :5] = a
     aa[:3, 6] = -a[:3, 0]
     aa[5, 0], aa[5, 3], aa[5, 4] = 1.0, -w, u  # y-dot = v - w phi + u psi (small angles)
     aa[6, 6] = -va / length
-    bb = np.zeros((7, 1))
-    bb[:5] = b
-    g = np.zeros((7, 1))
+    g = np.zeros((n, 2))
     g[6, 0] = sigma * math.sqrt(2.0 * va / length)
+    bb = np.zeros((n, 1))
+    if realistic:
+        # The aerodynamic part of the p and r columns: v-dot = p w - r u + Y/m + ...
+        aero_p = a[:3, 1] - np.array([w, 0.0, 0.0])
+        aero_r = a[:3, 2] - np.array([-u, 0.0, 0.0])
+        t_p, t_r = 4.0 * span / (math.pi * va), 3.0 * span / (math.pi * va)
+        sigma_p = gust["sigma_w"] * math.pi * math.sqrt(0.1 / span) * (math.pi / (4 * span)) ** (1 / 6) / gust["l_w"] ** (1 / 3)
+        aa[:3, 7] = -aero_p
+        aa[7, 7] = -1.0 / t_p
+        g[7, 1] = sigma_p * math.sqrt(2.0 / t_p)
+        # r_g = (v_gust - z) / (V T_r), z-dot = (v_gust - z) / T_r.
+        aa[:3, 6] += -aero_r / (va * t_r)
+        aa[:3, 8] = aero_r / (va * t_r)
+        aa[8, 6], aa[8, 8] = 1.0 / t_r, -1.0 / t_r
+        # The aileron behind its servo: delta_a is a state, its command the input.
+        omega, zeta = 100.0, 1.71
+        aa[:5, 9] = b[:, 0]
+        aa[9, 10] = 1.0
+        aa[10, 9], aa[10, 10] = -omega**2, -2 * zeta * omega
+        bb[10, 0] = omega**2
+    else:
+        bb[:5] = b
     best = {"probability": 0.0}
     for y_max in (0.1, 0.3, 1.0, 3.0):
         for phi_max in (3.0, 5.0, 10.0, 15.0, 30.0):
             for da_max in (0.05, 0.15, 0.25):
-                q = np.diag([0, 0, 0, 1 / math.radians(phi_max) ** 2, 0, 1 / y_max**2, 0])
+                q = np.zeros((n, n))
+                q[3, 3], q[5, 5] = 1 / math.radians(phi_max) ** 2, 1 / y_max**2
+                if realistic:
+                    q[9, 9] = 1e-6  # the servo states: observable, weightless
                 r = np.array([[1 / da_max**2]])
                 p = sl.solve_continuous_are(aa, bb, q, r)
                 k = np.linalg.solve(r, bb.T @ p)
@@ -114,3 +149,15 @@ def test_a_weathercock_derivative_above_the_critical_one_holds_the_centreline():
     stable = full_information_bound(4.0 * critical_c_n_beta())
     assert stable["probability"] > 0.95, stable
     assert stable["rms_y"] < 1.0, stable
+
+
+def test_the_realistic_plant_lowers_the_bound():
+    # Servo lag and the rotational gusts (sigma_p about 0.27 rad/s at 10 m) leave a linear
+    # aileron law with full information less than on the ideal plant: P about 0.12 (RMS
+    # cross-track 8.0 m, roll 12.2 deg) against 0.30 (3.9 m, 8.8 deg). That is the bound the
+    # reference autopilots' light-turbulence results (0-1 % on the realistic plant) are
+    # measured against; it counts the lateral criteria only.
+    ideal = full_information_bound(BOOK_C_N_BETA)
+    realistic = full_information_bound(BOOK_C_N_BETA, realistic=True)
+    assert realistic["probability"] < ideal["probability"], (ideal, realistic)
+    assert realistic["probability"] < 0.5, realistic
