@@ -52,6 +52,18 @@ impl Error {
     }
 }
 
+/// The one of `all` whose `name` is `s` (exactly); otherwise an error naming `field` and
+/// listing the names: the `FromStr` of the crate's name-listed enums.
+pub fn by_name<T: Copy>(field: &str, s: &str, all: &[T], name: impl Fn(&T) -> &'static str) -> Result<T> {
+    all.iter().copied().find(|t| name(t) == s).ok_or_else(|| {
+        let names: Vec<&str> = all.iter().map(&name).collect();
+        Error::invalid(
+            field,
+            format!("unknown {field} '{s}'; expected one of {}", names.join(", ")),
+        )
+    })
+}
+
 /// Checks that `value` is finite, naming `field` otherwise.
 pub fn require_finite(field: &str, value: f64) -> Result<f64> {
     if value.is_finite() {

@@ -610,15 +610,13 @@ fn run_scenario<'py>(
                 )
                 .into());
             }
-            let mut items = plant
-                .map(str::parse::<Plant>)
-                .transpose()?
-                .unwrap_or(Plant::Realistic)
-                .config();
+            let kind = plant.map(str::parse::<Plant>).transpose()?.unwrap_or(Plant::Realistic);
+            let mut items = kind.config();
             if let Some(s) = sensors {
                 items.sensors = s.parse()?;
             }
             config.plant = Some(items);
+            config.airframe.deflection_drag = kind.deflection_drag();
         }
         let run = py.detach(|| scenario::run(&config))?;
         let values: Vec<f64> = run.samples.iter().flat_map(|s| s.values()).collect();
@@ -716,11 +714,8 @@ use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::task::start::WIND_FIGURES;
 use pyo3::types::PyBool;
 
-/// The actuator fields a dict may set (`actuators={...}`), in `ActuatorConfig` order.
-const ACTUATOR_FIELDS: [&str; 4] = ["natural_frequency", "damping", "rate_limit", "throttle_time_constant"];
-
 /// `actuators=`: None (the plant's), False (instant), True (PyFly's servos) or a dict of
-/// `ACTUATOR_FIELDS` over PyFly's values.
+/// `ActuatorConfig::NAMES` over PyFly's values.
 fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<ActuatorConfig>>> {
     let Some(value) = value.filter(|v| !v.is_none()) else {
         return Ok(None);
@@ -728,7 +723,10 @@ fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<A
     if let Ok(flag) = value.cast::<PyBool>() {
         return Ok(Some(flag.is_true().then(ActuatorConfig::pyfly)));
     }
-    let expected = format!("expected None, True, False or a dict of {}", ACTUATOR_FIELDS.join(", "));
+    let expected = format!(
+        "expected None, True, False or a dict of {}",
+        ActuatorConfig::NAMES.join(", ")
+    );
     let Ok(dict) = value.cast::<PyDict>() else {
         return Err(Error::invalid("actuators", format!("{expected}, got {}", value.repr()?)).into());
     };
@@ -746,19 +744,7 @@ fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<A
                 ),
             )
         })?;
-        match key.as_str() {
-            "natural_frequency" => config.natural_frequency = number,
-            "damping" => config.damping = number,
-            "rate_limit" => config.rate_limit = number,
-            "throttle_time_constant" => config.throttle_time_constant = number,
-            _ => {
-                return Err(Error::invalid(
-                    format!("actuators.{key}"),
-                    format!("unknown field; expected {}", ACTUATOR_FIELDS.join(", ")),
-                )
-                .into())
-            }
-        }
+        config.set(&key, number)?;
     }
     Ok(Some(Some(config)))
 }
@@ -766,23 +752,20 @@ fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<A
 fn actuators_value<'py>(py: Python<'py>, actuators: &Option<ActuatorConfig>) -> PyResult<Bound<'py, PyAny>> {
     Ok(match actuators {
         None => PyBool::new(py, false).to_owned().into_any(),
-        Some(a) => to_dict(
-            py,
-            &[
-                ("natural_frequency", a.natural_frequency),
-                ("damping", a.damping),
-                ("rate_limit", a.rate_limit),
-                ("throttle_time_constant", a.throttle_time_constant),
-            ],
-        )?
-        .into_any(),
+        Some(a) => to_dict(py, &a.values())?.into_any(),
     })
 }
 
-fn plant_dict<'py>(py: Python<'py>, plant: &PlantConfig, dict: &Bound<'py, PyDict>) -> PyResult<()> {
+/// The plant keywords of `plant` with the airframe's `deflection_drag`.
+fn plant_dict<'py>(
+    py: Python<'py>,
+    plant: &PlantConfig,
+    deflection_drag: DeflectionDrag,
+    dict: &Bound<'py, PyDict>,
+) -> PyResult<()> {
     dict.set_item("actuators", actuators_value(py, &plant.actuators)?)?;
     dict.set_item("rotational_gusts", plant.rotational_gusts)?;
-    dict.set_item("deflection_drag", plant.deflection_drag.name())?;
+    dict.set_item("deflection_drag", deflection_drag.name())?;
     dict.set_item("sensors", plant.sensors.name())?;
     dict.set_item("action_delay", plant.action_delay)?;
     Ok(())
@@ -887,7 +870,7 @@ fn task_config_dict<'py>(py: Python<'py>, c: &TaskConfig) -> PyResult<Bound<'py,
     dict.set_item("wind_speed", c.wind_speed)?;
     dict.set_item("wind_direction", c.wind_direction)?;
     dict.set_item("substeps", c.substeps)?;
-    plant_dict(py, &c.plant, &dict)?;
+    plant_dict(py, &c.plant, c.airframe.deflection_drag, &dict)?;
     dict.set_item(
         "airframe",
         PyAirframe {
@@ -1214,7 +1197,7 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let presets = PyDict::new(m.py());
     for p in Plant::ALL {
         let items = PyDict::new(m.py());
-        plant_dict(m.py(), &p.config(), &items)?;
+        plant_dict(m.py(), &p.config(), p.deflection_drag(), &items)?;
         presets.set_item(p.name(), items)?;
     }
     m.add("PLANT_PRESETS", presets)?;

@@ -51,7 +51,7 @@ POLICIES = ("pid", "lqr", "ppo")
 class _Signature:
     """Commanded elevon rates and p·q of n episodes, step by step (``run_episodes``' on_step)."""
 
-    def __init__(self, n: int, airframe_limit: float, dt: float) -> None:
+    def __init__(self, airframe_limit: float, dt: float) -> None:
         self.previous: npt.NDArray[np.float64] | None = None
         self.rates: list[npt.NDArray[np.float64]] = []
         self.pq: list[npt.NDArray[np.float64]] = []
@@ -72,11 +72,10 @@ class _Signature:
 
 
 def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], ppo: Any) -> dict[str, Any]:
-    env_kwargs = dict(kwargs)
-    pilot = ppo if policy == "ppo" else make_policy(policy, env_kwargs)
+    pilot = ppo if policy == "ppo" else make_policy(policy, kwargs)
     limit = float(_core.Airframe().to_dict()["elevon_limit"])
-    signature = _Signature(len(seeds), limit, 1.0 / _core.TASK_DEFAULTS["control_rate"])
-    e = run_episodes(pilot, seeds, env_kwargs, on_step=signature)
+    signature = _Signature(limit, 1.0 / _core.TASK_DEFAULTS["control_rate"])
+    e = run_episodes(pilot, seeds, kwargs, on_step=signature)
     n = len(seeds)
     reasons = Counter(str(r) for r in e.end["reason"])
     landed = np.asarray(e.end["touchdown"], dtype=bool)

@@ -62,14 +62,42 @@ impl ActuatorConfig {
         }
     }
 
+    /// The field names, in [`ActuatorConfig::values`] order.
+    pub const NAMES: [&'static str; 4] = ["natural_frequency", "damping", "rate_limit", "throttle_time_constant"];
+
+    /// The fields by name.
+    pub fn values(&self) -> [(&'static str, f64); 4] {
+        let v = [
+            self.natural_frequency,
+            self.damping,
+            self.rate_limit,
+            self.throttle_time_constant,
+        ];
+        [0, 1, 2, 3].map(|i| (Self::NAMES[i], v[i]))
+    }
+
+    /// Sets the field `name` (checked by [`ActuatorConfig::validate`], not here); an
+    /// unknown name is an error naming `actuators.<name>`.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        let field = match name {
+            "natural_frequency" => &mut self.natural_frequency,
+            "damping" => &mut self.damping,
+            "rate_limit" => &mut self.rate_limit,
+            "throttle_time_constant" => &mut self.throttle_time_constant,
+            _ => {
+                return Err(Error::invalid(
+                    format!("actuators.{name}"),
+                    format!("unknown field; expected {}", Self::NAMES.join(", ")),
+                ))
+            }
+        };
+        *field = value;
+        Ok(())
+    }
+
     /// Every field finite and positive; errors name `actuators.<field>`.
     pub fn validate(&self) -> Result<()> {
-        for (name, value) in [
-            ("natural_frequency", self.natural_frequency),
-            ("damping", self.damping),
-            ("rate_limit", self.rate_limit),
-            ("throttle_time_constant", self.throttle_time_constant),
-        ] {
+        for (name, value) in self.values() {
             require_positive(&format!("actuators.{name}"), value)?;
         }
         if self.natural_frequency > 1000.0 {
@@ -158,6 +186,12 @@ impl Actuators {
         &self.state
     }
 
+    /// Puts back a state taken from [`Actuators::state`] (the simulator's undo of a step
+    /// that diverged).
+    pub(crate) fn restore(&mut self, state: ActuatorState) {
+        self.state = state;
+    }
+
     /// The delivered channels (right, left, throttle) of the current state.
     pub fn channels(&self) -> Channels {
         [self.state.right, self.state.left, self.state.throttle]
@@ -206,12 +240,17 @@ impl Actuators {
     /// Half a step: the exact linear transition where no limit is touched, otherwise RK4
     /// sub-steps with the limits.
     fn half_step(&mut self, command: &Channels, t: &Transition) {
-        if let Some(next) = self.linear_half_step(command, t) {
-            self.state = next;
-            return;
+        match self.linear_half_step(command, t) {
+            Some(next) => self.state = next,
+            None => self.limited(command, 0.5 * t.dt),
         }
-        let n = ((0.5 * t.dt / MAX_SUBSTEP) - 1e-9).ceil().max(1.0) as usize;
-        let h = 0.5 * t.dt / n as f64;
+    }
+
+    /// `duration` s with the limits in the vector field: RK4 sub-steps of at most
+    /// [`MAX_SUBSTEP`], each clamped onto the limits.
+    fn limited(&mut self, command: &Channels, duration: f64) {
+        let n = ((duration / MAX_SUBSTEP) - 1e-9).ceil().max(1.0) as usize;
+        let h = duration / n as f64;
         for _ in 0..n {
             let next = rk4_step(&self.state, h, |x| self.derivative(x, command));
             self.state = self.onto_limits(&next);
@@ -379,17 +418,8 @@ mod tests {
         let mut a = Actuators::new(config, LIMIT).unwrap();
         let mut t = 0.0;
         for _ in 0..10 {
-            // Forced through the limited path: as in `half_step` after a refused linear step.
-            let transition = a.transition_for(0.01);
-            for _ in 0..2 {
-                let n = (0.005 / MAX_SUBSTEP).ceil() as usize;
-                let h = 0.005 / n as f64;
-                for _ in 0..n {
-                    let next = rk4_step(&a.state, h, |x| a.derivative(x, &[0.2, 0.0, 0.0]));
-                    a.state = a.onto_limits(&next);
-                }
-            }
-            assert!(transition.dt == 0.01);
+            // Forced through the limited path, which `half_step` takes near a limit.
+            a.limited(&[0.2, 0.0, 0.0], 0.01);
             t += 0.01;
             let (p, _) = step_response(t);
             assert_relative_eq!(a.state().right, 0.2 * p, epsilon = 1e-3 * 0.2);

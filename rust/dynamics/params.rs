@@ -39,12 +39,7 @@ pub enum DeflectionDrag {
 impl std::str::FromStr for DeflectionDrag {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        DeflectionDrag::ALL.into_iter().find(|d| d.name() == s).ok_or_else(|| {
-            Error::invalid(
-                "deflection_drag",
-                format!("unknown form '{s}'; expected linear or absolute"),
-            )
-        })
+        crate::error::by_name("deflection_drag", s, &DeflectionDrag::ALL, DeflectionDrag::name)
     }
 }
 

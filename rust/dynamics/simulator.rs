@@ -129,28 +129,28 @@ impl<M: Model> Simulator<M> {
         }
         let air = self.air;
         let model = &self.model;
-        let (next, actuators) = match &self.actuated {
+        let (next, servos_before) = match self.actuated.as_mut() {
             None => (rk4_step(&self.state, self.dt, |x| model.derivative(x, &u, &air)), None),
             Some(a) => {
-                let mut actuators = a.actuators.clone();
-                let start = (a.from_channels)(&actuators.channels());
-                let (middle, end) = actuators.advance(&(a.to_channels)(&u), self.dt);
+                let before = *a.actuators.state();
+                let start = (a.from_channels)(&a.actuators.channels());
+                let (middle, end) = a.actuators.advance(&(a.to_channels)(&u), self.dt);
                 let stages = [&start, &(a.from_channels)(&middle), &(a.from_channels)(&end)];
                 let next = rk4_step_with_inputs(&self.state, self.dt, stages, |x, u| model.derivative(x, u, &air));
-                (next, Some(actuators))
+                (next, Some(before))
             }
         };
         let next = model.normalize(&next);
         if !next.is_finite() {
+            if let (Some(a), Some(before)) = (self.actuated.as_mut(), servos_before) {
+                a.actuators.restore(before);
+            }
             return Err(Error::Numerical(format!(
                 "the state became non-finite at t = {:.3} s (state left at its last finite value)",
                 self.time
             )));
         }
         self.state = next;
-        if let (Some(a), Some(moved)) = (self.actuated.as_mut(), actuators) {
-            a.actuators = moved;
-        }
         self.time += self.dt;
         Ok(&self.state)
     }
@@ -249,15 +249,7 @@ impl ModelKind {
 impl FromStr for ModelKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        ModelKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| {
-            Error::invalid(
-                "model",
-                format!(
-                    "unknown model '{s}'; expected one of {}",
-                    ModelKind::ALL.map(|k| k.name()).join(", ")
-                ),
-            )
-        })
+        crate::error::by_name("model", s, &ModelKind::ALL, ModelKind::name)
     }
 }
 

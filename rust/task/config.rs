@@ -65,8 +65,8 @@ pub struct TaskConfig {
     pub control_rate: f64,
     /// RK4 sub-steps per control step.
     pub substeps: usize,
-    /// Actuators, rotational gusts, deflection drag, sensors and delay
-    /// ([`crate::task::plant`]); its deflection drag is the airframe's.
+    /// Actuators, rotational gusts, sensors and delay ([`crate::task::plant`]); the
+    /// plant's deflection drag is the airframe's field.
     pub plant: PlantConfig,
 }
 
@@ -101,16 +101,16 @@ impl TaskOptions {
     pub fn build(self) -> Result<TaskConfig> {
         let d = TaskConfig::default();
         let control_rate = self.control_rate.unwrap_or(d.control_rate);
-        let preset = self.plant.unwrap_or(Plant::Realistic).config();
+        let kind = self.plant.unwrap_or(Plant::Realistic);
+        let preset = kind.config();
         let plant = PlantConfig {
             actuators: self.actuators.unwrap_or(preset.actuators),
             rotational_gusts: self.rotational_gusts.unwrap_or(preset.rotational_gusts),
-            deflection_drag: self.deflection_drag.unwrap_or(preset.deflection_drag),
             sensors: self.sensors.unwrap_or(preset.sensors),
             action_delay: self.action_delay.unwrap_or(preset.action_delay),
         };
         let mut airframe = self.airframe.unwrap_or(d.airframe);
-        airframe.deflection_drag = plant.deflection_drag;
+        airframe.deflection_drag = self.deflection_drag.unwrap_or(kind.deflection_drag());
         let config = TaskConfig {
             airframe,
             turbulence: self.turbulence.unwrap_or(d.turbulence),
@@ -149,10 +149,9 @@ impl Default for TaskConfig {
     /// Zagi's steepest steady descent at 13 m/s is about 4.8°), dispersion 1, 300 m out,
     /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant.
     fn default() -> Self {
-        let plant = PlantConfig::default();
         TaskConfig {
             airframe: Airframe {
-                deflection_drag: plant.deflection_drag,
+                deflection_drag: Plant::Realistic.deflection_drag(),
                 ..Airframe::zagi()
             },
             turbulence: Turbulence::Light,
@@ -165,7 +164,7 @@ impl Default for TaskConfig {
             start_distance: 300.0,
             control_rate: 50.0,
             substeps: 2,
-            plant,
+            plant: PlantConfig::default(),
         }
     }
 }
@@ -184,12 +183,6 @@ impl TaskConfig {
     pub fn validate(&self) -> Result<()> {
         self.airframe.validate()?;
         self.plant.validate()?;
-        if self.airframe.deflection_drag != self.plant.deflection_drag {
-            return Err(Error::invalid(
-                "deflection_drag",
-                "the airframe's deflection_drag must be the plant's (TaskOptions::build sets it)",
-            ));
-        }
         let (lo, hi) = self.wind_speed;
         require_finite("wind_speed", lo)?;
         require_finite("wind_speed", hi)?;
@@ -281,7 +274,7 @@ impl TaskConfig {
     /// linear deflection drag, true state observed).
     pub fn on_ideal_plant(mut self) -> TaskConfig {
         self.plant = Plant::Ideal.config();
-        self.airframe.deflection_drag = self.plant.deflection_drag;
+        self.airframe.deflection_drag = Plant::Ideal.deflection_drag();
         self
     }
 
@@ -309,7 +302,7 @@ impl TaskConfig {
     /// thesis' plant), bled on the airspeed loop to [`TOUCHDOWN_SPEED_RATIO`] × V_s where
     /// deflection never lowers the drag ([`crate::guidance::landing`]).
     pub fn guidance(&self) -> LandingConfig {
-        let flare_throttle = match self.plant.deflection_drag {
+        let flare_throttle = match self.airframe.deflection_drag {
             DeflectionDrag::Linear => FlareThrottle::Cut,
             DeflectionDrag::Absolute => FlareThrottle::Bleed {
                 touchdown_speed: (TOUCHDOWN_SPEED_RATIO * stall_speed(&self.airframe)).min(self.approach_speed),

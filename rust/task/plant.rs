@@ -10,14 +10,16 @@
 //! | `sensors` | ideal: the true state | ideal (`typical` adds noise, bias, GPS error) |
 //! | `action_delay` | 0 control steps | 0 control steps |
 //!
-//! `docs/plant.md` gives the figures and their sources. The deflection-drag item replaces
-//! the airframe's own `deflection_drag` field, so one keyword decides it.
+//! `docs/plant.md` gives the figures and their sources. The deflection drag is the
+//! airframe's own field ([`crate::dynamics::params::Airframe::deflection_drag`]): the
+//! preset ([`Plant::deflection_drag`]) or the `deflection_drag` keyword sets it, and it is
+//! kept there alone.
 
 use std::str::FromStr;
 
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::params::DeflectionDrag;
-use crate::error::{Error, Result};
+use crate::error::{by_name, Error, Result};
 
 /// The longest transport delay the task accepts, control steps.
 pub const MAX_ACTION_DELAY: usize = 50;
@@ -43,23 +45,29 @@ impl Plant {
         }
     }
 
-    /// The preset's items.
+    /// The preset's items, but the deflection drag ([`Plant::deflection_drag`]).
     pub fn config(&self) -> PlantConfig {
         match self {
             Plant::Ideal => PlantConfig {
                 actuators: None,
                 rotational_gusts: false,
-                deflection_drag: DeflectionDrag::Linear,
                 sensors: SensorSuite::Ideal,
                 action_delay: 0,
             },
             Plant::Realistic => PlantConfig {
                 actuators: Some(ActuatorConfig::pyfly()),
                 rotational_gusts: true,
-                deflection_drag: DeflectionDrag::Absolute,
                 sensors: SensorSuite::Ideal,
                 action_delay: 0,
             },
+        }
+    }
+
+    /// The preset's deflection-drag form, which the task's airframe takes.
+    pub fn deflection_drag(&self) -> DeflectionDrag {
+        match self {
+            Plant::Ideal => DeflectionDrag::Linear,
+            Plant::Realistic => DeflectionDrag::Absolute,
         }
     }
 }
@@ -67,15 +75,7 @@ impl Plant {
 impl FromStr for Plant {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        Plant::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| {
-            Error::invalid(
-                "plant",
-                format!(
-                    "unknown plant '{s}'; expected one of {}",
-                    Plant::ALL.map(|p| p.name()).join(", ")
-                ),
-            )
-        })
+        by_name("plant", s, &Plant::ALL, Plant::name)
     }
 }
 
@@ -105,15 +105,7 @@ impl SensorSuite {
 impl FromStr for SensorSuite {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        SensorSuite::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| {
-            Error::invalid(
-                "sensors",
-                format!(
-                    "unknown sensors '{s}'; expected one of {}",
-                    SensorSuite::ALL.map(|p| p.name()).join(", ")
-                ),
-            )
-        })
+        by_name("sensors", s, &SensorSuite::ALL, SensorSuite::name)
     }
 }
 
@@ -124,8 +116,6 @@ pub struct PlantConfig {
     pub actuators: Option<ActuatorConfig>,
     /// Whether the turbulence has rotational gusts.
     pub rotational_gusts: bool,
-    /// The form of the elevator's drag (replaces the airframe's field).
-    pub deflection_drag: DeflectionDrag,
     /// The sensors behind the observation.
     pub sensors: SensorSuite,
     /// Transport delay from action to servo command, whole control steps.
@@ -185,8 +175,8 @@ mod tests {
         assert_eq!(PlantConfig::default(), real);
         assert!(ideal.actuators.is_none() && real.actuators.is_some());
         assert!(!ideal.rotational_gusts && real.rotational_gusts);
-        assert_eq!(ideal.deflection_drag, DeflectionDrag::Linear);
-        assert_eq!(real.deflection_drag, DeflectionDrag::Absolute);
+        assert_eq!(Plant::Ideal.deflection_drag(), DeflectionDrag::Linear);
+        assert_eq!(Plant::Realistic.deflection_drag(), DeflectionDrag::Absolute);
         assert_eq!((ideal.sensors, real.sensors), (SensorSuite::Ideal, SensorSuite::Ideal));
     }
 

@@ -144,9 +144,10 @@ pub struct ScenarioConfig {
     pub pid: PidDesign,
     /// LQR design choices (also the PID autopilot's lateral law).
     pub lqr: LqrDesign,
-    /// The landing's plant: `None` flies the thesis' plant with the design choices and
-    /// guidance above; a plant flies the landing task's own reference policy for it
-    /// ([`ReferencePolicy::new`]). The other scenarios always fly the thesis' plant.
+    /// The landing's plant (its deflection drag: the airframe's): `None` flies the thesis'
+    /// plant with the design choices and guidance above; a plant flies the landing task's
+    /// own reference policy for it ([`ReferencePolicy::new`]). The other scenarios always
+    /// fly the thesis' plant.
     pub plant: Option<PlantConfig>,
 }
 
@@ -679,7 +680,7 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
 /// The landing task of a landing scenario (see the module docs).
 pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
     let control_rate = 1.0 / config.dt;
-    let task = TaskConfig {
+    TaskConfig {
         airframe: config.airframe.clone(),
         turbulence: config.turbulence,
         gust_model: GustModel::default(),
@@ -694,22 +695,9 @@ pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
         start_distance: LANDING_START,
         control_rate,
         substeps: default_substeps(control_rate),
-        // The thesis' plant, with the scenario airframe's own deflection drag.
-        plant: PlantConfig {
-            deflection_drag: config.airframe.deflection_drag,
-            ..Plant::Ideal.config()
-        },
-    };
-    match config.plant {
-        Some(plant) => TaskConfig {
-            airframe: Airframe {
-                deflection_drag: plant.deflection_drag,
-                ..task.airframe
-            },
-            plant,
-            ..task
-        },
-        None => task,
+        // The thesis' plant unless the scenario names another; the deflection drag is the
+        // scenario airframe's.
+        plant: config.plant.unwrap_or_else(|| Plant::Ideal.config()),
     }
 }
 
