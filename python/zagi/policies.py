@@ -1,6 +1,7 @@
-"""The policies that fly ``ZagiLanding-v0``: the PID and LQR reference autopilots and the
-learned PPO policy, all with stable-baselines3's ``predict`` protocol (:class:`Policy`), so
-one evaluation path scores them alike.
+"""The policies that fly ``ZagiLanding-v0``: the PID and LQR reference autopilots, the
+learned PPO policy and the residual policy (a learned, bounded correction added to an
+autopilot's action), all with stable-baselines3's ``predict`` protocol (:class:`Policy`),
+so one evaluation path scores them alike.
 
 The reference policies see only the observation (as PPO does): the Rust core decodes it,
 runs the landing guidance and the autopilot, and returns the normalized action. Controller
@@ -9,7 +10,9 @@ reset where ``episode_start`` is true.
 
 :class:`PpoPolicy` loads a trained model folder (``model.zip`` and, if present,
 ``vecnormalize.pkl``); stable-baselines3 (and torch) are imported only when one is loaded,
-so this module imports without them.
+so this module imports without them. :func:`load_learned` reads the folder's
+``config.toml`` too: a model trained with ``run.policy = "residual:lqr"`` (or
+``"residual:pid"``) flies as a :class:`ResidualPolicy` on that autopilot.
 """
 
 from __future__ import annotations
@@ -28,27 +31,40 @@ from zagi import _core
 from zagi.env import make_task_config
 
 __all__ = [
+    "LEARNED",
     "MODEL_FILE",
     "NAMES",
     "NORMALIZE_FILE",
     "SHIPPED_MODEL",
+    "SHIPPED_RESIDUAL",
     "LqrPolicy",
     "PidPolicy",
     "Policy",
     "PpoPolicy",
+    "ResidualPolicy",
     "check_model_dir",
+    "learned_kind",
+    "load_learned",
     "make_policy",
+    "reference_of",
+    "residual_action",
 ]
 
 #: The shipped model's folder (model.zip, vecnormalize.pkl, config.toml, training.json, its
 #: learning curve): package data (zagi/data/ppo_zagi_landing), so an installed wheel loads
 #: its own copy. importlib.resources gives a real folder: the package is never zipped.
 SHIPPED_MODEL = Path(str(resources.files("zagi") / "data" / "ppo_zagi_landing"))
+#: The shipped residual model's folder: PPO's correction to the LQR autopilot.
+SHIPPED_RESIDUAL = Path(str(resources.files("zagi") / "data" / "residual_lqr_zagi_landing"))
 #: A model folder's files: the SB3 model and its VecNormalize statistics.
 MODEL_FILE = "model.zip"
 NORMALIZE_FILE = "vecnormalize.pkl"
 #: The policies by name, as ``zagi evaluate --policies`` takes them.
-NAMES: tuple[str, ...] = ("pid", "lqr", "ppo")
+NAMES: tuple[str, ...] = ("pid", "lqr", "ppo", "residual")
+#: What a training config's ``run.policy`` can train: plain PPO, or PPO's bounded correction
+#: added to the action of the autopilot after the colon (:class:`ResidualPolicy`).
+LEARNED: tuple[str, ...] = ("ppo", "residual:lqr", "residual:pid")
+_CONFIG_FILE = "config.toml"
 
 _OBS_SIZE = len(_core.OBSERVATION_FIELDS)
 _ACTION_SIZE = len(_core.ACTION_NAMES)
@@ -210,13 +226,98 @@ class PpoPolicy:
         return action.astype(np.float32), state
 
 
+def reference_of(kind: str) -> str | None:
+    """The autopilot a learned policy kind (one of :data:`LEARNED`) corrects: ``"lqr"`` for
+    ``"residual:lqr"``, None for plain ``"ppo"``; ValueError naming ``run.policy`` otherwise."""
+    if kind not in LEARNED:
+        raise ValueError(f"run.policy must be one of {', '.join(LEARNED)}, got {kind!r}")
+    return kind.partition(":")[2] or None
+
+
+def residual_action(reference: npt.NDArray[np.float32], correction: npt.NDArray[np.float32],
+                    scale: float) -> npt.NDArray[np.float32]:
+    """The residual policy's action: the autopilot's plus ``scale`` times the correction
+    clipped to [-1, 1], clipped to the action box. A zero correction gives the autopilot's
+    action bit for bit (its actions are already in the box)."""
+    correction = np.clip(np.asarray(correction, dtype=np.float32), -1.0, 1.0)
+    return np.clip(reference + np.float32(scale) * correction, -1.0, 1.0).astype(np.float32)
+
+
+def _reference(name: str, **task_kwargs: Any) -> _ReferencePolicy:
+    return PidPolicy(**task_kwargs) if name == "pid" else LqrPolicy(**task_kwargs)
+
+
+class ResidualPolicy:
+    """A learned correction on an autopilot: on each observation the autopilot (PID or LQR,
+    designed for the task flown) gives its action, PPO its correction c in [-1, 1]^3, and
+    the action is ``clip(autopilot + scale * c, -1, 1)`` (:func:`residual_action`). The
+    correction's network starts at zero (``zagi train``), so an untrained residual policy
+    flies the autopilot exactly."""
+
+    def __init__(self, correction: PpoPolicy, reference: _ReferencePolicy, scale: float) -> None:
+        if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= 1):
+            raise ValueError(f"ppo.residual_scale must be a number in (0, 1], got {scale!r}")
+        self.correction = correction
+        self.reference = reference
+        self.scale = float(scale)
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, Any]:
+        """Actions for one observation (23,) or a batch (n, 23); ``episode_start`` resets the
+        autopilot of those envs (as for :class:`LqrPolicy`)."""
+        reference, _ = self.reference.predict(observation, episode_start=episode_start)
+        correction, state = self.correction.predict(observation, state, episode_start, deterministic)
+        return residual_action(reference, correction, self.scale), state
+
+
+def learned_kind(path: Path) -> tuple[str, float]:
+    """(``run.policy``, ``ppo.residual_scale``) of the model folder ``path``, from its
+    ``config.toml``; ("ppo", 0.0) for a folder without one or a config from before residual
+    policies."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib  # type: ignore[no-redef, import-not-found, unused-ignore]
+
+    file = Path(path) / _CONFIG_FILE
+    if not file.is_file():
+        return "ppo", 0.0
+    data = tomllib.loads(file.read_text())
+    kind = data.get("run", {}).get("policy", "ppo")
+    reference_of(kind)
+    return kind, float(data.get("ppo", {}).get("residual_scale", 0.0))
+
+
+_LOADED: dict[Path, PpoPolicy] = {}
+
+
+def load_learned(path: Path, env_kwargs: dict[str, Any] | None = None) -> PpoPolicy | ResidualPolicy:
+    """The learned policy of the model folder ``path``: a :class:`PpoPolicy`, or for a
+    residual model a :class:`ResidualPolicy` on its autopilot designed for the task of
+    ``env_kwargs`` (the env's keyword arguments). The network is loaded once per folder and
+    shared (its ``predict`` keeps no state); each call gets its own autopilot state."""
+    check_model_dir(path)
+    key = Path(path).resolve()
+    if key not in _LOADED:
+        _LOADED[key] = PpoPolicy.load(key)
+    kind, scale = learned_kind(key)
+    reference = reference_of(kind)
+    if reference is None:
+        return _LOADED[key]
+    return ResidualPolicy(_LOADED[key], _reference(reference, **(env_kwargs or {})), scale)
+
+
 def make_policy(name: str, env_kwargs: dict[str, Any], model: Path | None = None) -> Policy:
-    """``pid`` and ``lqr`` designed for the task of ``env_kwargs``; ``ppo`` loaded from the
-    model folder ``model`` (default: the shipped one)."""
+    """``pid`` and ``lqr`` designed for the task of ``env_kwargs``; ``ppo`` and ``residual``
+    loaded from the model folder ``model`` (default: the shipped one of each,
+    :data:`SHIPPED_MODEL` and :data:`SHIPPED_RESIDUAL`), a residual one on its autopilot
+    designed for that task."""
     if name == "pid":
         return PidPolicy(**env_kwargs)
     if name == "lqr":
         return LqrPolicy(**env_kwargs)
-    if name == "ppo":
-        return PpoPolicy.load(SHIPPED_MODEL if model is None else model)
+    if name in ("ppo", "residual"):
+        shipped = SHIPPED_MODEL if name == "ppo" else SHIPPED_RESIDUAL
+        return load_learned(shipped if model is None else model, env_kwargs)
     raise ValueError(f"policies: unknown policy {name!r}; expected one of {', '.join(NAMES)}")

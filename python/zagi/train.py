@@ -57,7 +57,17 @@ from zagi.env import make_task_config
 from zagi.evaluate import MAX_SEED
 from zagi.metrics import count, format_rate
 from zagi.plots import plot_learning_curve
-from zagi.policies import MODEL_FILE, NORMALIZE_FILE, PpoPolicy, check_model_dir
+from zagi.policies import (
+    LEARNED,
+    MODEL_FILE,
+    NORMALIZE_FILE,
+    LqrPolicy,
+    PidPolicy,
+    PpoPolicy,
+    ResidualPolicy,
+    check_model_dir,
+    reference_of,
+)
 from zagi.rollout import run_episodes
 
 try:
@@ -74,6 +84,7 @@ __all__ = [
     "default_logs",
     "load_config",
     "parse_override",
+    "learned_policy",
     "train",
     "whole_rollouts",
 ]
@@ -93,6 +104,7 @@ class TrainConfig:
     torch_threads: int
     device: str
     keep: str
+    policy: str
     # [vec]
     n_envs: int
     max_episode_steps: int
@@ -115,6 +127,7 @@ class TrainConfig:
     net_arch_vf: list[int]
     activation: str
     log_std_init: float
+    residual_scale: float
     # [normalize]
     normalize: bool
     norm_obs: bool
@@ -138,6 +151,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("run", "torch_threads"): ("torch_threads", "int>0"),
     ("run", "device"): ("device", "device"),
     ("run", "keep"): ("keep", "keep"),
+    ("run", "policy"): ("policy", "policy"),
     ("vec", "n_envs"): ("n_envs", "int>0"),
     ("vec", "max_episode_steps"): ("max_episode_steps", "int>0"),
     ("vec", "threads"): ("threads", "int>=0"),
@@ -158,6 +172,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("ppo", "net_arch_vf"): ("net_arch_vf", "layers"),
     ("ppo", "activation"): ("activation", "activation"),
     ("ppo", "log_std_init"): ("log_std_init", "float"),
+    ("ppo", "residual_scale"): ("residual_scale", "fraction>0"),
     ("normalize", "enabled"): ("normalize", "bool"),
     ("normalize", "observations"): ("norm_obs", "bool"),
     ("normalize", "rewards"): ("norm_reward", "bool"),
@@ -184,7 +199,8 @@ _INT_BOUNDS = {"int>=0": 0, "int>0": 1, "int>1": 2}
 # stable-baselines3 seeds numpy's legacy generator with run.seed, which takes 32 bits; the
 # episodes' seeds (eval.seed + k) go to the core, which takes 64.
 _SEED_LIMITS = {"seed32": (2**32 - 1, "2**32 - 1"), "seed64": (MAX_SEED, "2**64 - 1")}
-_CHOICES = {"activation": _ACTIVATIONS, "schedule": _SCHEDULES, "device": ("cpu", "cuda", "auto"), "keep": ("best", "final")}
+_CHOICES = {"activation": _ACTIVATIONS, "schedule": _SCHEDULES, "device": ("cpu", "cuda", "auto"), "keep": ("best", "final"),
+            "policy": LEARNED}
 
 
 def _check(name: str, kind: str, value: Any) -> Any:
@@ -281,7 +297,7 @@ def _check_env(env: dict[str, Any]) -> None:
         raise ValueError(f"env: {e}") from e
 
 
-_BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*")
+_BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_:-]*")
 
 
 def parse_override(text: str) -> tuple[str, str, Any]:
@@ -402,7 +418,7 @@ def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: boo
 def _evaluation_row(config: TrainConfig, model: Any, timesteps: int, start: float) -> dict[str, float]:
     """One evaluation of the model being trained: its learning-curve row (wall time since
     ``start``, a ``time.perf_counter`` reading)."""
-    policy = PpoPolicy(model, model.get_vec_normalize_env())
+    policy = learned_policy(config, model)
     seeds = range(config.eval_seed, config.eval_seed + config.eval_episodes)
     e = run_episodes(policy, list(seeds), config.env, max_episode_steps=config.max_episode_steps)
     buffer = model.ep_info_buffer
@@ -416,6 +432,18 @@ def _evaluation_row(config: TrainConfig, model: Any, timesteps: int, start: floa
         "steps_mean": float(e.steps.mean()),
         "train_return_mean": float(np.mean([ep["r"] for ep in buffer])) if buffer else math.nan,
     }
+
+
+def learned_policy(config: TrainConfig, model: Any) -> PpoPolicy | ResidualPolicy:
+    """The policy that ``model`` (being trained on ``config``) flies, as ``zagi evaluate``
+    would load it: PPO with its normalization or, for ``run.policy = "residual:..."``, its
+    correction on the autopilot designed for ``[env]``."""
+    ppo = PpoPolicy(model, model.get_vec_normalize_env())
+    reference = reference_of(config.policy)
+    if reference is None:
+        return ppo
+    autopilot = PidPolicy(**config.env) if reference == "pid" else LqrPolicy(**config.env)
+    return ResidualPolicy(ppo, autopilot, config.residual_scale)
 
 
 def _save_best(model: Any, best: Path) -> None:
@@ -559,7 +587,7 @@ def _make_ppo(config: TrainConfig, venv: Any, logs: Path) -> Any:
     lr: Any = config.learning_rate
     if config.learning_rate_schedule == "linear":
         lr = _linear(config.learning_rate)
-    return PPO(
+    model = PPO(
         "MlpPolicy",
         venv,
         learning_rate=lr,
@@ -583,6 +611,13 @@ def _make_ppo(config: TrainConfig, venv: Any, logs: Path) -> Any:
         device=config.device,
         verbose=0,
     )
+    if reference_of(config.policy) is not None:
+        # A residual policy starts as its autopilot: the mean correction is exactly zero
+        # (SB3 initializes the action layer with gain 0.01, which is not).
+        with torch.no_grad():
+            model.policy.action_net.weight.zero_()
+            model.policy.action_net.bias.zero_()
+    return model
 
 
 def _save_model(config: TrainConfig, model: Any, venv: Any, best_row: dict[str, float] | None, out: Path,
@@ -652,7 +687,9 @@ def _start_from(model: Any, venv: Any, init: Path, config: TrainConfig) -> dict[
 def training_vec_env(config: TrainConfig) -> Any:
     """The SB3 VecEnv that PPO trains on: one native batch of ``vec.n_envs`` landings of
     ``[env]``, or with ``vec.turbulence_mix`` equal shares of the envs at each listed level
-    (the same ``[env]`` otherwise), side by side in one VecEnv."""
+    (the same ``[env]`` otherwise), side by side in one VecEnv; for a residual
+    ``run.policy``, its actions corrections to the autopilot (``zagi.residual``)."""
+    from zagi.residual import residual_vec_env
     from zagi.vector import sb3_vec_env
 
     levels: list[str | None] = [*config.turbulence_mix] or [None]
@@ -662,7 +699,9 @@ def training_vec_env(config: TrainConfig) -> Any:
                     **config.env, **({} if level is None else {"turbulence": level}))
         for level in levels
     ]
-    return parts[0] if len(parts) == 1 else _concatenated(parts)
+    venv = parts[0] if len(parts) == 1 else _concatenated(parts)
+    reference = reference_of(config.policy)
+    return venv if reference is None else residual_vec_env(venv, reference, config.residual_scale, config.env)
 
 
 def _concatenated(parts: list[Any]) -> Any:
