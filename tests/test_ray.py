@@ -249,3 +249,48 @@ def test_the_rllib_example_trains_two_iterations(ray_address, tmp_path, monkeypa
     assert [r["iteration"] for r in rows] == [1, 2]
     assert rows[-1]["env_steps"] >= 256
     assert list(tmp_path.iterdir())  # its logs went here
+
+
+def test_a_sweep_scores_each_seed_on_the_cells_and_names_the_median(ray_address, tmp_path):
+    """Plain and residual PPO, two seeds each: every kept model flies the [cells] grid; each
+    cell's IQM across seeds lies within the seeds' rates, and the median seed is one of them."""
+    out = tmp_path / "sweep"
+    cells = '[cells]\nturbulence = ["none"]\ncrosswind = [4.0]\nepisodes = 3\n'
+    config = write_sweep(tmp_path / "cells.toml", out, grid='"run.policy" = ["ppo", "residual:lqr"]')
+    config.write_text(config.read_text() + "\n" + cells)
+    assert cli.main(["sweep", "--config", str(config), "--no-progress"]) == 0
+    summary = json.loads((out / "cells.json").read_text())
+    assert summary["episodes_per_cell"] == 3 and [c["policy"] for c in summary["configs"]] == ["ppo", "residual:lqr"]
+    for c in summary["configs"]:
+        [(cell, stats)] = c["cells"].items()
+        assert cell == "none + 4 m/s" and set(stats["per_seed"]) == {"1", "2"}
+        rates = list(stats["per_seed"].values())
+        assert min(rates) <= stats["iqm"] <= max(rates)
+        assert c["median_seed"] in (1, 2)
+        trial = out / "trials" / c["median_trial"]
+        grid = json.loads((trial / "cells" / "results.json").read_text())
+        assert grid["policies"] == ["ppo" if c["policy"] == "ppo" else "residual"]
+        assert grid["cells"][0]["policies"][grid["policies"][0]]["success_rate"] == stats["per_seed"][str(c["median_seed"])]
+    assert "median seed" in (out / "cells.md").read_text()
+
+
+@pytest.mark.parametrize("cells, name", [
+    ('turbulence = ["stormy"]', "cells.turbulence"),
+    ("crosswind = [-1.0]", "cells.crosswind"),
+    ("episodes = 0", "cells.episodes"),
+    ('plant = "paper"', "cells.plant"),
+    ("runs = 3", "cells.runs"),
+])
+def test_a_bad_cells_entry_is_named(cells, name, tmp_path):
+    config = write_sweep(tmp_path / "bad.toml", tmp_path / "out")
+    config.write_text(config.read_text() + f"\n[cells]\n{cells}\n")
+    with pytest.raises(ValueError, match=name.replace(".", r"\.")):
+        sweep.load_sweep(config)
+
+
+def test_the_realistic_seed_sweeps_load():
+    for name, policy in (("realistic_ppo", "ppo"), ("realistic_residual", "residual:lqr")):
+        loaded = sweep.load_sweep(ROOT / "agents" / f"{name}.toml")
+        assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
+        assert {t.config.env["plant"] for t in loaded.trials} == {"realistic"}
+        assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")

@@ -10,10 +10,9 @@ slowing pre-flare); the learned policy is the same network throughout.
 
 Reported per (row, condition, policy): success and good-landing rates with their 95 % Wilson
 intervals, the share of touchdowns failed as hard (``hard`` or ``sink``), the lateral
-touchdown spread (std, m), and the pumping signature: the 95th percentile of the
-*commanded* elevon rate (deg/s, from consecutive actions; the servos deliver at most their
-rate limit) and the mean of p·q (rad²/s², from the observation: the gyros with typical
-sensors), the product that drives the inertial yaw coupling Γ7·p·q.
+touchdown spread (std, m), and the pumping signature (``zagi.metrics.DitherSignature``:
+the commanded elevon rate's 95th percentile and the mean of p·q, from the observation: the
+gyros with typical sensors).
 """
 
 from __future__ import annotations
@@ -26,12 +25,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
-from zagi import _core
-from zagi.metrics import format_rate
+from zagi.metrics import DitherSignature, format_rate
 from zagi.policies import make_policy
-from zagi.rollout import _OBS, _OFFSET, _SCALE, Cell, cell_kwargs, run_episodes
+from zagi.rollout import Cell, cell_kwargs, run_episodes
 
 __all__ = ["CONDITIONS", "STEPS", "ablation", "markdown"]
 
@@ -48,33 +45,9 @@ CONDITIONS: tuple[Cell, ...] = (Cell("none", 4.0), Cell("light", 4.0))
 POLICIES = ("pid", "lqr", "ppo")
 
 
-class _Signature:
-    """Commanded elevon rates and p·q of n episodes, step by step (``run_episodes``' on_step)."""
-
-    def __init__(self, airframe_limit: float, dt: float) -> None:
-        self.previous: npt.NDArray[np.float64] | None = None
-        self.rates: list[npt.NDArray[np.float64]] = []
-        self.pq: list[npt.NDArray[np.float64]] = []
-        self.scale = 2.0 * airframe_limit  # the action's full throw, rad
-        self.dt = dt
-
-    def __call__(self, actions: Any, obs: npt.NDArray[np.float32], live: npt.NDArray[np.bool_]) -> None:
-        a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
-        de, da = a[:, 0] * self.scale, a[:, 1] * self.scale
-        elevons = np.stack([0.5 * (de - da), 0.5 * (de + da)], axis=1)
-        if self.previous is not None:
-            rate = np.abs(elevons - self.previous)[live] / self.dt
-            self.rates.append(np.degrees(rate).ravel())
-        self.previous = elevons
-        p = obs[live, _OBS["p"]] * _SCALE[_OBS["p"]] + _OFFSET[_OBS["p"]]
-        q = obs[live, _OBS["q"]] * _SCALE[_OBS["q"]] + _OFFSET[_OBS["q"]]
-        self.pq.append(p.astype(np.float64) * q)
-
-
 def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], ppo: Any) -> dict[str, Any]:
     pilot = ppo if policy == "ppo" else make_policy(policy, kwargs)
-    limit = float(_core.Airframe().to_dict()["elevon_limit"])
-    signature = _Signature(limit, 1.0 / _core.TASK_DEFAULTS["control_rate"])
+    signature = DitherSignature()
     e = run_episodes(pilot, seeds, kwargs, on_step=signature)
     n = len(seeds)
     reasons = Counter(str(r) for r in e.end["reason"])
@@ -86,8 +59,8 @@ def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], ppo: Any) -> dic
         "good": int(np.sum(e.end["good_landing"])),
         "hard": reasons.get("hard", 0) + reasons.get("sink", 0),
         "lateral_std": float(np.std(lateral)) if lateral.size > 1 else None,
-        "elevon_rate_p95": float(np.percentile(np.concatenate(signature.rates), 95)),
-        "mean_pq": float(np.mean(np.concatenate(signature.pq))),
+        "elevon_rate_p95": signature.elevon_rate_p95,
+        "mean_pq": signature.mean_pq,
         "reasons": dict(sorted(reasons.items())),
     }
 

@@ -216,6 +216,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "tracks": args.trajectories,
         "model": None if args.model is None else Path(args.model),
+        "residual_model": None if args.residual_model is None else Path(args.residual_model),
     }
     plant = {"plant": args.plant, "sensors": args.sensors}
     evaluate.plant_keywords(**plant)
@@ -239,6 +240,8 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
                     help="steady crosswind(s) from the right, m/s, comma-separated")
     ev.add_argument("--seed", type=seed_value, default=0, help="episode k of every cell is reset with seed + k")
     ev.add_argument("--model", default=None, help="PPO model folder (default: the shipped model, zagi/data/ppo_zagi_landing)")
+    ev.add_argument("--residual-model", default=None,
+                    help="residual PPO model folder (default: the shipped one, zagi/data/residual_lqr_zagi_landing)")
     ev.add_argument("--trajectories", type=int, default=3, help="episodes per policy drawn in trajectories.png")
     ev.add_argument("--out", default=out, help=f"folder for results.json, results.md, episodes.csv and plots (default {out})")
     ev.add_argument("--plant", default="realistic", choices=zagi.PLANTS,
@@ -310,6 +313,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     writable_folder(config.out, "--out")
     summary = sweep.run_sweep(config, address=args.ray or None, progress=not args.no_progress)
     print(sweep.markdown_summary(summary))
+    if "cells" in summary:
+        from zagi.sweep_cells import markdown_cells
+
+        print(markdown_cells(summary["cells"]))
     print(f"{len(summary['ran'])} trial(s) run, {len(summary['skipped'])} finished before and skipped; "
           f"wrote the trials, summary.json, summary.md and curves.png to {config.out}")
     if summary["failed"]:

@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from zagi.policies import MODEL_FILE, NORMALIZE_FILE, SHIPPED_MODEL, Policy, make_policy
+from zagi.policies import MODEL_FILE, NORMALIZE_FILE, Policy, make_policy
 from zagi.rollout import Cell, Episodes, cell_kwargs, run_episodes
 
 __all__ = [
@@ -158,24 +158,25 @@ def merge_episodes(parts: Sequence[Episodes]) -> Episodes:
     )
 
 
-def _model_files(model: Path | None) -> dict[str, bytes]:
-    """The PPO model folder's files that ``PpoPolicy.load`` reads, as bytes."""
-    path = SHIPPED_MODEL if model is None else Path(model)
-    return {name: (path / name).read_bytes() for name in (MODEL_FILE, NORMALIZE_FILE) if (path / name).is_file()}
+def _model_files(path: Path) -> dict[str, bytes]:
+    """The model folder's files that ``load_learned`` reads, as bytes."""
+    return {name: (path / name).read_bytes() for name in (MODEL_FILE, NORMALIZE_FILE, "config.toml") if (path / name).is_file()}
 
 
-# The PPO policies a worker process has loaded, by the digest of their files.
-_LOADED: dict[str, Policy] = {}
+# The model folders a worker process has written, by the digest of their files.
+_FOLDERS: dict[str, Path] = {}
 
 
-def _worker_ppo(files: dict[str, bytes]) -> Policy:
+def _worker_policy(name: str, files: dict[str, bytes], env_kwargs: dict[str, Any]) -> Policy:
+    """The learned policy ``name`` of the model files, for the task of ``env_kwargs``; the
+    files are written once per worker, the network loaded once (``load_learned``)."""
     digest = hashlib.sha256(b"".join(hashlib.sha256(files[k]).digest() for k in sorted(files))).hexdigest()
-    if digest not in _LOADED:
+    if digest not in _FOLDERS:
         folder = Path(tempfile.mkdtemp(prefix="zagi-ppo-"))
-        for name, data in files.items():
-            (folder / name).write_bytes(data)
-        _LOADED[digest] = make_policy("ppo", {}, folder)
-    return _LOADED[digest]
+        for file, data in files.items():
+            (folder / file).write_bytes(data)
+        _FOLDERS[digest] = folder
+    return make_policy(name, env_kwargs, _FOLDERS[digest])
 
 
 class _Padded:
@@ -205,14 +206,14 @@ def _run_block(name: str, env_kwargs: dict[str, Any], seeds: list[int], tracks: 
     through the local path (``make_policy``, ``run_episodes``); the block's episodes are
     ``offset ...`` of the grid's ``total`` (PPO acts on a batch of that size)."""
     policy: Policy
-    if name == "ppo" and model_files is not None:
-        policy = _Padded(_worker_ppo(model_files), offset, max(total, offset + len(seeds)))
+    if model_files is not None:
+        policy = _Padded(_worker_policy(name, model_files, env_kwargs), offset, max(total, offset + len(seeds)))
     else:
         policy = make_policy(name, env_kwargs)
     return run_episodes(policy, seeds, env_kwargs, tracks=tracks)
 
 
-def run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Path | None, tracks: int, progress: bool,
+def run_grid(policies: list[str], cells: list[Cell], seeds: list[int], folders: dict[str, Path], tracks: int, progress: bool,
              address: str | None, block: int = DEFAULT_BLOCK,
              plant: dict[str, Any] | None = None) -> dict[str, dict[Cell, Episodes]]:
     """``zagi.evaluate``'s grid on Ray: every policy's episodes in every cell, as the local
@@ -226,14 +227,15 @@ def run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Pa
         import ray
 
         task = ray.remote(num_cpus=1)(_run_block)
-        files = ray.put(_model_files(model)) if "ppo" in policies else None
+        # The learned policies' model files travel once, through the object store.
+        files = {name: ray.put(_model_files(folder)) for name, folder in folders.items() if name in policies}
         pending: dict[Any, tuple[str, Cell, int]] = {}
         for cell in cells:
             kwargs = cell_kwargs(cell, plant)
             for name in policies:
                 for b, (lo, hi) in enumerate(ranges):
                     ref = task.remote(name, kwargs, seeds[lo:hi], max(0, min(tracks - lo, hi - lo)),
-                                      files if name == "ppo" else None, lo, len(seeds))
+                                      files.get(name), lo, len(seeds))
                     pending[ref] = (name, cell, b)
         done: dict[tuple[str, Cell, int], Episodes] = {}
         with tqdm(total=len(pending), unit="block", desc="evaluate (ray)", disable=not progress) as bar:

@@ -49,7 +49,7 @@ import numpy as np
 
 from zagi import _core, plots
 from zagi.metrics import count, distribution, format_rate
-from zagi.policies import NAMES, SHIPPED_MODEL, check_model_dir, make_policy
+from zagi.policies import NAMES, SHIPPED_MODEL, SHIPPED_RESIDUAL, check_model_dir, make_policy
 from zagi.rollout import Cell, Episodes, cell_kwargs, run_episodes, touchdown_values
 
 __all__ = [
@@ -97,8 +97,18 @@ def _either(names: Sequence[str]) -> str:
     return ", ".join(names[:-1]) + " or " + names[-1]
 
 
+#: The learned policies of a grid and the model folder each loads by default.
+SHIPPED: dict[str, Path] = {"ppo": SHIPPED_MODEL, "residual": SHIPPED_RESIDUAL}
+
+
+def model_folders(model: Path | None = None, residual_model: Path | None = None) -> dict[str, Path]:
+    """The model folder of each learned policy: the one given, else the shipped one."""
+    given = {"ppo": model, "residual": residual_model}
+    return {name: SHIPPED[name] if given[name] is None else Path(given[name]) for name in SHIPPED}  # type: ignore[arg-type]
+
+
 def check_grid(policies: Sequence[str], turbulence: Sequence[str], crosswinds: Sequence[float], episodes: int, seed: int,
-               tracks: int, model: Path | None = None) -> None:
+               tracks: int, model: Path | None = None, residual_model: Path | None = None) -> None:
     """ValueError naming the argument (as the command line calls it) of a bad grid; flies nothing."""
     _check_policies(policies)
     for level in turbulence:
@@ -114,8 +124,10 @@ def check_grid(policies: Sequence[str], turbulence: Sequence[str], crosswinds: S
     if seed + episodes - 1 > MAX_SEED:
         raise ValueError(f"seed: the episodes fly seeds seed ... seed + episodes - 1, at most 2**64 - 1; "
                          f"got seed {seed} with {episodes} episodes")
-    if "ppo" in policies:
-        check_model_dir(SHIPPED_MODEL if model is None else model)
+    folders = model_folders(model, residual_model)
+    for name in SHIPPED:
+        if name in policies:
+            check_model_dir(folders[name], "model" if name == "ppo" else "residual_model")
 
 
 def check_ray(ray: str | None, block: int | None) -> None:
@@ -152,20 +164,21 @@ def _check_policies(policies: Sequence[str]) -> None:
         raise ValueError(f"policies: each policy once, got {','.join(policies)}")
 
 
-def _run_grid(policies: list[str], cells: list[Cell], seeds: list[int], model: Path | None, tracks: int,
+def _run_grid(policies: list[str], cells: list[Cell], seeds: list[int], folders: dict[str, Path], tracks: int,
               progress: bool, plant: dict[str, Any] | None = None) -> dict[str, dict[Cell, Episodes]]:
-    """Every policy's episodes in every cell (``plant``: the plant keywords of every env)."""
+    """Every policy's episodes in every cell (``folders``: the learned policies' model
+    folders; ``plant``: the plant keywords of every env)."""
     from tqdm import tqdm  # type: ignore[import-untyped, unused-ignore]
 
     results: dict[str, dict[Cell, Episodes]] = {p: {} for p in policies}
-    # The autopilots are designed for each cell's task; the learned policy is loaded once.
-    ppo = make_policy("ppo", {}, model) if "ppo" in policies else None
     with tqdm(total=len(policies) * len(cells) * len(seeds), unit="ep", desc="evaluate", disable=not progress) as bar:
         for cell in cells:
             kwargs = cell_kwargs(cell, plant)
             for name in policies:
                 bar.set_postfix_str(f"{name}: {cell.label}")
-                policy = ppo if name == "ppo" and ppo is not None else make_policy(name, kwargs, model)
+                # The autopilots (a residual policy's too) are designed for each cell's task;
+                # a network is loaded once (zagi.policies.load_learned).
+                policy = make_policy(name, kwargs, folders.get(name))
                 results[name][cell] = run_episodes(policy, seeds, kwargs, tracks=tracks, on_episode_end=bar.update)
     return results
 
@@ -179,6 +192,7 @@ def evaluate(
     episodes: int = 100,
     seed: int = 0,
     model: Path | None = None,
+    residual_model: Path | None = None,
     tracks: int = 3,
     progress: bool = True,
     ray: str | None = None,
@@ -194,25 +208,30 @@ def evaluate(
     "" for Ray's default, a local Ray) whose tasks fly it, ``block`` episodes per task
     (default ``zagi.distributed.DEFAULT_BLOCK``), with the same results (``zagi.distributed``).
 
+    ``model`` and ``residual_model``: the model folders of ``ppo`` and ``residual`` (default:
+    the shipped ones, ``zagi.policies.SHIPPED_MODEL`` and ``SHIPPED_RESIDUAL``).
+
     ``plant`` (a preset of ``zagi.PLANTS``) and ``sensors`` (None: the preset's; one of
     ``zagi.SENSOR_SUITES``) are the plant keywords of every env (``docs/plant.md``).
     """
     policies = list(policies)
-    check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model)
+    check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model, residual_model)
+    folders = model_folders(model, residual_model)
     plant_kwargs = plant_keywords(plant, sensors)
     check_ray(ray, block)
     out.mkdir(parents=True, exist_ok=True)
     cells = [Cell(t, float(w)) for t in turbulence for w in crosswinds]
     seeds = list(range(seed, seed + episodes))
     if ray is None:
-        results = _run_grid(policies, cells, seeds, model, tracks, progress, plant_kwargs)
+        results = _run_grid(policies, cells, seeds, folders, tracks, progress, plant_kwargs)
     else:
         from zagi import distributed
 
-        results = distributed.run_grid(policies, cells, seeds, model, tracks, progress, ray,
+        results = distributed.run_grid(policies, cells, seeds, folders, tracks, progress, ray,
                                        distributed.DEFAULT_BLOCK if block is None else block, plant_kwargs)
 
-    document = _document(results, cells, seeds, policies, model)
+    document = _document(results, cells, seeds, policies, {n: (m, folders[n]) for n, m in
+                                                            (("ppo", model), ("residual", residual_model))})
     document["conditions"]["plant"] = {**_core.PLANT_PRESETS[plant], **plant_kwargs}
     (out / "results.json").write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")
     (out / "results.md").write_text(markdown_table(document))
@@ -226,7 +245,8 @@ def evaluate(
 
 
 def _document(
-    results: dict[str, dict[Cell, Episodes]], cells: list[Cell], seeds: list[int], policies: list[str], model: Path | None
+    results: dict[str, dict[Cell, Episodes]], cells: list[Cell], seeds: list[int], policies: list[str],
+    models: dict[str, tuple[Path | None, Path]],
 ) -> dict[str, Any]:
     def clean(value: Any) -> Any:
         # JSON has no NaN: a figure that cannot be computed is null.
@@ -240,7 +260,8 @@ def _document(
         "episodes_per_cell": len(seeds),
         "seeds": seeds,
         "policies": policies,
-        "model": _model_record(model) if "ppo" in policies else None,
+        "model": _model_record(*models["ppo"]) if "ppo" in policies else None,
+        "residual_model": _model_record(*models["residual"]) if "residual" in policies else None,
         "conditions": {
             "turbulence": list(dict.fromkeys(c.turbulence for c in cells)),
             "crosswind": list(dict.fromkeys(c.crosswind for c in cells)),
@@ -267,11 +288,11 @@ def _document(
     }
 
 
-def _model_record(model: Path | None) -> dict[str, Any]:
-    """Where the PPO model came from and, if recorded, how long it trained."""
-    path = SHIPPED_MODEL if model is None else Path(model)
+def _model_record(model: Path | None, path: Path) -> dict[str, Any]:
+    """Where a learned policy's model folder ``path`` came from (``model``: as given, None
+    for the shipped one) and, if recorded, how long it trained."""
     # Relative to the package for the shipped model, so that results do not name a machine.
-    shown = "zagi/data/ppo_zagi_landing" if model is None else str(path)
+    shown = f"zagi/data/{path.name}" if model is None else str(path)
     record: dict[str, Any] = {"path": shown}
     training = path / "training.json"
     if training.is_file():

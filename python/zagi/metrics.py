@@ -10,6 +10,10 @@ figures of one quantity over episodes.
   physical fractions (elevator and aileron in [-1, 1] of full throw, throttle in [0, 1]);
 - control variation: the mean over steps (from the second: the first has no previous
   command of the policy's own) and channels of |u_k - u_{k-1}| in the same units;
+- the dither signature (``DitherSignature``): the 95th percentile of the *commanded*
+  elevon rate (deg/s, from consecutive actions; servos deliver at most their rate limit)
+  and the mean of p·q (rad²/s², from the observation), the product that drives the
+  inertial yaw coupling Γ7·p·q a pumping policy lives on;
 - distribution figures (``distribution``): n, mean, std, 5th/50th/95th percentiles and the
   mean and 95th percentile of the magnitude; None where there is no value.
 - across training seeds (``zagi sweep``), as Agarwal et al. 2021 ("Deep RL at the edge of
@@ -37,6 +41,7 @@ __all__ = [
     "Z95",
     "bootstrap_interval",
     "ControlTally",
+    "DitherSignature",
     "command_units",
     "control_effort",
     "control_variation",
@@ -53,6 +58,45 @@ Z95 = 1.959964
 
 _THROTTLE = _core.ACTION_NAMES.index("delta_t")
 _N_ACTIONS = len(_core.ACTION_NAMES)
+_FIELDS = {f[0]: f for f in _core.OBSERVATION_FIELDS}
+_OBS_INDEX = {name: i for i, name in enumerate(_FIELDS)}
+
+
+class DitherSignature:
+    """Commanded elevon rates and p·q of a batch of episodes, step by step: pass it as
+    ``zagi.rollout.run_episodes``' ``on_step``, then read ``elevon_rate_p95`` and
+    ``mean_pq``."""
+
+    def __init__(self) -> None:
+        self.previous: npt.NDArray[np.float64] | None = None
+        self.rates: list[npt.NDArray[np.float64]] = []
+        self.pq: list[npt.NDArray[np.float64]] = []
+        self.scale = 2.0 * float(_core.Airframe().to_dict()["elevon_limit"])  # the action's full throw, rad
+        self.dt = 1.0 / float(_core.TASK_DEFAULTS["control_rate"])
+
+    def _value(self, obs: npt.NDArray[np.float32], live: npt.NDArray[np.bool_], name: str) -> npt.NDArray[np.float64]:
+        _, offset, scale = _FIELDS[name][:3]
+        return obs[live, _OBS_INDEX[name]].astype(np.float64) * scale + offset
+
+    def __call__(self, actions: Any, obs: npt.NDArray[np.float32], live: npt.NDArray[np.bool_]) -> None:
+        a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
+        de, da = a[:, 0] * self.scale, a[:, 1] * self.scale
+        elevons = np.stack([0.5 * (de - da), 0.5 * (de + da)], axis=1)
+        if self.previous is not None:
+            rate = np.abs(elevons - self.previous)[live] / self.dt
+            self.rates.append(np.degrees(rate).ravel())
+        self.previous = elevons
+        self.pq.append(self._value(obs, live, "p") * self._value(obs, live, "q"))
+
+    @property
+    def elevon_rate_p95(self) -> float:
+        """The 95th percentile of the commanded elevon rate, deg/s; NaN before two steps."""
+        return float(np.percentile(np.concatenate(self.rates), 95)) if self.rates else math.nan
+
+    @property
+    def mean_pq(self) -> float:
+        """The mean of p·q over the live steps, rad²/s²; NaN before a step."""
+        return float(np.mean(np.concatenate(self.pq))) if self.pq else math.nan
 
 
 # -- rates ------------------------------------------------------------------------------------

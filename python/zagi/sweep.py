@@ -29,6 +29,10 @@ recorded config is not the sweep's is a ValueError naming ``out``). A trial that
 listed, with its error, in the summary (Tune's ``error.txt`` under ``OUT/tune/`` has the
 traceback); ``run_sweep`` does not raise for it.
 
+With a ``[cells]`` table every finished trial's kept model is then scored on those
+evaluation cells and the median seed named (``zagi.sweep_cells``: ``OUT/cells.json``,
+``OUT/cells.md``).
+
 Summary (``OUT/summary.json``, ``OUT/summary.md``, ``OUT/curves.png``): per configuration,
 the final and the best evaluation success rate of each seed's run (``final_eval`` and
 ``best_eval_success_rate`` of its ``training.json``), and across seeds their interquartile
@@ -57,6 +61,7 @@ from typing import Any
 
 from zagi import plots
 from zagi.metrics import BOOTSTRAP_REPS, bootstrap_interval, iqm
+from zagi.sweep_cells import Cells, cells_from_table, score_cells
 from zagi.train import DEFAULT_CONFIG, TrainConfig, load_config, parse_override
 
 try:
@@ -67,7 +72,7 @@ except ModuleNotFoundError:  # Python 3.10
 __all__ = ["Sweep", "Trial", "load_sweep", "run_sweep", "summarize_sweep"]
 
 _SWEEP_KEYS = {"seeds", "train_config", "out", "cpus_per_trial", "gpus_per_trial", "max_concurrent_trials"}
-_TABLES = {"sweep", "set", "grid"}
+_TABLES = {"sweep", "set", "grid", "cells"}
 _UNSAFE = re.compile(r"[^A-Za-z0-9._=,+-]")
 #: The file whose presence marks a finished trial (``zagi.train.train`` writes it last).
 FINISHED = "training.json"
@@ -103,6 +108,7 @@ class Sweep:
     gpus_per_trial: float
     max_concurrent_trials: int
     trials: list[Trial] = field(default_factory=list)
+    cells: Cells | None = None  # the evaluation cells every seed's model is scored on
 
     def folder(self, trial: Trial) -> Path:
         return self.out / "trials" / trial.name
@@ -194,7 +200,7 @@ def load_sweep(path: Path, *, out: Path | None = None, overrides: list[str] | tu
         raise ValueError(f"config: {path} is not valid TOML ({e})") from e
     unknown = sorted(set(data) - _TABLES)
     if unknown:
-        raise ValueError(f"{unknown[0]}: unknown table; a sweep file has [sweep], [set] and [grid]")
+        raise ValueError(f"{unknown[0]}: unknown table; a sweep file has [sweep], [set], [grid] and [cells]")
     sweep = data.get("sweep", {})
     if not isinstance(sweep, dict):
         raise ValueError(f"sweep must be a table ([sweep]), got {sweep!r}")
@@ -258,6 +264,7 @@ def load_sweep(path: Path, *, out: Path | None = None, overrides: list[str] | tu
         gpus_per_trial=float(_number(sweep, "gpus_per_trial", 0)),
         max_concurrent_trials=int(_number(sweep, "max_concurrent_trials", 0, integer=True)),
         trials=trials,
+        cells=cells_from_table(data["cells"]) if "cells" in data else None,
     )
 
 
@@ -354,7 +361,12 @@ def run_sweep(sweep: Sweep, *, address: str | None = None, progress: bool = True
     todo = [t for t in sweep.trials if not sweep.finished(t)]
     skipped = [t.name for t in sweep.trials if sweep.finished(t)]
     errors = _tune(sweep, todo, address, progress) if todo else {}
-    return summarize_sweep(sweep, errors, ran=[t.name for t in todo], skipped=skipped)
+    summary = summarize_sweep(sweep, errors, ran=[t.name for t in todo], skipped=skipped)
+    if sweep.cells is not None:
+        finished = [{"name": t.name, "label": t.label, "seed": t.seed, "folder": sweep.folder(t), "policy": t.config.policy}
+                    for t in sweep.trials if sweep.finished(t)]
+        summary["cells"] = score_cells(sweep.out, sweep.cells, finished, ray=address, progress=progress)
+    return summary
 
 
 def _curve(folder: Path) -> tuple[list[float], list[float]]:

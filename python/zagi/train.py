@@ -55,7 +55,7 @@ from zagi import _core
 from zagi.env import DEFAULTS as ENV_DEFAULTS
 from zagi.env import make_task_config
 from zagi.evaluate import MAX_SEED
-from zagi.metrics import count, format_rate
+from zagi.metrics import DitherSignature, count, format_rate
 from zagi.plots import plot_learning_curve
 from zagi.policies import (
     LEARNED,
@@ -361,7 +361,7 @@ def config_to_toml(config: TrainConfig) -> str:
 
 # -- training -------------------------------------------------------------------------------
 _CURVE_COLUMNS = ("timesteps", "wall_time_s", "success_rate", "good_rate", "return_mean", "return_std",
-                  "steps_mean", "train_return_mean")
+                  "steps_mean", "train_return_mean", "elevon_rate_p95", "mean_pq", "action_std", "return_scale")
 
 
 def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: bool) -> Any:
@@ -420,8 +420,10 @@ def _evaluation_row(config: TrainConfig, model: Any, timesteps: int, start: floa
     ``start``, a ``time.perf_counter`` reading)."""
     policy = learned_policy(config, model)
     seeds = range(config.eval_seed, config.eval_seed + config.eval_episodes)
-    e = run_episodes(policy, list(seeds), config.env, max_episode_steps=config.max_episode_steps)
+    dither = DitherSignature()
+    e = run_episodes(policy, list(seeds), config.env, max_episode_steps=config.max_episode_steps, on_step=dither)
     buffer = model.ep_info_buffer
+    normalizer = model.get_vec_normalize_env()
     return {
         "timesteps": float(timesteps),
         "wall_time_s": time.perf_counter() - start,
@@ -431,6 +433,13 @@ def _evaluation_row(config: TrainConfig, model: Any, timesteps: int, start: floa
         "return_std": float(e.returns.std()),
         "steps_mean": float(e.steps.mean()),
         "train_return_mean": float(np.mean([ep["r"] for ep in buffer])) if buffer else math.nan,
+        # The pumping signature (zagi.metrics.DitherSignature) of the deterministic policy.
+        "elevon_rate_p95": dither.elevon_rate_p95,
+        "mean_pq": dither.mean_pq,
+        # The exploration noise (the policy's std, mean over the actions) and the scale
+        # VecNormalize divides the rewards by: the two drifts a late fall can come from.
+        "action_std": float(model.policy.log_std.detach().exp().mean()),
+        "return_scale": float(np.sqrt(normalizer.ret_rms.var)) if normalizer is not None and config.norm_reward else math.nan,
     }
 
 
