@@ -711,6 +711,7 @@ use crate::task::episode::LandingTask;
 use crate::task::observation::{self, OBSERVATION_FIELDS};
 use crate::task::outcome::{Outcome, Reason, END_FIGURES};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
+use crate::task::randomize::{PlantVariation, Randomization};
 use crate::task::start::WIND_FIGURES;
 use pyo3::types::PyBool;
 
@@ -756,6 +757,62 @@ fn actuators_value<'py>(py: Python<'py>, actuators: &Option<ActuatorConfig>) -> 
     })
 }
 
+/// `randomize=`: None or False (off), True (`Randomization::default`) or a dict of
+/// `Randomization::NAMES` over the defaults.
+fn parse_randomize(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Randomization>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(flag) = value.cast::<PyBool>() {
+        return Ok(flag.is_true().then(Randomization::default));
+    }
+    let expected = format!(
+        "expected None, True, False or a dict of {}",
+        Randomization::NAMES.join(", ")
+    );
+    let Ok(dict) = value.cast::<PyDict>() else {
+        return Err(Error::invalid("randomize", format!("{expected}, got {}", value.repr()?)).into());
+    };
+    let mut randomization = Randomization::default();
+    for (key, item) in dict.iter() {
+        let key: String = key
+            .extract()
+            .map_err(|_| Error::invalid("randomize", format!("{expected}: keys must be strings")))?;
+        let number: f64 = item.extract().map_err(|_| {
+            Error::invalid(
+                format!("randomize.{key}"),
+                format!(
+                    "must be a number, got {}",
+                    item.repr().map(|r| r.to_string()).unwrap_or_default()
+                ),
+            )
+        })?;
+        randomization.set(&key, number)?;
+    }
+    Ok(Some(randomization))
+}
+
+fn randomize_value<'py>(py: Python<'py>, randomize: &Option<Randomization>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match randomize {
+        None => py.None().into_bound(py),
+        Some(r) => to_dict(py, &r.values())?.into_any(),
+    })
+}
+
+/// An episode's draw for its reset `info`: every multiplier by field name, and
+/// `typical_sensors`.
+fn variation_dict<'py>(py: Python<'py>, variation: Option<&PlantVariation>) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(v) = variation else {
+        return Ok(None);
+    };
+    let dict = PyDict::new(py);
+    for (name, k) in v.multipliers() {
+        dict.set_item(name, k)?;
+    }
+    dict.set_item("typical_sensors", v.typical_sensors)?;
+    Ok(Some(dict))
+}
+
 /// The plant keywords of `plant` with the airframe's `deflection_drag`.
 fn plant_dict<'py>(
     py: Python<'py>,
@@ -783,7 +840,8 @@ impl PyLandingTaskConfig {
     #[new]
     #[pyo3(signature = (*, turbulence=None, gust_model=None, wind_speed=None, wind_direction=None, glide_slope=None,
         approach_speed=None, dispersion=None, start_distance=None, control_rate=None, substeps=None, airframe=None,
-        plant=None, actuators=None, rotational_gusts=None, deflection_drag=None, sensors=None, action_delay=None))]
+        plant=None, actuators=None, rotational_gusts=None, deflection_drag=None, sensors=None, action_delay=None,
+        randomize=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         turbulence: Option<&str>,
@@ -803,9 +861,11 @@ impl PyLandingTaskConfig {
         deflection_drag: Option<&str>,
         sensors: Option<&str>,
         action_delay: Option<usize>,
+        randomize: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         guard(|| {
             let actuators = parse_actuators(actuators.as_ref())?;
+            let randomize = parse_randomize(randomize.as_ref())?;
             let gust_model = gust_model
                 .map(|g| {
                     g.parse::<GustModel>()
@@ -830,6 +890,7 @@ impl PyLandingTaskConfig {
                 deflection_drag: deflection_drag.map(str::parse::<DeflectionDrag>).transpose()?,
                 sensors: sensors.map(str::parse::<SensorSuite>).transpose()?,
                 action_delay,
+                randomize,
             }
             .build()?;
             Ok(PyLandingTaskConfig { inner })
@@ -871,6 +932,7 @@ fn task_config_dict<'py>(py: Python<'py>, c: &TaskConfig) -> PyResult<Bound<'py,
     dict.set_item("wind_direction", c.wind_direction)?;
     dict.set_item("substeps", c.substeps)?;
     plant_dict(py, &c.plant, c.airframe.deflection_drag, &dict)?;
+    dict.set_item("randomize", randomize_value(py, &c.randomize)?)?;
     dict.set_item(
         "airframe",
         PyAirframe {
@@ -882,7 +944,7 @@ fn task_config_dict<'py>(py: Python<'py>, c: &TaskConfig) -> PyResult<Bound<'py,
 
 /// The env's keyword defaults: the task's, with `substeps` and `airframe` as `None`
 /// (derived from the control rate; the Zagi), `plant` the preset and its items `None`
-/// (the preset's).
+/// (the preset's), `randomize` `None` (off).
 fn task_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let dict = task_config_dict(py, &TaskConfig::default())?;
     dict.set_item("substeps", py.None())?;
@@ -981,6 +1043,10 @@ impl PyLandingTask {
 
     fn wind_figures(&self) -> Vec<f64> {
         self.inner.wind_figures().to_vec()
+    }
+
+    fn plant_variation<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        variation_dict(py, self.inner.plant_variation())
     }
 
     fn flight(&self) -> Vec<f64> {
@@ -1104,6 +1170,17 @@ impl PyLandingBatch {
         })
     }
 
+    fn plant_variation<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
+        guard(|| {
+            let task = self
+                .inner
+                .tasks()
+                .get(index)
+                .ok_or_else(|| Error::invalid("index", "out of range"))?;
+            variation_dict(py, task.plant_variation())
+        })
+    }
+
     #[getter]
     fn num_envs(&self) -> usize {
         self.inner.len()
@@ -1201,6 +1278,10 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
         presets.set_item(p.name(), items)?;
     }
     m.add("PLANT_PRESETS", presets)?;
+    m.add(
+        "RANDOMIZATION_DEFAULTS",
+        to_dict(m.py(), &Randomization::default().values())?,
+    )?;
     m.add(
         "TOUCHDOWN_CRITERIA",
         criteria_dict(m.py(), &Criteria::for_airframe(&Airframe::zagi()))?,

@@ -14,6 +14,7 @@ from zagi._core import (
     OBSERVATION_FIELDS,
     PLANT_PRESETS,
     PLANTS,
+    RANDOMIZATION_DEFAULTS,
     SENSOR_SUITES,
     TASK_DEFAULTS,
     TOUCHDOWN_CRITERIA,
@@ -59,6 +60,7 @@ __all__ = [
     "TURBULENCE_LEVELS",
     "PLANTS",
     "PLANT_PRESETS",
+    "RANDOMIZATION_DEFAULTS",
     "SENSOR_SUITES",
     # landing environment
     "ACTION_NAMES",

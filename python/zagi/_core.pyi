@@ -13,6 +13,7 @@ from typing_extensions import Self
 __all__ = [
     "PLANTS",
     "PLANT_PRESETS",
+    "RANDOMIZATION_DEFAULTS",
     "SENSOR_SUITES",
     "Airframe",
     "Linearization",
@@ -309,6 +310,7 @@ class _TaskDefaults(TypedDict):
     deflection_drag: str | None
     sensors: str | None
     action_delay: int | None
+    randomize: bool | dict[str, float] | None
 
 PLANTS: tuple[str, ...]
 """The plant presets: ("ideal", "realistic") (``docs/plant.md``)."""
@@ -319,12 +321,18 @@ PLANT_PRESETS: dict[str, dict[str, object]]
 figures natural_frequency rad/s, damping, rate_limit rad/s, throttle_time_constant s),
 rotational_gusts, deflection_drag ("linear" or "absolute"), sensors and action_delay
 (control steps)."""
+RANDOMIZATION_DEFAULTS: dict[str, float]
+"""What ``randomize=True`` draws (``docs/plant.md``): the relative half-widths airframe
+(every aerodynamic coefficient), mass_inertia (mass, Jx, Jy, Jz, Jxz) and actuators (servo
+omega0 and rate limit, throttle time constant), each multiplier U(1 - w, 1 + w), and
+sensors, the probability of flying the typical sensors."""
 
 TASK_DEFAULTS: _TaskDefaults
 """The landing task's keyword arguments and their defaults (SI units, radians), as
 ``LandingTaskConfig()`` takes them: wind_speed (m/s) and wind_direction (rad) as (min, max)
 ranges; substeps None (the fewest RK4 sub-steps at 100 Hz or finer) and airframe None (the
-Zagi); plant "realistic" with its items None (the preset's, ``PLANT_PRESETS``)."""
+Zagi); plant "realistic" with its items None (the preset's, ``PLANT_PRESETS``); randomize
+None (off)."""
 
 class _TouchdownCriteria(TypedDict):
     stall_speed: float
@@ -354,8 +362,9 @@ class LandingTaskConfig:
     """The landing task's settings; every argument defaults to the task's default
     (light turbulence, wind 0-4 m/s from anywhere, 4 deg glide slope at 13 m/s, dispersion
     1, 300 m out, 50 Hz with RK4 sub-steps at 100 Hz, the realistic plant: ``plant`` picks
-    a preset of ``PLANT_PRESETS`` and the plant items override it). Bad values raise ``ValueError``
-    naming the argument."""
+    a preset of ``PLANT_PRESETS`` and the plant items override it; no randomization:
+    ``randomize`` True or a dict over ``RANDOMIZATION_DEFAULTS`` draws the plant at every
+    reset). Bad values raise ``ValueError`` naming the argument (``randomize.<key>``)."""
     def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]:
         """Pickle and copy support: the constructor's arguments."""
 
@@ -379,6 +388,7 @@ class LandingTaskConfig:
         deflection_drag: str | None = None,
         sensors: str | None = None,
         action_delay: int | None = None,
+        randomize: bool | Mapping[str, float] | None = None,
     ) -> Self: ...
     def to_dict(self) -> dict[str, object]:
         """Every setting by name."""
@@ -400,6 +410,9 @@ class LandingTask:
         values) once the episode has ended."""
     def wind_figures(self) -> list[float]:
         """The episode's wind (WIND_FIGURES)."""
+    def plant_variation(self) -> dict[str, float | bool] | None:
+        """The episode's draw with randomization (every multiplier by field name, and
+        typical_sensors); None without it or before the first reset."""
     def flight(self) -> list[float]:
         """The measured flight (FLIGHT_NAMES)."""
     @property
@@ -412,7 +425,7 @@ class LandingTask:
     def stall_speed(self) -> float: ...
     @property
     def trim_action(self) -> tuple[float, float, float]:
-        """The normalized action of the approach trim."""
+        """The normalized action of the approach trim (the configured airframe's)."""
     @property
     def config(self) -> LandingTaskConfig: ...
 
@@ -453,6 +466,8 @@ class LandingBatch:
     ) -> None:
         """One step of every env, writing every buffer in place (see rust/task/batch.rs)."""
     def end_record(self, index: int) -> tuple[str, str, bool, bool, bool, list[float], list[float]] | None: ...
+    def plant_variation(self, index: int) -> dict[str, float | bool] | None:
+        """Env ``index``'s draw, as ``LandingTask.plant_variation``."""
     @property
     def num_envs(self) -> int: ...
     @property

@@ -142,6 +142,7 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
         deflection_drag=a["deflection_drag"],
         sensors=a["sensors"],
         action_delay=None if a["action_delay"] is None else int(a["action_delay"]),
+        randomize=bool(a["randomize"]) if isinstance(a["randomize"], np.bool_) else a["randomize"],
     )
 
 
@@ -206,6 +207,8 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     the right, h up. The glide path is the reference landing guidance's:
     ``h_gs(x) = h_aim - x tan(glide_slope)``, with ``h_aim`` (about -1.2 m by default) such
     that a flare from 2 m lands 5 m past the aim point (``env.unwrapped.glide_path``).
+    With ``randomize`` every reset flies a plant of its own, drawn from the episode's seed
+    around the configured one (domain randomization, ``docs/plant.md``).
 
     ## Action Space
     ``Box(-1, 1, (3,), float32)``: normalized ``[delta_e, delta_a, delta_t]``.
@@ -264,7 +267,9 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     within +- ``dispersion`` times: along-track 30 m about ``-start_distance``, cross-track
     10 m, height 4 m about the glide path, heading 5 deg, airspeed 1 m/s, roll 5 deg, pitch
     2 deg, body rates 0.05 rad/s. Wind: speed uniform in ``wind_speed``, from a direction
-    uniform in ``wind_direction``; turbulence of level ``turbulence``.
+    uniform in ``wind_direction``; turbulence of level ``turbulence``. With ``randomize`` the
+    trim is the episode's varied airframe's (the same dispersion and wind as the seed gives
+    without it); ``trim_action`` and ``stall_speed`` stay the configured airframe's.
 
     ## Episode End
     Terminated (``info["outcome"]``, with ``info["reason"]``):
@@ -283,7 +288,11 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     time, sink_rate, along_track, lateral, roll, pitch, airspeed, ground_speed, crab,
     course (at touchdown, or at the final instant), and the episode's wind: wind_speed,
     wind_direction (rad, from, clockwise from the runway heading), wind_north, wind_east,
-    headwind, crosswind (from the right), turbulence. ``reset`` returns the wind part.
+    headwind, crosswind (from the right), turbulence. ``reset`` returns the wind part, and
+    with ``randomize`` ``plant_variation``: the episode's multiplier of every drawn field by
+    name (``c_l_alpha``, ..., ``mass``, ``jx``, ..., ``natural_frequency``, ``rate_limit``,
+    ``throttle_time_constant``; 1.0 for the actuators' without actuators) and
+    ``typical_sensors`` (whether it flies the typical sensors).
     Every other step's ``info`` is empty, the one of a truncation too: the env cannot see
     ``TimeLimit``, which adds nothing. The native vector env agrees (``info`` as
     ``SyncVectorEnv`` of these envs gives it); its ``end_records`` has a truncation's
@@ -334,12 +343,20 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       bias and rates; alpha and beta estimated; ``docs/sensors.md``). The outcome, the reward
       and ``flight()`` are the truth.
     - ``action_delay=None``: the preset's (0); whole control steps from action to servo.
+    - ``randomize=None``: domain randomization, off (None or False); True draws at every
+      reset each aerodynamic coefficient and each of mass, Jx, Jy, Jz, Jxz times U(1 - w,
+      1 + w) with w = 0.1, the servo omega0 and rate limit and the throttle lag with w = 0.3,
+      and the typical sensors with probability 0; a dict over those (airframe,
+      mass_inertia: 0 to 0.5; actuators: 0 to 0.6; sensors: a probability) changes them
+      (``zagi.RANDOMIZATION_DEFAULTS``). The touchdown criteria and the reward stay the
+      configured airframe's; the draw is ``reset``'s ``info["plant_variation"]``.
     Unknown names raise ``TypeError``; bad values raise ``ValueError`` naming the argument.
 
     ## Seeding
     ``reset(seed=s)`` seeds ``self.np_random`` and draws from it the u64 seed of the Rust
-    RNG that draws everything random in the episode (start, wind, turbulence): the same
-    seed and actions give bit-identical observations, rewards and infos.
+    RNG that draws everything random in the episode (start, wind, turbulence, and the plant
+    with ``randomize``, on a stream of its own): the same seed and actions give
+    bit-identical observations, rewards and infos.
 
     ## Copying
     ``pickle`` and ``copy.deepcopy`` work at any point (before a reset too), with or
@@ -411,7 +428,11 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
             self._trajectory.append(self._task.flight())
         if self.render_mode == "human":
             self.render()
-        return self._obs.copy(), wind_info(self._task.wind_figures(), self._turbulence)
+        info = wind_info(self._task.wind_figures(), self._turbulence)
+        variation = self._task.plant_variation()
+        if variation is not None:
+            info["plant_variation"] = variation
+        return self._obs.copy(), info
 
     def step(
         self, action: Any

@@ -34,7 +34,7 @@ def residual_vec_env(venv: Any, reference: str, scale: float, env_kwargs: dict[s
             super().__init__(venv)
             self.autopilot = autopilot
             self.scale = scale
-            self._obs = np.zeros((venv.num_envs, *venv.observation_space.shape), dtype=np.float32)
+            self._obs: Any = np.zeros((venv.num_envs, *venv.observation_space.shape), dtype=np.float32)
             self._starts = np.ones(venv.num_envs, dtype=bool)
 
         def reset(self) -> np.ndarray:

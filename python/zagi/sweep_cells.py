@@ -89,10 +89,11 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
         for t in group:
             name = _policy_name(t["policy"])
             folder = Path(t["folder"])
-            models = {"model": folder} if name == "ppo" else {"residual_model": folder}
             document = evaluate.evaluate(folder / "cells", policies=[name], turbulence=cells.turbulence,
                                          crosswinds=cells.crosswind, episodes=cells.episodes, seed=cells.seed,
-                                         tracks=0, progress=progress, ray=ray, plant=cells.plant, **models)
+                                         tracks=0, progress=progress, ray=ray, plant=cells.plant,
+                                         model=folder if name == "ppo" else None,
+                                         residual_model=folder if name == "residual" else None)
             per_seed[t["seed"]] = {f"{c['turbulence']} + {c['crosswind']:g} m/s": c["policies"][name]["success_rate"]
                                    for c in document["cells"]}
         names = list(next(iter(per_seed.values())))

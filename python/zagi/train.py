@@ -623,9 +623,10 @@ def _make_ppo(config: TrainConfig, venv: Any, logs: Path) -> Any:
     if reference_of(config.policy) is not None:
         # A residual policy starts as its autopilot: the mean correction is exactly zero
         # (SB3 initializes the action layer with gain 0.01, which is not).
+        action_net: Any = model.policy.action_net
         with torch.no_grad():
-            model.policy.action_net.weight.zero_()
-            model.policy.action_net.bias.zero_()
+            action_net.weight.zero_()
+            action_net.bias.zero_()
     return model
 
 

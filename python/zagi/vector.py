@@ -102,6 +102,8 @@ class _NativeBatch:
         settings: dict[str, Any] = self.config.to_dict()
         self.turbulence = str(settings["turbulence"])
         self.control_rate = float(settings["control_rate"])
+        # With domain randomization each reset's info also carries the env's plant draw.
+        self.randomized = settings["randomize"] is not None
         n = int(num_envs)
         self.n = n
         self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
@@ -335,6 +337,8 @@ class _NativeBatch:
         turbulence[has_wind] = self.turbulence
         info["turbulence"] = turbulence
         info["_turbulence"] = has_wind
+        if self.randomized and len(reset_idx):
+            _merge_variations(info, self.variations(reset_idx), reset_idx, n)
         return info
 
     def end_columns(self, idx: npt.NDArray[np.intp]) -> dict[str, npt.NDArray[Any]]:
@@ -353,6 +357,11 @@ class _NativeBatch:
             columns[name] = self.info[idx, k]
         columns["turbulence"] = np.full(len(idx), self.turbulence, dtype=object)
         return columns
+
+    def variations(self, idx: Iterable[int]) -> list[dict[str, Any]]:
+        """The plant draws of envs ``idx`` (with ``randomize``), one dict per env, as a
+        single env's ``info["plant_variation"]``."""
+        return [self.core.plant_variation(int(i)) or {} for i in idx]
 
     def wind_columns(self, idx: npt.NDArray[np.intp], wind: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[Any]]:
         columns: dict[str, npt.NDArray[Any]] = {name: wind[idx, k] for k, name in enumerate(_core.WIND_FIGURES)}
@@ -403,6 +412,16 @@ def _merge_info(info: dict[str, Any], columns: dict[str, npt.NDArray[Any]], idx:
         info[f"_{name}"][idx] = True
 
 
+def _merge_variations(info: dict[str, Any], rows: list[dict[str, Any]], idx: npt.NDArray[np.intp], n: int) -> None:
+    """Adds the plant draws of envs ``idx`` as ``SyncVectorEnv`` nests a dict-valued info:
+    ``info["plant_variation"]`` a dict of per-env arrays with their masks, and its own mask
+    ``info["_plant_variation"]``."""
+    nested = info.setdefault("plant_variation", {})
+    _merge_info(nested, {name: np.array([row[name] for row in rows]) for name in rows[0]}, idx, n)
+    mask = info.setdefault("_plant_variation", np.zeros(n, dtype=np.bool_))
+    mask[idx] = True
+
+
 class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[Any]]):
     """N ``ZagiLanding-v0`` landings stepped in one Rust call, with next-step autoreset.
 
@@ -419,7 +438,8 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
     ``info["_key"]``, exactly what ``SyncVectorEnv`` makes of N ``gym.make`` envs: the end
     record of ``ZagiLandingEnv`` (outcome, reason, touchdown, success, good_landing,
     figures, wind) for envs that terminated in this step; the wind of the new episode for
-    envs reset in this step; nothing for a truncation (Gymnasium's ``TimeLimit`` adds
+    envs reset in this step (and with ``randomize`` its ``plant_variation``, nested as
+    ``SyncVectorEnv`` nests a dict); nothing for a truncation (Gymnasium's ``TimeLimit`` adds
     nothing to a single env's info). :meth:`end_records` has the record of every env that
     ended, a truncation's too (outcome ``"truncated"``, reason ``"time_limit"``, the
     figures of its final instant), for evaluation.
@@ -489,6 +509,8 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
         idx = np.arange(self.num_envs) if mask is None else np.flatnonzero(mask)
         info: dict[str, Any] = {}
         _merge_info(info, b.wind_columns(idx, b.wind), idx, self.num_envs)
+        if b.randomized and len(idx):
+            _merge_variations(info, b.variations(idx), idx, self.num_envs)
         return (b.obs.copy() if self.copy else b.obs), info
 
     def step(
@@ -583,6 +605,9 @@ def _sb3_class() -> type:
             idx = np.arange(self.num_envs)
             columns = b.wind_columns(idx, b.wind)
             self.reset_infos = [{k: v[i] for k, v in columns.items()} for i in range(self.num_envs)]
+            if b.randomized:
+                for info, variation in zip(self.reset_infos, b.variations(idx)):
+                    info["plant_variation"] = variation
             self._reset_seeds()
             self._reset_options()
             return b.obs.copy()
@@ -607,6 +632,8 @@ def _sb3_class() -> type:
                     info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
                     infos[i] = info
                     self.reset_infos[i] = dict(zip(reset_columns, reset_row))
+                    if b.randomized:
+                        self.reset_infos[i]["plant_variation"] = b.variations([i])[0]
             return b.obs.copy(), b.rewards.astype(np.float32), dones, infos
 
         def close(self) -> None:

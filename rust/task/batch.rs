@@ -21,7 +21,8 @@
 //!
 //! Every reset draws its episode from `seeds[i]`, so the caller decides the seed stream
 //! (the Python side draws each env's seeds from its own generator, exactly as N single envs
-//! would).
+//! would); with domain randomization the episode's plant is drawn from it too, so every env
+//! flies its own plant, the one a single task reset with that seed flies.
 
 use std::panic::AssertUnwindSafe;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
@@ -746,6 +747,49 @@ mod tests {
         // Threads (the caller and helpers claiming blocks of envs) give the same results.
         let n = 2 * MIN_ENVS_PER_THREAD + 5;
         assert_eq!(batch_trace(n, 60, 1), batch_trace(n, 60, 3));
+    }
+
+    /// With domain randomization each env draws its own plant from its seed: the batch's
+    /// envs fly what single tasks reset with the same seeds fly, plants included.
+    #[test]
+    fn randomized_envs_fly_their_own_plants_as_single_tasks_do() {
+        let config = TaskConfig {
+            randomize: Some(crate::task::randomize::Randomization::default()),
+            ..TaskConfig::default()
+        };
+        let n = 3;
+        let mut batch = Batch::new(config.clone(), n, Some(40), AutoReset::NextStep, 1).unwrap();
+        let mut b = Owned::new(n);
+        let mut wind = vec![0.0; n * WIND_FIGURES.len()];
+        batch.reset(&[1, 2, 3], None, &mut b.obs, &mut wind).unwrap();
+        let mut singles: Vec<LandingTask> = (0..n).map(|_| LandingTask::new(config.clone()).unwrap()).collect();
+        let mut obs = [0f32; D];
+        for (i, t) in singles.iter_mut().enumerate() {
+            t.reset(1 + i as u64, &mut obs).unwrap();
+            assert_eq!(&b.obs[i * D..(i + 1) * D], &obs);
+            assert_eq!(batch.tasks()[i].plant_variation(), t.plant_variation());
+        }
+        assert_ne!(batch.tasks()[0].plant_variation(), batch.tasks()[1].plant_variation());
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..41 {
+            for i in 0..n {
+                b.actions[i * 3..(i + 1) * 3].copy_from_slice(&action(&mut rng));
+                b.seeds[i] = 100 + i as u64;
+            }
+            batch.step(b.buffers()).unwrap();
+            for (i, t) in singles.iter_mut().enumerate() {
+                if b.reset[i] {
+                    t.reset(100 + i as u64, &mut obs).unwrap();
+                } else {
+                    let a = &b.actions[i * 3..(i + 1) * 3];
+                    t.step(&[a[0], a[1], a[2]], &mut obs).unwrap();
+                }
+                assert_eq!(&b.obs[i * D..(i + 1) * D], &obs, "env {i}");
+                assert_eq!(batch.tasks()[i].plant_variation(), t.plant_variation());
+            }
+        }
+        // The truncation at step 40 reset every env on step 41, each with a new plant.
+        assert!(b.reset.iter().all(|r| *r));
     }
 
     #[test]

@@ -17,6 +17,7 @@ use crate::dynamics::wind::{GustModel, Turbulence};
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::{FlareThrottle, LandingConfig};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
+use crate::task::randomize::Randomization;
 
 /// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
 /// The time limit is not the task's: the registry's `max_episode_steps` truncates.
@@ -68,6 +69,9 @@ pub struct TaskConfig {
     /// Actuators, rotational gusts, sensors and delay ([`crate::task::plant`]); the
     /// plant's deflection drag is the airframe's field.
     pub plant: PlantConfig,
+    /// Domain randomization: the plant drawn anew at every reset around `airframe` and
+    /// `plant` ([`crate::task::randomize`]); None (the default) flies them as they are.
+    pub randomize: Option<Randomization>,
 }
 
 /// Settings over the defaults: the env's keyword arguments, `None` keeping the default
@@ -94,6 +98,8 @@ pub struct TaskOptions {
     pub deflection_drag: Option<DeflectionDrag>,
     pub sensors: Option<SensorSuite>,
     pub action_delay: Option<usize>,
+    /// Domain randomization ([`TaskConfig::randomize`]); None: off, the default.
+    pub randomize: Option<Randomization>,
 }
 
 impl TaskOptions {
@@ -124,6 +130,7 @@ impl TaskOptions {
             control_rate,
             substeps: self.substeps.unwrap_or_else(|| default_substeps(control_rate)),
             plant,
+            randomize: self.randomize,
         };
         config.validate()?;
         Ok(config)
@@ -147,7 +154,7 @@ pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
 impl Default for TaskConfig {
     /// Light turbulence, wind 0–4 m/s from any direction, 4° glide slope at 13 m/s (the
     /// Zagi's steepest steady descent at 13 m/s is about 4.8°), dispersion 1, 300 m out,
-    /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant.
+    /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant, no randomization.
     fn default() -> Self {
         TaskConfig {
             airframe: Airframe {
@@ -165,6 +172,7 @@ impl Default for TaskConfig {
             control_rate: 50.0,
             substeps: 2,
             plant: PlantConfig::default(),
+            randomize: None,
         }
     }
 }
@@ -183,6 +191,9 @@ impl TaskConfig {
     pub fn validate(&self) -> Result<()> {
         self.airframe.validate()?;
         self.plant.validate()?;
+        if let Some(r) = &self.randomize {
+            r.validate_for(&self.airframe, self.plant.actuators.as_ref())?;
+        }
         let (lo, hi) = self.wind_speed;
         require_finite("wind_speed", lo)?;
         require_finite("wind_speed", hi)?;

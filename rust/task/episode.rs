@@ -13,10 +13,19 @@
 //! on the trim and move within the sub-steps; with an action delay of n control steps the
 //! servos are commanded with the action of n steps earlier (the first n steps: the trim's).
 //!
+//! With domain randomization ([`crate::task::randomize`]) every reset draws the episode's
+//! airframe, actuators and sensors from its seed, re-trims the approach for that airframe
+//! and starts on that trim; the start dispersion and the wind are the seed's, as without
+//! it. The touchdown criteria and the reward stay the nominal airframe's (its stall speed):
+//! they are the task's specification, which a policy must meet on whatever plant it flies,
+//! and a judge that moved with an unobservable draw would score the same touchdown
+//! differently from one episode to the next. The reset's cost grows by the trim; the step
+//! is unchanged.
+//!
 
 use std::collections::VecDeque;
 
-use crate::analysis::trim::SixDofTrim;
+use crate::analysis::trim::{SixDofTrim, TrimTarget};
 use crate::control::flight::Runway;
 use crate::control::navigation::Navigator;
 use crate::control::Flight;
@@ -30,6 +39,7 @@ use crate::task::config::{approach_trim, GlidePath, TaskConfig};
 use crate::task::observation::{check_observation_buffer, encode_observation};
 use crate::task::outcome::{in_flight_end, EpisodeEnd, Outcome, Reason, END_FIGURES};
 use crate::task::plant::SensorSuite;
+use crate::task::randomize::{self, PlantVariation};
 use crate::task::reward::{potential, terminal_reward, RewardWeights};
 use crate::task::start::{self, EpisodeWind, DISPERSION, WIND_FIGURES};
 
@@ -75,6 +85,10 @@ pub struct LandingTask {
     potential: f64,
     wind: EpisodeWind,
     end: Option<EpisodeEnd>,
+    /// The trim the episode started on: `trim`, or the varied airframe's.
+    episode_trim: SixDofTrim,
+    /// The episode's draw (None without randomization).
+    variation: Option<PlantVariation>,
 }
 
 impl LandingTask {
@@ -113,6 +127,8 @@ impl LandingTask {
             potential: 0.0,
             wind: EpisodeWind::default(),
             end: None,
+            episode_trim: trim,
+            variation: None,
         })
     }
 
@@ -120,9 +136,19 @@ impl LandingTask {
     pub fn config(&self) -> &TaskConfig {
         &self.config
     }
-    /// The approach trim.
+    /// The approach trim of the configured (nominal) airframe.
     pub fn trim(&self) -> &SixDofTrim {
         &self.trim
+    }
+    /// The trim the current episode started on: the varied airframe's with randomization,
+    /// [`LandingTask::trim`] otherwise (and before the first reset).
+    pub fn episode_trim(&self) -> &SixDofTrim {
+        &self.episode_trim
+    }
+    /// The current episode's plant variation (None without randomization or before the
+    /// first reset).
+    pub fn plant_variation(&self) -> Option<&PlantVariation> {
+        self.variation.as_ref()
     }
     /// The glide path.
     pub fn glide_path(&self) -> &GlidePath {
@@ -167,25 +193,42 @@ impl LandingTask {
         &self.last_action
     }
 
-    /// Starts an episode from `seed` ([`start::draw`]) and writes the first observation
-    /// into `obs`.
+    /// Starts an episode from `seed` ([`start::draw`]; with randomization its plant too,
+    /// [`randomize::vary`], whose error leaves the task as it was) and writes the first
+    /// observation into `obs`.
     pub fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<()> {
         check_observation_buffer(obs)?;
-        let start = start::draw(seed, &self.config, &self.trim, &self.glide, &self.runway)?;
-        self.wind = start.record;
+        let plant = &self.config.plant;
+        // The episode's plant: the configured one, or a draw around it (checked and trimmed
+        // before anything of the task changes, so a failed draw leaves it as it was).
+        let varied = match &self.config.randomize {
+            None => None,
+            Some(r) => {
+                let approach = TrimTarget::straight(self.config.approach_speed, -self.config.glide_slope);
+                Some(randomize::vary(r, seed, &self.config.airframe, plant, &approach)?)
+            }
+        };
+        let (model, trim, actuators, sensors) = match &varied {
+            None => (&self.model, &self.trim, plant.actuators, plant.sensors),
+            Some(v) => (&v.model, &v.trim, v.actuators, v.sensors),
+        };
+        let start = start::draw(seed, &self.config, trim, &self.glide, &self.runway)?;
         let dt = self.config.integration_step();
         // Rebuilt every episode: the steady wind is part of the simulator.
-        let plant = &self.config.plant;
         let wind = start.wind.with_rotational_gusts(plant.rotational_gusts);
-        let mut sim = Simulator::new(self.model.clone(), start.state, wind, dt, start.record.gust_seed)?;
-        if let Some(actuators) = plant.actuators {
+        let mut sim = Simulator::new(model.clone(), start.state, wind, dt, start.record.gust_seed)?;
+        if let Some(actuators) = actuators {
             sim = sim.with_actuators(actuators)?;
-            sim.settle_actuators(&self.trim.controls);
+            sim.settle_actuators(&trim.controls);
         }
-        let trim_action = clip_action(&controls_to_action(&self.trim.controls, &self.config.airframe));
+        // The elevon limit (all the action's scaling uses) is never varied.
+        let trim_action = clip_action(&controls_to_action(&trim.controls, &self.config.airframe));
         self.pending = std::iter::repeat_n(trim_action, plant.action_delay).collect();
+        self.episode_trim = *trim;
+        self.variation = varied.map(|v| v.variation);
+        self.wind = start.record;
         self.flight = Flight::measure(&sim, &self.runway);
-        self.sensing = match plant.sensors {
+        self.sensing = match sensors {
             SensorSuite::Ideal => None,
             SensorSuite::Typical => Some(Sensing {
                 sensors: Sensors::new(SensorConfig::typical(), start.record.gust_seed)?,
@@ -325,6 +368,7 @@ mod tests {
     use crate::task::config::{default_substeps, steepest_glide_slope};
     use crate::task::observation::{decode_observation, Observed, OBSERVATION_FIELDS, OBSERVATION_SIZE};
     use crate::task::plant::{PlantConfig, SensorSuite};
+    use crate::task::randomize::Randomization;
     use approx::assert_relative_eq;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -730,6 +774,162 @@ mod tests {
         let mut obs = [0f32; OBSERVATION_SIZE];
         ideal.reset(5, &mut obs).unwrap();
         assert_eq!(ideal.observed(), ideal.flight());
+    }
+
+    /// A bitwise trace of an episode: observations, rewards and the state, under a fixed
+    /// stream of actions about the episode's trim.
+    fn trace(t: &mut LandingTask, seed: u64, steps: usize) -> Vec<u64> {
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        t.reset(seed, &mut obs).unwrap();
+        let trim_action = controls_to_action(&t.episode_trim().controls, &t.config().airframe);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut out: Vec<u64> = obs.iter().map(|v| v.to_bits() as u64).collect();
+        for _ in 0..steps {
+            let a = [
+                trim_action[0] + rng.random_range(-0.05..0.05),
+                trim_action[1] + rng.random_range(-0.05..0.05),
+                trim_action[2] + rng.random_range(-0.2..0.2),
+            ];
+            let r = t.step(&a, &mut obs).unwrap();
+            out.extend(obs.iter().map(|v| v.to_bits() as u64));
+            out.extend(t.state().unwrap().to_vec().iter().map(|v| v.to_bits()));
+            out.push(r.reward.to_bits());
+            if r.terminated {
+                break;
+            }
+        }
+        out
+    }
+
+    fn randomized(r: Randomization) -> TaskConfig {
+        TaskConfig {
+            turbulence: Turbulence::Moderate,
+            randomize: Some(r),
+            ..TaskConfig::default()
+        }
+    }
+
+    /// Zero half-widths draw the configured plant exactly: the episode is the one without
+    /// randomization, bit for bit (and so is the trim it starts on).
+    #[test]
+    fn zero_width_randomization_flies_the_nominal_episode() {
+        let zero = Randomization {
+            airframe: 0.0,
+            mass_inertia: 0.0,
+            actuators: 0.0,
+            sensors: 0.0,
+        };
+        let (mut off, mut on) = (
+            task(TaskConfig {
+                turbulence: Turbulence::Moderate,
+                ..TaskConfig::default()
+            }),
+            task(randomized(zero)),
+        );
+        for seed in [3, 4] {
+            assert_eq!(trace(&mut on, seed, 300), trace(&mut off, seed, 300), "seed {seed}");
+            assert_eq!(on.episode_trim(), off.trim());
+            assert!(on.plant_variation().unwrap().multipliers().all(|(_, k)| k == 1.0));
+            assert!(off.plant_variation().is_none());
+        }
+    }
+
+    /// With randomization a seed gives one plant and one episode; another seed another
+    /// plant; the wind and the start dispersion are the seed's, as without randomization.
+    #[test]
+    fn randomized_episodes_are_seeded_and_keep_the_seeds_wind_and_start() {
+        let config = randomized(Randomization::default());
+        let (mut a, mut b) = (task(config.clone()), task(config));
+        assert_eq!(trace(&mut a, 11, 200), trace(&mut b, 11, 200));
+        assert_eq!(a.plant_variation(), b.plant_variation());
+        let first = *a.plant_variation().unwrap();
+        trace(&mut b, 12, 0);
+        assert_ne!(b.plant_variation().unwrap(), &first);
+        assert_ne!(
+            trace(&mut a, 12, 50),
+            trace(
+                &mut task(TaskConfig {
+                    turbulence: Turbulence::Moderate,
+                    ..TaskConfig::default()
+                }),
+                12,
+                50
+            )
+        );
+        let mut nominal = task(TaskConfig {
+            turbulence: Turbulence::Moderate,
+            ..TaskConfig::default()
+        });
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        for seed in 0..20 {
+            a.reset(seed, &mut obs).unwrap();
+            nominal.reset(seed, &mut obs).unwrap();
+            assert_eq!(a.wind(), nominal.wind());
+            let (s, n) = (a.state().unwrap(), nominal.state().unwrap());
+            assert_eq!((s.pn, s.pe, s.pd), (n.pn, n.pe, n.pd), "seed {seed}");
+            // Another trim attitude: the varied airframe's.
+            assert_ne!(a.episode_trim().theta, nominal.trim().theta);
+            // The nominal trim and criteria stay the task's.
+            assert_eq!(a.trim(), nominal.trim());
+            assert_eq!(a.criteria(), nominal.criteria());
+        }
+    }
+
+    /// A varied episode starts trimmed: in calm air, without dispersion, the varied
+    /// airframe's trim action holds the glide path, the airspeed and the wings level.
+    #[test]
+    fn a_varied_episode_starts_on_its_trim() {
+        let calm = TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            randomize: Some(Randomization::default()),
+            ..TaskConfig::default()
+        };
+        let mut t = task(calm.clone());
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        let nominal_action = controls_to_action(&t.trim().controls, &calm.airframe);
+        for seed in 0..5 {
+            t.reset(seed, &mut obs).unwrap();
+            let a = controls_to_action(&t.episode_trim().controls, &calm.airframe);
+            assert!(
+                (a[0] - nominal_action[0]).abs() > 1e-4,
+                "the varied trim is another: {a:?}"
+            );
+            let h0 = t.flight().h - t.glide_path().height(t.flight().x);
+            for _ in 0..250 {
+                assert!(!t.step(&a, &mut obs).unwrap().terminated);
+            }
+            let f = *t.flight();
+            assert!(
+                (f.h - t.glide_path().height(f.x) - h0).abs() < 0.05,
+                "seed {seed}: {f:?}"
+            );
+            assert!((f.va - calm.approach_speed).abs() < 0.02, "seed {seed}: {}", f.va);
+            assert!(
+                f.q.abs() < 1e-3 && f.phi.abs() < 1e-3 && f.y.abs() < 1e-6,
+                "seed {seed}: {f:?}"
+            );
+        }
+    }
+
+    /// `sensors = 1`: every episode observes through the typical sensors, though the
+    /// configured suite is ideal.
+    #[test]
+    fn randomized_sensors_switch_the_observation_to_the_estimate() {
+        let mut t = task(TaskConfig {
+            randomize: Some(Randomization {
+                sensors: 1.0,
+                ..Randomization::default()
+            }),
+            ..TaskConfig::default()
+        });
+        let mut obs = [0f32; OBSERVATION_SIZE];
+        t.reset(2, &mut obs).unwrap();
+        assert!(t.plant_variation().unwrap().typical_sensors);
+        let a = controls_to_action(&t.episode_trim().controls, &t.config().airframe);
+        t.step(&a, &mut obs).unwrap();
+        assert_ne!(t.observed(), t.flight());
     }
 
     #[test]

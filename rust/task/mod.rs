@@ -8,6 +8,7 @@
 //! - [`reward`]: shaping potential, action-change penalty and terminal score.
 //! - [`outcome`]: how an episode ends, and why.
 //! - [`plant`]: actuators, rotational gusts, deflection drag, sensors and delay: the two presets.
+//! - [`randomize`]: domain randomization, the plant drawn anew at every reset.
 //! - [`episode`]: [`episode::LandingTask`], one landing, composed of the above.
 //! - [`batch`]: N tasks stepped in one call (the native vector env).
 //! - [`policy`]: the PID and LQR reference policies that see only the observation.
@@ -22,6 +23,7 @@ pub mod observation;
 pub mod outcome;
 pub mod plant;
 pub mod policy;
+pub mod randomize;
 pub mod reward;
 pub mod scenario;
 pub mod start;

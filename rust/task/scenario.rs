@@ -698,6 +698,7 @@ pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
         // The thesis' plant unless the scenario names another; the deflection drag is the
         // scenario airframe's.
         plant: config.plant.unwrap_or_else(|| Plant::Ideal.config()),
+        randomize: None,
     }
 }
 
