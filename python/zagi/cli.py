@@ -1,15 +1,17 @@
 """The ``zagi`` command line: the project's main jobs.
 
-    zagi demo      the main job: PID, LQR and PPO on identical seeded landings
+    zagi demo      the main job: PID, LQR, PPO and residual PPO on identical seeded landings
                    (``zagi evaluate`` with 20 episodes per cell, into out/demo/evaluate)
     zagi fly       a 6-DoF flight from trim in light turbulence, then PID and LQR autolands
     zagi trim      trim (and optionally the flight modes) of any model
     zagi simulate  the thesis' simulations with the PID or LQR autopilot
     zagi train     PPO on ZagiLanding-v0 from a config (default: the shipped one)
-    zagi evaluate  PID, LQR and PPO on identical seeded landings over turbulence x crosswind
+    zagi evaluate  PID, LQR, PPO and residual PPO on identical seeded landings over
+                   turbulence x crosswind (--randomize: on plant variations)
                    (--ray [ADDRESS]: as Ray tasks, on a local Ray or a cluster; same results)
     zagi sweep     zagi train over seeds x a config grid as Ray Tune trials, summarized
-                   across seeds (interquartile mean, bootstrap interval)
+                   across seeds (interquartile mean, bootstrap interval), each seed scored
+                   on evaluation cells with the median seed named ([cells])
 
 Bad input is a usage error, exit status 2: argparse refuses malformed options (a seed
 outside 0 ... 2**64 - 1, a non-finite number), and a ValueError of the core or of a
@@ -30,7 +32,7 @@ import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import zagi
 from zagi import evaluate, simulate
@@ -218,7 +220,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         "model": None if args.model is None else Path(args.model),
         "residual_model": None if args.residual_model is None else Path(args.residual_model),
     }
-    plant = {"plant": args.plant, "sensors": args.sensors}
+    plant = {"plant": args.plant, "sensors": args.sensors, "randomize": _randomize(args.randomize)}
     evaluate.plant_keywords(**plant)
     # The grid's arguments are checked before the folder is made, the folder before any flying.
     evaluate.check_grid(**grid)
@@ -228,6 +230,19 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     print(evaluate.markdown_table(document))
     print(f"wrote results.json, results.md, episodes.csv and the plots to {out}")
     return 0
+
+
+def _randomize(text: str | None) -> Any:
+    """``--randomize``: "true" (the default widths) or a JSON object of widths."""
+    if text is None:
+        return None
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ValueError(f"randomize: expected true or a JSON object such as '{{\"airframe\": 0.2}}', got {text!r}") from e
+    if not (value is True or isinstance(value, dict)):
+        raise ValueError(f"randomize: expected true or a JSON object of widths, got {text!r}")
+    return value
 
 
 def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str) -> None:
@@ -248,6 +263,9 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
                     help="the plant preset (docs/plant.md; default realistic)")
     ev.add_argument("--sensors", default=None, choices=zagi.SENSOR_SUITES,
                     help="the sensors behind the observation (default: the plant's, ideal)")
+    ev.add_argument("--randomize", default=None, metavar="JSON",
+                    help="fly every episode on a plant drawn from its seed: true (the default widths) or a JSON "
+                         "object of widths, e.g. '{\"airframe\": 0.2, \"actuators\": 0.5}' (docs/plant.md)")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_ray_argument(ev, "fly the grid as Ray tasks of --block episodes (the same results as without)")
     ev.add_argument("--block", type=int, default=None,
@@ -343,7 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"zagi {package_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    demo = sub.add_parser("demo", help=f"the main job: PID, LQR and PPO on identical seeded landings "
+    demo = sub.add_parser("demo", help=f"the main job: PID, LQR, PPO and residual PPO on identical seeded landings "
                                        f"(zagi evaluate, {DEMO_EPISODES} episodes per cell, into {DEMO_OUT})")
     _add_evaluate_arguments(demo, DEMO_EPISODES, DEMO_OUT)
 
@@ -357,7 +375,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_trim(sub)
     _add_train(sub)
     _add_sweep(sub)
-    ev = sub.add_parser("evaluate", help="PID, LQR and PPO on identical seeded landings over a condition grid")
+    ev = sub.add_parser("evaluate", help="PID, LQR, PPO and residual PPO on identical seeded landings over a condition grid")
     _add_evaluate_arguments(ev, 100, "out/evaluate")
     return parser
 

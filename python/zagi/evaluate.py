@@ -1,4 +1,5 @@
-"""``zagi evaluate``: runs PID, LQR and PPO on identical seeded landings over a grid of
+"""``zagi evaluate``: runs PID, LQR, PPO and residual PPO (a learned correction on the LQR
+autopilot, ``zagi.policies.ResidualPolicy``) on identical seeded landings over a grid of
 turbulence and crosswind and writes the results (JSON, Markdown table, CSV, plots).
 
 Every policy flies exactly the same episodes: in each cell of the grid the env has the same
@@ -48,6 +49,7 @@ from typing import Any
 import numpy as np
 
 from zagi import _core, plots
+from zagi.env import make_task_config
 from zagi.metrics import count, distribution, format_rate
 from zagi.policies import NAMES, SHIPPED_MODEL, SHIPPED_RESIDUAL, check_model_dir, make_policy
 from zagi.rollout import Cell, Episodes, cell_kwargs, run_episodes, touchdown_values
@@ -145,13 +147,20 @@ def check_ray(ray: str | None, block: int | None) -> None:
     distributed.check_ray(ray)
 
 
-def plant_keywords(plant: str, sensors: str | None) -> dict[str, Any]:
-    """The env keywords of a plant preset and sensor suite; ValueError naming a bad one."""
+def plant_keywords(plant: str, sensors: str | None, randomize: Any = None) -> dict[str, Any]:
+    """The env keywords of a plant preset, sensor suite and domain randomization (the env's
+    ``randomize``: None, a bool or a dict of widths); ValueError naming a bad one."""
     if plant not in _core.PLANTS:
         raise ValueError(f"plant: expected {_either(_core.PLANTS)}, got {plant!r}")
     if sensors is not None and sensors not in _core.SENSOR_SUITES:
         raise ValueError(f"sensors: expected {_either(_core.SENSOR_SUITES)}, got {sensors!r}")
-    return {"plant": plant} if sensors is None else {"plant": plant, "sensors": sensors}
+    keywords: dict[str, Any] = {"plant": plant}
+    if sensors is not None:
+        keywords["sensors"] = sensors
+    if randomize is not None:
+        keywords["randomize"] = randomize
+        make_task_config(**keywords)  # ValueError naming randomize.<field>
+    return keywords
 
 
 def _check_policies(policies: Sequence[str]) -> None:
@@ -199,6 +208,7 @@ def evaluate(
     block: int | None = None,
     plant: str = "realistic",
     sensors: str | None = None,
+    randomize: Any = None,
 ) -> dict[str, Any]:
     """Runs the grid, writes the JSON, Markdown table, CSV and plots to ``out`` and returns
     the JSON document. The arguments are checked (``check_grid``, ``check_ray``) and the
@@ -212,12 +222,14 @@ def evaluate(
     the shipped ones, ``zagi.policies.SHIPPED_MODEL`` and ``SHIPPED_RESIDUAL``).
 
     ``plant`` (a preset of ``zagi.PLANTS``) and ``sensors`` (None: the preset's; one of
-    ``zagi.SENSOR_SUITES``) are the plant keywords of every env (``docs/plant.md``).
+    ``zagi.SENSOR_SUITES``) are the plant keywords of every env (``docs/plant.md``);
+    ``randomize`` (the env's keyword: None, True or a dict of widths) flies every episode on
+    a plant drawn from its seed, for scoring on plant variations (``docs/plant.md``).
     """
     policies = list(policies)
     check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model, residual_model)
     folders = model_folders(model, residual_model)
-    plant_kwargs = plant_keywords(plant, sensors)
+    plant_kwargs = plant_keywords(plant, sensors, randomize)
     check_ray(ray, block)
     out.mkdir(parents=True, exist_ok=True)
     cells = [Cell(t, float(w)) for t in turbulence for w in crosswinds]
