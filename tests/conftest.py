@@ -46,6 +46,19 @@ def tiny_model(tmp_path_factory):
     return out
 
 
+@pytest.fixture(scope="session")
+def tiny_residual_model(tmp_path_factory):
+    """The tiny run as a residual policy on the LQR autopilot (``run.policy = "residual:lqr"``,
+    ``ppo.residual_scale = 0.2``): the model folder."""
+    base = tmp_path_factory.getbasetemp() / "tiny_residual"
+    out = base / "model"
+    pytest.importorskip("torch")
+    pytest.importorskip("stable_baselines3")
+    if not (out / "model.zip").is_file():
+        assert train_cli(out, base / "logs", ["run.policy=residual:lqr", "ppo.residual_scale=0.2"]) == 0
+    return out
+
+
 def same_info(a, b):
     """Equal info dicts, values compared exactly (arrays by bytes and dtype)."""
     assert a.keys() == b.keys()

@@ -36,10 +36,11 @@ class ConstantPolicy:
 
 
 @pytest.fixture(scope="module")
-def grid(tiny_model, tmp_path_factory):
+def grid(tiny_model, tiny_residual_model, tmp_path_factory):
     out = tmp_path_factory.mktemp("evaluate")
-    argv = ["evaluate", "--policies", "pid,lqr,ppo", "--episodes", "3", "--turbulence", "none,light", "--crosswind",
-            "0,4", "--seed", "7", "--trajectories", "2", "--model", str(tiny_model), "--out", str(out), "--no-progress"]
+    argv = ["evaluate", "--policies", "pid,lqr,ppo,residual", "--episodes", "3", "--turbulence", "none,light", "--crosswind",
+            "0,4", "--seed", "7", "--trajectories", "2", "--model", str(tiny_model), "--residual-model",
+            str(tiny_residual_model), "--out", str(out), "--no-progress"]
     import torch
 
     torch.set_num_threads(1)
@@ -53,9 +54,9 @@ def test_evaluate_writes_the_table_json_csv_and_plots(grid, capsys):
         assert (grid / name).read_bytes()[:8] == PNG, name
     table = (grid / "results.md").read_text()
     rows = [line for line in table.splitlines() if line.startswith("| ") and not line.startswith("| turbulence")]
-    assert len(rows) == 2 * 2 * 3
+    assert len(rows) == 2 * 2 * 4
     assert "success" in table.splitlines()[0] and "sink p95" in table.splitlines()[0]
-    assert {r.split("|")[3].strip() for r in rows} == {"pid", "lqr", "ppo"}
+    assert {r.split("|")[3].strip() for r in rows} == {"pid", "lqr", "ppo", "residual"}
     # Each rate with its 95 % Wilson interval: that of the JSON's rate of 3 episodes.
     doc = json.loads((grid / "results.json").read_text())
     first = doc["cells"][0]["policies"]["pid"]
@@ -67,12 +68,14 @@ def test_evaluate_writes_the_table_json_csv_and_plots(grid, capsys):
 def test_the_json_schema(grid):
     doc = json.loads((grid / "results.json").read_text())
     assert doc["episodes_per_cell"] == 3 and doc["seeds"] == [7, 8, 9]
-    assert doc["policies"] == ["pid", "lqr", "ppo"]
+    assert doc["policies"] == ["pid", "lqr", "ppo", "residual"]
     assert doc["model"]["timesteps"] >= 2048 and doc["model"]["command"].startswith("zagi train")
+    assert doc["residual_model"]["path"].endswith("tiny_residual/model")
+    assert "run.policy=residual:lqr" in doc["residual_model"]["command"]
     assert doc["conditions"]["turbulence"] == ["none", "light"] and doc["conditions"]["crosswind"] == [0.0, 4.0]
     assert [(c["turbulence"], c["crosswind"]) for c in doc["cells"]] == [("none", 0.0), ("none", 4.0), ("light", 0.0), ("light", 4.0)]
     for cell in doc["cells"]:
-        assert set(cell["policies"]) == {"pid", "lqr", "ppo"}
+        assert set(cell["policies"]) == {"pid", "lqr", "ppo", "residual"}
         for r in cell["policies"].values():
             assert set(r) == POLICY_KEYS
             assert r["episodes"] == 3 and sum(r["outcomes"].values()) == 3 and sum(r["reasons"].values()) == 3
@@ -94,14 +97,14 @@ def test_the_json_schema(grid):
 def test_every_policy_flies_the_same_episodes(grid):
     with open(grid / "episodes.csv") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) == 3 * 4 * 3
+    assert len(rows) == 3 * 4 * 4
     episode_keys = ["seed", "start_x", "start_y", "start_h", "start_va", "wind_speed", "wind_direction", "crosswind",
                     "headwind", "turbulence"]
     by_policy = {}
     for r in rows:
         by_policy.setdefault(r["policy"], {})[(r["cell_turbulence"], float(r["cell_crosswind"]), int(r["episode"]))] = r
     reference = by_policy["pid"]
-    for name in ("lqr", "ppo"):
+    for name in ("lqr", "ppo", "residual"):
         assert by_policy[name].keys() == reference.keys()
         for key, r in by_policy[name].items():
             assert [r[k] for k in episode_keys] == [reference[key][k] for k in episode_keys], (name, key)
@@ -160,9 +163,28 @@ def test_control_effort_and_variation():
         (["--crosswind", "-2"], "crosswind"),
         (["--episodes", "0"], "episodes"),
         (["--policies", "ppo", "--model", "/nonexistent/model"], "model"),
+        (["--policies", "residual", "--residual-model", "/nonexistent/model"], "residual_model"),
+        (["--policies", "pid", "--randomize", "yes"], "randomize"),
+        (["--policies", "pid", "--randomize", '{"airfram": 0.2}'], "randomize.airfram"),
+        (["--policies", "pid", "--randomize", '{"actuators": 2.0}'], "randomize.actuators"),
     ],
 )
 def test_bad_flags_are_named(flags, field, tmp_path, capsys):
     rc = cli.main(["evaluate", *flags, "--out", str(tmp_path), "--no-progress"])
     assert rc == 2
     assert field in capsys.readouterr().err
+
+
+def test_evaluate_flies_plant_variations_with_randomize(tmp_path):
+    """--randomize draws each episode's plant from its seed: recorded in the conditions, the
+    same draws for every policy, and other outcomes than the nominal plant's."""
+    argv = ["evaluate", "--policies", "pid,lqr", "--episodes", "4", "--turbulence", "none", "--crosswind", "4",
+            "--no-progress", "--trajectories", "0"]
+    assert cli.main([*argv, "--out", str(tmp_path / "nominal")]) == 0
+    assert cli.main([*argv, "--randomize", '{"airframe": 0.3, "actuators": 0.5}', "--out", str(tmp_path / "varied")]) == 0
+    doc = json.loads((tmp_path / "varied" / "results.json").read_text())
+    assert doc["conditions"]["plant"]["randomize"] == {"airframe": 0.3, "actuators": 0.5}
+    nominal = json.loads((tmp_path / "nominal" / "results.json").read_text())
+    assert "randomize" not in nominal["conditions"]["plant"]
+    sinks = [d["cells"][0]["policies"]["lqr"]["touchdown"]["sink_rate"]["mean"] for d in (doc, nominal)]
+    assert sinks[0] != sinks[1]

@@ -11,7 +11,7 @@ from zagi.policies import LqrPolicy, PidPolicy, ResidualPolicy, load_learned, re
 from zagi.rollout import run_episodes  # noqa: E402
 from zagi.train import DEFAULT_CONFIG, _make_ppo, learned_policy, load_config, training_vec_env  # noqa: E402
 
-from conftest import TINY, train_cli  # noqa: E402
+from conftest import TINY  # noqa: E402
 
 SHORT = {"start_distance": 150.0}
 SEEDS = [0, 1, 2, 3]
@@ -84,10 +84,8 @@ def test_bad_policy_kinds_and_scales_are_named():
     assert reference_of("residual:pid") == "pid" and reference_of("ppo") is None
 
 
-def test_a_trained_residual_model_loads_as_a_residual_policy(tmp_path):
-    out = tmp_path / "model"
-    assert train_cli(out, tmp_path / "logs", ['run.policy="residual:lqr"', "ppo.residual_scale=0.2"]) == 0
-    policy = load_learned(out, SHORT)
+def test_a_trained_residual_model_loads_as_a_residual_policy(tiny_residual_model):
+    policy = load_learned(tiny_residual_model, SHORT)
     assert isinstance(policy, ResidualPolicy) and policy.scale == 0.2
     assert isinstance(policy.reference, LqrPolicy)
     episodes = run_episodes(policy, [0, 1], SHORT)
