@@ -1,7 +1,7 @@
 """Golden records: published figures that must not move unless a change means to move them.
 
-The fixture in ``tests/golden/`` holds the full ``zagi evaluate`` grid (PID, LQR and the
-shipped PPO model; 100 episodes in each of the 12 cells: its ``results.json`` and its
+The fixture in ``tests/golden/`` holds the full ``zagi evaluate`` grid on the ideal plant
+(PID, LQR and the PPO model trained on that plant, ``zagi.policies.SHIPPED_IDEAL``; 100 episodes in each of the 12 cells: its ``results.json`` and its
 per-episode ``episodes.csv``), one random-action ``ZagiLanding-v0`` episode per turbulence
 level (every observation, reward and end record) and the metrics of the thesis' straight,
 turn and climbing-turn scenarios. The test recomputes them and asks for bit identity.
@@ -65,8 +65,9 @@ def scenario_metrics() -> dict[str, Any]:
 def evaluation(out: Path) -> tuple[str, str]:
     """The grid's results.json and episodes.csv, as text."""
     from zagi.evaluate import evaluate
+    from zagi.policies import SHIPPED_IDEAL
 
-    evaluate(out, progress=False, plant="ideal")
+    evaluate(out, progress=False, plant="ideal", policies=("pid", "lqr", "ppo"), model=SHIPPED_IDEAL)
     return (out / "results.json").read_text(), (out / "episodes.csv").read_text()
 
 

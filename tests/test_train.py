@@ -13,7 +13,7 @@ pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
 from zagi import cli  # noqa: E402
-from zagi.policies import SHIPPED_MODEL, PpoPolicy  # noqa: E402
+from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, PpoPolicy, load_learned  # noqa: E402
 from zagi.rollout import run_episodes  # noqa: E402
 from zagi.train import DEFAULT_CONFIG, load_config  # noqa: E402
 
@@ -195,34 +195,17 @@ def test_train_cli_reports_config_errors(tmp_path, capsys):
     assert "ppo.gamma" in capsys.readouterr().err
 
 
-SHIPPED = pytest.mark.skipif(not (SHIPPED_MODEL / "model.zip").is_file(), reason=f"no shipped model at {SHIPPED_MODEL}")
-
-
-def shipped_success(episodes: int) -> tuple[float, Counter]:
-    """The shipped model on the plant it was trained on: the ideal one (instant surfaces,
-    no rotational gusts, the thesis' deflection drag)."""
+def test_the_ideal_plant_model_lands_on_its_plant():
+    """The earlier shipped model on the plant it was trained on (instant surfaces, no
+    rotational gusts, the thesis' deflection drag): 28 of these 30 land, and 88 of seeds 0-99."""
     import torch
 
     torch.set_num_threads(1)
-    result = run_episodes(PpoPolicy.load(SHIPPED_MODEL), list(range(episodes)), {"plant": "ideal"})
-    return result.success_rate, Counter(str(o) for o in result.end["reason"])
-
-
-@SHIPPED
-def test_the_shipped_model_is_what_the_shipped_config_trains():
-    record = json.loads((SHIPPED_MODEL / "training.json").read_text())
-    assert record["command"].startswith("zagi train") and record["init"] is None
-    # The model kept is the best evaluated one (5.3 M of 8 M steps).
-    assert record["kept"]["model"] == "best" and record["kept"]["timesteps"] <= record["timesteps"]
-    # zagi/data/ppo.toml reproduces it: the same effective config.
-    assert load_config(SHIPPED_MODEL / "config.toml") == load_config(DEFAULT_CONFIG)
-
-
-@SHIPPED
-def test_the_shipped_model_lands_in_the_default_env():
-    # 28 of these 30 land, and 88 of seeds 0-99.
-    rate, reasons = shipped_success(30)
-    assert rate >= 0.9, reasons
+    record = json.loads((SHIPPED_IDEAL / "training.json").read_text())
+    # Trained when the ideal plant was the env's only one (its recorded [env] is empty).
+    assert record["kept"]["model"] == "best" and record["config"]["env"] == {}
+    result = run_episodes(PpoPolicy.load(SHIPPED_IDEAL), list(range(30)), {"plant": "ideal"})
+    assert result.success_rate >= 0.9, Counter(str(o) for o in result.end["reason"])
 
 
 def test_a_turbulence_mix_trains_on_equal_shares_seeded_as_one_batch():

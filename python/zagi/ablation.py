@@ -2,8 +2,9 @@
 
 The plant grows one item at a time (``STEPS``): the thesis' ideal plant, + actuators, +
 rotational gusts, + drag that never helps (= the realistic plant), + typical sensors. Each
-policy (PID, LQR and the shipped PPO model, not retrained) flies the same seeded episodes on
-each, in calm air and in light turbulence, both with a 4 m/s crosswind from the right. The
+policy (PID, LQR and the PPO model trained on the ideal plant, ``zagi.policies.SHIPPED_IDEAL``,
+not retrained) flies the same seeded episodes on each, in calm air and in light turbulence,
+both with a 4 m/s crosswind from the right. The
 autopilots are designed for each row's plant (``zagi.policies``: a plant with actuators gets
 the PID design chosen on the linear model with them, one whose drag never falls gets the
 slowing pre-flare); the learned policy is the same network throughout.
@@ -27,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from zagi.metrics import DitherSignature, format_rate
-from zagi.policies import make_policy
+from zagi.policies import SHIPPED_IDEAL, make_policy
 from zagi.rollout import Cell, cell_kwargs, run_episodes
 
 __all__ = ["CONDITIONS", "STEPS", "ablation", "markdown"]
@@ -68,7 +69,7 @@ def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], ppo: Any) -> dic
 def ablation(episodes: int = 100, seed: int = 0) -> dict[str, Any]:
     """Every (row, condition, policy) of the table on seeds seed … seed + episodes − 1."""
     seeds = list(range(seed, seed + episodes))
-    ppo = make_policy("ppo", {})
+    ppo = make_policy("ppo", {}, SHIPPED_IDEAL)
     rows = []
     for name, plant in STEPS:
         for cell in CONDITIONS:

@@ -303,8 +303,9 @@ def _document(
 def _model_record(model: Path | None, path: Path) -> dict[str, Any]:
     """Where a learned policy's model folder ``path`` came from (``model``: as given, None
     for the shipped one) and, if recorded, how long it trained."""
-    # Relative to the package for the shipped model, so that results do not name a machine.
-    shown = f"zagi/data/{path.name}" if model is None else str(path)
+    # Relative to the package for a shipped model, so that results do not name a machine.
+    shipped = Path(path).resolve().parent == SHIPPED_MODEL.resolve().parent
+    shown = f"zagi/data/{path.name}" if shipped else str(path)
     record: dict[str, Any] = {"path": shown}
     training = path / "training.json"
     if training.is_file():

@@ -35,6 +35,7 @@ __all__ = [
     "MODEL_FILE",
     "NAMES",
     "NORMALIZE_FILE",
+    "SHIPPED_IDEAL",
     "SHIPPED_MODEL",
     "SHIPPED_RESIDUAL",
     "LqrPolicy",
@@ -54,6 +55,9 @@ __all__ = [
 #: learning curve): package data (zagi/data/ppo_zagi_landing), so an installed wheel loads
 #: its own copy. importlib.resources gives a real folder: the package is never zipped.
 SHIPPED_MODEL = Path(str(resources.files("zagi") / "data" / "ppo_zagi_landing"))
+#: The earlier shipped model, trained on the ideal plant (instant surfaces; docs/plant.md),
+#: kept for the ablation of what the realistic plant does to it and its golden record.
+SHIPPED_IDEAL = Path(str(resources.files("zagi") / "data" / "ppo_ideal_zagi_landing"))
 #: The shipped residual model's folder: PPO's correction to the LQR autopilot.
 SHIPPED_RESIDUAL = Path(str(resources.files("zagi") / "data" / "residual_lqr_zagi_landing"))
 #: A model folder's files: the SB3 model and its VecNormalize statistics.
