@@ -16,7 +16,16 @@ Evaluation during training flies ``eval.episodes`` landings with the determinist
 on a separate vector env reset with seeds ``eval.seed + k``, the same episodes at every
 evaluation, through ``zagi.rollout.run_episodes`` (the path ``zagi evaluate`` scores PPO
 on); the success rate is the share of ``info["success"]`` at the episodes' ends
-(``zagi.metrics``). The learned policy's loader is ``zagi.policies.PpoPolicy``.
+(``zagi.metrics``). Each row of the learning curve also records the policy's dither
+signature (commanded elevon rate p95, mean p·q: ``zagi.metrics.DitherSignature``), its
+exploration std (``action_std``) and VecNormalize's return scale (``return_scale``), the
+drifts a late fall can come from. The learned policy's loader is
+``zagi.policies.load_learned``.
+
+What is trained (``run.policy``): ``"ppo"``, the network's action, or ``"residual:lqr"`` /
+``"residual:pid"``, the network's correction (at most ``ppo.residual_scale`` of each action's
+range) added to that autopilot's action (``zagi.residual``, ``zagi.policies.ResidualPolicy``);
+the correction's last layer starts at zero, so training starts from the autopilot.
 
 Steps: PPO trains whole rollouts, so ``run.total_timesteps`` is rounded up to a multiple of
 ``vec.n_envs x ppo.n_steps`` (a printed notice says so where it is not one); the progress
