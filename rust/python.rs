@@ -841,7 +841,7 @@ impl PyLandingTaskConfig {
     #[pyo3(signature = (*, turbulence=None, gust_model=None, wind_speed=None, wind_direction=None, glide_slope=None,
         approach_speed=None, dispersion=None, start_distance=None, control_rate=None, substeps=None, airframe=None,
         plant=None, actuators=None, rotational_gusts=None, deflection_drag=None, sensors=None, action_delay=None,
-        randomize=None))]
+        randomize=None, action_penalty=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         turbulence: Option<&str>,
@@ -862,6 +862,7 @@ impl PyLandingTaskConfig {
         sensors: Option<&str>,
         action_delay: Option<usize>,
         randomize: Option<Bound<'_, PyAny>>,
+        action_penalty: Option<f64>,
     ) -> PyResult<Self> {
         guard(|| {
             let actuators = parse_actuators(actuators.as_ref())?;
@@ -891,6 +892,7 @@ impl PyLandingTaskConfig {
                 sensors: sensors.map(str::parse::<SensorSuite>).transpose()?,
                 action_delay,
                 randomize,
+                action_penalty,
             }
             .build()?;
             Ok(PyLandingTaskConfig { inner })
@@ -924,6 +926,7 @@ fn task_config_dict<'py>(py: Python<'py>, c: &TaskConfig) -> PyResult<Bound<'py,
             ("dispersion", c.dispersion),
             ("start_distance", c.start_distance),
             ("control_rate", c.control_rate),
+            ("action_penalty", c.action_penalty),
         ],
     )?;
     dict.set_item("turbulence", c.turbulence.name())?;

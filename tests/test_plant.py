@@ -56,6 +56,9 @@ def test_the_realistic_plant_is_the_default_and_each_item_overrides_its_preset()
         ({"action_delay": -1}, "action_delay"),
         ({"action_delay": 1.5}, "action_delay"),
         ({"action_delay": 1000}, "action_delay"),
+        ({"action_penalty": -0.1}, "action_penalty"),
+        ({"action_penalty": math.inf}, "action_penalty"),
+        ({"action_penalty": "high"}, "action_penalty"),
     ],
 )
 def test_bad_plant_keywords_name_themselves(kwargs, field):

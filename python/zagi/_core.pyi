@@ -311,6 +311,7 @@ class _TaskDefaults(TypedDict):
     sensors: str | None
     action_delay: int | None
     randomize: bool | dict[str, float] | None
+    action_penalty: float
 
 PLANTS: tuple[str, ...]
 """The plant presets: ("ideal", "realistic") (``docs/plant.md``)."""
@@ -389,6 +390,7 @@ class LandingTaskConfig:
         sensors: str | None = None,
         action_delay: int | None = None,
         randomize: bool | Mapping[str, float] | None = None,
+        action_penalty: float | None = None,
     ) -> Self: ...
     def to_dict(self) -> dict[str, object]:
         """Every setting by name."""

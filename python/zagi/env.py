@@ -143,6 +143,7 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
         sensors=a["sensors"],
         action_delay=None if a["action_delay"] is None else int(a["action_delay"]),
         randomize=bool(a["randomize"]) if isinstance(a["randomize"], np.bool_) else a["randomize"],
+        action_penalty=_number("action_penalty", a["action_penalty"]),
     )
 
 
@@ -249,7 +250,8 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     layout is ``zagi.OBSERVATION_FIELDS`` (name, offset, scale, low, high, description).
 
     ## Rewards
-    ``r = (Phi(s') - Phi(s)) - 0.0025 * ||a - a_prev||^2 + terminal``. The potential
+    ``r = (Phi(s') - Phi(s)) - action_penalty * ||a - a_prev||^2 + terminal`` (``action_penalty``
+    0.0025 by default). The potential
     ``Phi = -(min(|h - h_gs|/5 m, 4) + min(|y|/10 m, 4) + 0.5 min(|Va - V_app|/3 m/s, 4)
     + 0.5 min(|course|/0.5 rad, 4))`` shapes towards the glide path, centreline, approach
     speed and runway track (per-step values of order 0.01; summed over an episode it is
@@ -350,6 +352,8 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       mass_inertia: 0 to 0.5; actuators: 0 to 0.6; sensors: a probability) changes them
       (``zagi.RANDOMIZATION_DEFAULTS``). The touchdown criteria and the reward stay the
       configured airframe's; the draw is ``reset``'s ``info["plant_variation"]``.
+    - ``action_penalty=0.0025``: the reward's weight on the squared change of the
+      normalized action per step (>= 0), the price of dithering the surfaces.
     Unknown names raise ``TypeError``; bad values raise ``ValueError`` naming the argument.
 
     ## Seeding

@@ -18,6 +18,7 @@ use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::{FlareThrottle, LandingConfig};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::task::randomize::Randomization;
+use crate::task::reward::RewardWeights;
 
 /// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
 /// The time limit is not the task's: the registry's `max_episode_steps` truncates.
@@ -72,6 +73,9 @@ pub struct TaskConfig {
     /// Domain randomization: the plant drawn anew at every reset around `airframe` and
     /// `plant` ([`crate::task::randomize`]); None (the default) flies them as they are.
     pub randomize: Option<Randomization>,
+    /// Weight of the per-step penalty on the squared change of the normalized action
+    /// ([`RewardWeights::action_change`]): the reward's price on dithering.
+    pub action_penalty: f64,
 }
 
 /// Settings over the defaults: the env's keyword arguments, `None` keeping the default
@@ -100,6 +104,7 @@ pub struct TaskOptions {
     pub action_delay: Option<usize>,
     /// Domain randomization ([`TaskConfig::randomize`]); None: off, the default.
     pub randomize: Option<Randomization>,
+    pub action_penalty: Option<f64>,
 }
 
 impl TaskOptions {
@@ -131,6 +136,7 @@ impl TaskOptions {
             substeps: self.substeps.unwrap_or_else(|| default_substeps(control_rate)),
             plant,
             randomize: self.randomize,
+            action_penalty: self.action_penalty.unwrap_or(d.action_penalty),
         };
         config.validate()?;
         Ok(config)
@@ -173,6 +179,7 @@ impl Default for TaskConfig {
             substeps: 2,
             plant: PlantConfig::default(),
             randomize: None,
+            action_penalty: RewardWeights::default().action_change,
         }
     }
 }
@@ -193,6 +200,13 @@ impl TaskConfig {
         self.plant.validate()?;
         if let Some(r) = &self.randomize {
             r.validate_for(&self.airframe, self.plant.actuators.as_ref())?;
+        }
+        require_finite("action_penalty", self.action_penalty)?;
+        if self.action_penalty < 0.0 {
+            return Err(Error::invalid(
+                "action_penalty",
+                format!("must be >= 0, got {}", self.action_penalty),
+            ));
         }
         let (lo, hi) = self.wind_speed;
         require_finite("wind_speed", lo)?;

@@ -98,6 +98,10 @@ impl LandingTask {
         config.validate()?;
         let model = SixDof::new(config.airframe.clone());
         let trim = approach_trim(&model, &config)?;
+        let weights = RewardWeights {
+            action_change: config.action_penalty,
+            ..RewardWeights::default()
+        };
         let glide = config.glide_path()?;
         let s = config.dispersion;
         let lowest = glide.height(-config.start_distance + s * DISPERSION.x) - s * DISPERSION.h;
@@ -116,7 +120,7 @@ impl LandingTask {
             trim,
             glide,
             criteria,
-            weights: RewardWeights::default(),
+            weights,
             runway: Runway::ned(),
             sim: None,
             flight: Flight::default(),
@@ -399,6 +403,49 @@ mod tests {
         for (o, f) in obs.iter().zip(OBSERVATION_FIELDS) {
             assert!(*o >= f.low && *o <= f.high, "{}", f.name);
         }
+    }
+
+    /// The action penalty prices ||a - a_prev||^2 per step and nothing else: two tasks that
+    /// differ only in it fly the same episode, their rewards apart by the weights' difference
+    /// times the squared action change.
+    #[test]
+    fn the_action_penalty_prices_the_squared_action_change() {
+        let mut cheap = task(TaskConfig {
+            action_penalty: 0.0,
+            ..TaskConfig::default()
+        });
+        let mut dear = task(TaskConfig {
+            action_penalty: 0.5,
+            ..TaskConfig::default()
+        });
+        let (mut o1, mut o2) = ([0f32; OBSERVATION_SIZE], [0f32; OBSERVATION_SIZE]);
+        cheap.reset(3, &mut o1).unwrap();
+        dear.reset(3, &mut o2).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..50 {
+            let before = *cheap.last_action();
+            let a = [
+                rng.gen_range(-0.3..0.3),
+                rng.gen_range(-0.3..0.3),
+                rng.gen_range(0.5..0.9),
+            ];
+            let (r1, r2) = (cheap.step(&a, &mut o1).unwrap(), dear.step(&a, &mut o2).unwrap());
+            assert_eq!(o1, o2);
+            let change: f64 = clip_action(&a)
+                .iter()
+                .zip(before.iter())
+                .map(|(x, y)| (x - y).powi(2))
+                .sum();
+            assert_relative_eq!(r1.reward - r2.reward, 0.5 * change, epsilon = 1e-12);
+        }
+        assert!(TaskConfig {
+            action_penalty: -0.1,
+            ..TaskConfig::default()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("action_penalty"));
     }
 
     #[test]
