@@ -294,3 +294,26 @@ def test_the_realistic_seed_sweeps_load():
         assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
         assert {t.config.env["plant"] for t in loaded.trials} == {"realistic"}
         assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")
+
+
+def test_a_trial_trained_before_a_field_was_added_is_still_finished(tmp_path):
+    """A finished trial's record without a field added to the config since
+    (zagi.train.ADDED_FIELDS) matches at that field's old value, and only there."""
+    from dataclasses import asdict
+
+    from zagi.train import ADDED_FIELDS
+
+    loaded = sweep.load_sweep(write_sweep(tmp_path / "old.toml", tmp_path / "out"))
+    trial = loaded.trials[0]
+    folder = loaded.folder(trial)
+    folder.mkdir(parents=True)
+    record = json.loads(json.dumps(asdict(trial.config)))
+    for name in ADDED_FIELDS:
+        del record[name]
+    (folder / "training.json").write_text(json.dumps({"config": record}))
+    assert loaded.finished(trial)
+    # The same trial asked for with the field at another value: trained differently.
+    changed = sweep.load_sweep(tmp_path / "old.toml", overrides=["ppo.log_std_floor=-1.0"])
+    assert changed.trials[0].name == trial.name
+    with pytest.raises(ValueError, match="log_std_floor"):
+        changed.finished(changed.trials[0])

@@ -319,3 +319,16 @@ def test_total_timesteps_round_up_to_whole_rollouts_and_the_bar_agrees(tmp_path,
     record = json.loads((out / "training.json").read_text())
     assert record["timesteps"] == 1024 and record["timesteps_requested"] == 1000
     assert record["device"] == ("cuda" if torch.cuda.is_available() else "cpu")
+
+
+def test_the_log_std_floor_holds_the_exploration_std(tmp_path):
+    """ppo.log_std_floor clamps the policy's log-std after every update: started below the
+    floor, the std is the floor's from the first update on."""
+    out = tmp_path / "model"
+    assert train_cli(out, tmp_path / "logs", ["ppo.log_std_floor=-0.5", "run.keep=\"final\""]) == 0
+    policy = PpoPolicy.load(out)
+    assert float(policy.model.policy.log_std.min()) >= -0.5
+    with open(out / "learning_curve.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert float(rows[0]["action_std"]) == pytest.approx(math.exp(-1.0), rel=1e-6)  # log_std_init, before any update
+    assert all(float(r["action_std"]) >= math.exp(-0.5) * (1 - 1e-6) for r in rows[1:])

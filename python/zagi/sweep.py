@@ -62,7 +62,7 @@ from typing import Any
 from zagi import plots
 from zagi.metrics import BOOTSTRAP_REPS, bootstrap_interval, iqm
 from zagi.sweep_cells import Cells, cells_from_table, score_cells
-from zagi.train import DEFAULT_CONFIG, TrainConfig, load_config, parse_override
+from zagi.train import ADDED_FIELDS, DEFAULT_CONFIG, TrainConfig, load_config, parse_override
 
 try:
     import tomllib
@@ -121,6 +121,10 @@ class Sweep:
         if not record.is_file():
             return False
         trained = json.loads(record.read_text()).get("config")
+        if isinstance(trained, dict):
+            # A field the config gained after the trial trained was, then, at the value
+            # that trains as before (zagi.train.ADDED_FIELDS).
+            trained = {**{k: v for k, v in ADDED_FIELDS.items() if k not in trained}, **trained}
         wanted = json.loads(json.dumps(asdict(trial.config)))
         if trained != wanted:
             keys = sorted(k for k in wanted if not isinstance(trained, dict) or trained.get(k) != wanted[k])

@@ -85,6 +85,7 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef, import-not-found, unused-ignore]
 
 __all__ = [
+    "ADDED_FIELDS",
     "DEFAULT_CONFIG",
     "TrainConfig",
     "config_from_dict",
@@ -136,6 +137,7 @@ class TrainConfig:
     net_arch_vf: list[int]
     activation: str
     log_std_init: float
+    log_std_floor: float
     residual_scale: float
     # [normalize]
     normalize: bool
@@ -181,6 +183,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("ppo", "net_arch_vf"): ("net_arch_vf", "layers"),
     ("ppo", "activation"): ("activation", "activation"),
     ("ppo", "log_std_init"): ("log_std_init", "float"),
+    ("ppo", "log_std_floor"): ("log_std_floor", "float"),
     ("ppo", "residual_scale"): ("residual_scale", "fraction>0"),
     ("normalize", "enabled"): ("normalize", "bool"),
     ("normalize", "observations"): ("norm_obs", "bool"),
@@ -193,6 +196,10 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("checkpoint", "freq"): ("checkpoint_freq", "int>0"),
 }
 _SECTIONS = {s for s, _ in _FIELDS} | {"env"}
+#: Fields added to the config after runs were trained without them, with the value that
+#: trains as those runs did: a finished sweep trial's record without one still matches
+#: (``zagi.sweep``). A config file must still give every field.
+ADDED_FIELDS: dict[str, Any] = {"log_std_floor": -20.0}
 _ACTIVATIONS = ("tanh", "relu")
 _SCHEDULES = ("constant", "linear")
 
@@ -374,6 +381,7 @@ _CURVE_COLUMNS = ("timesteps", "wall_time_s", "success_rate", "good_rate", "retu
 
 
 def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: bool) -> Any:
+    import torch
     from stable_baselines3.common.callbacks import BaseCallback
 
     class LandingEvalCallback(BaseCallback):  # type: ignore[misc, unused-ignore]
@@ -392,6 +400,12 @@ def _make_eval_callback(config: TrainConfig, out: Path, best: Path, verbose: boo
         def _on_training_start(self) -> None:
             self._start = time.perf_counter()
             self._evaluate()
+
+        def _on_rollout_start(self) -> None:
+            # After each update: the exploration std is held at or above exp(ppo.log_std_floor).
+            log_std: Any = self.model.policy.log_std
+            with torch.no_grad():
+                log_std.clamp_(min=config.log_std_floor)
 
         def _on_step(self) -> bool:
             if self.num_timesteps >= self._next:
