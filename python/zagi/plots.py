@@ -3,7 +3,8 @@ pyplot's global state (matplotlib is imported only when a figure is drawn):
 
 - ``zagi evaluate``: touchdown points on the runway, sink-rate histograms, success and good
   rates (with their 95 % Wilson intervals) against crosswind, and trajectories;
-- ``zagi train``: the learning curve of the periodic evaluation;
+- ``zagi train``: the learning curve of the periodic evaluation, and several runs' curves
+  beside their drifts (the dither signature and the exploration std);
 - ``zagi sweep``: the learning curves of each configuration across training seeds (their
   interquartile mean with its bootstrap interval);
 - ``zagi simulate``: the time series of one of the thesis' scenarios;
@@ -28,6 +29,7 @@ from zagi.rollout import Cell, Episodes, cell_kwargs, touchdown_values
 __all__ = [
     "plot_flight",
     "plot_learning_curve",
+    "plot_run_drifts",
     "plot_scenario",
     "plot_sink_rates",
     "plot_success_rates",
@@ -192,6 +194,24 @@ def plot_learning_curve(path: Path, rows: list[dict[str, float]], episodes: int 
     ret.plot(steps, [r["train_return_mean"] for r in rows], "--", label="training episodes")
     ret.set(xlabel="training steps (millions)", ylabel="episode return", title="return")
     ret.legend()
+    fig.savefig(path, dpi=110)
+
+
+def plot_run_drifts(path: Path, runs: dict[str, list[dict[str, float]]]) -> None:
+    """Several training runs (name -> learning-curve rows): evaluation success, commanded
+    elevon rate p95, mean p·q and the exploration std against training steps, side by side,
+    to see which drift goes with a fall in success."""
+    fig = _figure(14, 3.6)
+    axes = fig.subplots(1, 4)
+    panels = (("success_rate", 100.0, "success (%)"), ("elevon_rate_p95", 1.0, "elevon rate p95 (deg/s)"),
+              ("mean_pq", 1.0, "mean p·q (rad²/s²)"), ("action_std", 1.0, "policy std"))
+    for name, rows in runs.items():
+        steps = np.array([r["timesteps"] for r in rows]) / 1e6
+        for ax, (key, scale, _) in zip(axes, panels):
+            ax.plot(steps, [scale * r[key] for r in rows], ".-", label=name)
+    for ax, (_, _, label) in zip(axes, panels):
+        ax.set(xlabel="training steps (millions)", title=label)
+    axes[0].legend(fontsize=7)
     fig.savefig(path, dpi=110)
 
 
