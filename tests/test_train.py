@@ -195,6 +195,38 @@ def test_train_cli_reports_config_errors(tmp_path, capsys):
     assert "ppo.gamma" in capsys.readouterr().err
 
 
+ROOT = Path(__file__).resolve().parents[1]
+#: Each shipped learned model and the sweep whose median seed it is.
+SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_ppo"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
+
+
+@pytest.mark.parametrize("name", list(SHIPPED_SWEEPS))
+def test_a_shipped_model_is_its_sweeps_median_seed(name):
+    """The shipped models are trials of their realistic-plant sweeps (agents/), the seed the
+    sweep's cells summary names as the median, trained on the realistic plant."""
+    from zagi.sweep import load_sweep
+
+    folder, sweep_name = SHIPPED_SWEEPS[name]
+    sweep = load_sweep(ROOT / "agents" / f"{sweep_name}.toml")
+    config = load_config(folder / "config.toml")
+    assert config in [t.config for t in sweep.trials] and config.env["plant"] == "realistic"
+    record = json.loads((folder / "training.json").read_text())
+    assert record["command"].startswith("zagi train") and record["config"]["seed"] == config.seed
+    assert record["timesteps"] >= config.total_timesteps and "/work/" not in record["command"]
+    median = json.loads((ROOT / "docs" / "evaluation" / "learned" / f"{sweep_name}_cells.json").read_text())
+    assert median["configs"][0]["median_seed"] == config.seed
+
+
+def test_the_default_config_trains_the_shipped_ppo_model():
+    assert load_config(SHIPPED_MODEL / "config.toml") == load_config(DEFAULT_CONFIG)
+
+
+def test_the_shipped_models_load_as_their_kinds():
+    assert isinstance(load_learned(SHIPPED_MODEL), PpoPolicy)
+    residual = load_learned(SHIPPED_RESIDUAL)
+    assert type(residual).__name__ == "ResidualPolicy" and residual.scale == 0.3
+
+
 def test_the_ideal_plant_model_lands_on_its_plant():
     """The earlier shipped model on the plant it was trained on (instant surfaces, no
     rotational gusts, the thesis' deflection drag): 28 of these 30 land, and 88 of seeds 0-99."""

@@ -31,10 +31,13 @@ import zagi, zagi.policies, zagi.train
 env = gym.make("ZagiLanding-v0")
 obs, _ = env.reset(seed=0)
 obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-policy = zagi.policies.PpoPolicy.load()
-action, _ = policy.predict(obs)
-assert action.shape == (3,) and np.isfinite(action).all()
+for folder in (zagi.policies.SHIPPED_MODEL, zagi.policies.SHIPPED_RESIDUAL, zagi.policies.SHIPPED_IDEAL):
+    policy = zagi.policies.load_learned(folder)
+    action, _ = policy.predict(obs)
+    assert action.shape == (3,) and np.isfinite(action).all()
+kinds = [type(zagi.policies.load_learned(f)).__name__ for f in (zagi.policies.SHIPPED_MODEL, zagi.policies.SHIPPED_RESIDUAL)]
 print(json.dumps({"file": zagi.__file__, "model": str(zagi.policies.SHIPPED_MODEL),
+                  "residual": str(zagi.policies.SHIPPED_RESIDUAL), "kinds": kinds,
                   "config": str(zagi.train.DEFAULT_CONFIG), "path": sys.path}))
 """
 
@@ -73,10 +76,11 @@ def test_the_installed_wheel_has_its_model_and_config(venv):
     out = run([env / "bin" / "python", "-c", SNIPPET], cwd=tmp)
     found = json.loads(out.stdout.strip().splitlines()[-1])
     # The wheel's copy, not the checkout's python/zagi.
-    for key in ("file", "model", "config"):
+    for key in ("file", "model", "residual", "config"):
         assert Path(found[key]).resolve().is_relative_to(env.resolve()), (key, found[key])
     assert str(ROOT / "python") not in found["path"]
     assert Path(found["model"], "model.zip").is_file() and Path(found["config"]).is_file()
+    assert found["kinds"] == ["PpoPolicy", "ResidualPolicy"]
 
 
 def test_the_console_script_evaluates_and_trains(venv):
