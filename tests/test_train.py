@@ -227,6 +227,37 @@ def test_the_shipped_models_load_as_their_kinds():
     assert type(residual).__name__ == "ResidualPolicy" and residual.scale == 0.3
 
 
+def _fly(name, turbulence, crosswind, episodes):
+    import torch
+
+    from zagi.policies import make_policy
+    from zagi.rollout import Cell, cell_kwargs
+
+    torch.set_num_threads(1)
+    kwargs = cell_kwargs(Cell(turbulence, crosswind), {"plant": "realistic"})
+    return run_episodes(make_policy(name, kwargs), list(range(episodes)), kwargs)
+
+
+def test_the_shipped_ppo_model_lands_on_the_realistic_plant():
+    """docs/evaluation/learned/realistic_seeds.md: 21 % of 100 light-turbulence landings with
+    4 m/s crosswind (8 of these 30), where PID and LQR land 0 %; every calm landing with
+    2 m/s crosswind, all of them good."""
+    light = _fly("ppo", "light", 4.0, 30)
+    assert light.success_rate >= 0.2, Counter(str(o) for o in light.end["reason"])
+    calm = _fly("ppo", "none", 2.0, 20)
+    assert calm.success_rate == 1.0 and calm.good_rate == 1.0
+
+
+def test_the_shipped_residual_model_lands_downwind_of_the_centreline():
+    """The residual policy's documented failure: its learned correction puts a calm landing
+    with 4 m/s crosswind from the right 3-5 m left of the centreline (off the strip), where
+    the LQR it corrects lands 97 % within 2 m."""
+    e = _fly("residual", "none", 4.0, 20)
+    lateral = np.asarray(e.end["lateral"])[np.asarray(e.end["touchdown"], dtype=bool)]
+    assert len(lateral) == 20 and -6.0 < lateral.mean() < -3.0
+    assert Counter(str(r) for r in e.end["reason"])["off_strip"] == 20
+
+
 def test_the_ideal_plant_model_lands_on_its_plant():
     """The earlier shipped model on the plant it was trained on (instant surfaces, no
     rotational gusts, the thesis' deflection drag): 28 of these 30 land, and 88 of seeds 0-99."""
