@@ -425,9 +425,9 @@ mod tests {
         for _ in 0..50 {
             let before = *cheap.last_action();
             let a = [
-                rng.gen_range(-0.3..0.3),
-                rng.gen_range(-0.3..0.3),
-                rng.gen_range(0.5..0.9),
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.3..0.3),
+                rng.random_range(0.5..0.9),
             ];
             let (r1, r2) = (cheap.step(&a, &mut o1).unwrap(), dear.step(&a, &mut o2).unwrap());
             assert_eq!(o1, o2);
