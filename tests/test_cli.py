@@ -205,14 +205,14 @@ def test_demo_is_the_main_evaluation_and_fly_the_flight(tmp_path, monkeypatch, c
     assert cli.main(["demo", "--no-progress"]) == 0
     # As `zagi evaluate --episodes 20 --out out/demo/evaluate`, the Makefile's `make demo`.
     assert seen["out"] == Path("out/demo/evaluate") and seen["episodes"] == 20
-    assert seen["policies"] == ["pid", "lqr", "ppo"] and seen["seed"] == 0
+    assert seen["policies"] == ["pid", "lqr", "ppo", "residual"] and seen["seed"] == 0
     assert (tmp_path / "out" / "demo" / "evaluate").is_dir()
 
     parser = cli.build_parser()
     top = parser.format_help()
     assert "fly" in top and "demo" in top
     helps = {action.dest: action.help for action in parser._subparsers._group_actions[0]._choices_actions}
-    assert "PID, LQR and PPO" in helps["demo"] and "evaluate" in helps["demo"]
+    assert "PID, LQR, PPO and residual PPO" in helps["demo"] and "evaluate" in helps["demo"]
     assert "6-DoF" in helps["fly"]
     assert "zagi fly" in cli.__doc__ and "zagi demo" in cli.__doc__
 

@@ -15,9 +15,11 @@ PACKAGE = Path(__file__).resolve().parents[1] / "python" / "zagi"
 LAYERS = [
     {"env", "metrics"},
     {"vector", "policies"},
-    {"__init__", "rollout"},
+    {"__init__", "rollout", "residual"},
     {"plots", "distributed"},
-    {"simulate", "evaluate", "ablation", "train", "demo", "sweep"},
+    {"simulate", "evaluate", "ablation", "train", "demo"},
+    {"sweep_cells"},
+    {"sweep"},
     {"cli"},
 ]
 

@@ -282,7 +282,7 @@ def test_a_turbulence_mix_trains_on_equal_shares_seeded_as_one_batch():
     venv.seed(5)
     obs = venv.reset()
     for part, (level, offset) in zip(venv.parts, [("none", 0), ("light", 2)]):
-        alone = sb3_vec_env(2, turbulence=level, start_distance=150.0, plant="ideal")
+        alone = sb3_vec_env(2, turbulence=level, start_distance=150.0, plant="realistic")
         alone.seed(5 + offset)
         np.testing.assert_array_equal(obs[offset : offset + 2], alone.reset())
     obs, rewards, dones, infos = venv.step(np.zeros((4, 3), dtype=np.float32))
@@ -306,10 +306,10 @@ def test_run_seed_outside_numpys_range_is_named(value, tmp_path, capsys):
 
 def test_eval_seeds_must_stay_u64():
     assert load_config(DEFAULT_CONFIG, [f"run.seed={2**32 - 1}"]).seed == 2**32 - 1
-    # [eval] flies seeds eval.seed ... eval.seed + eval.episodes - 1 (200 episodes).
-    assert load_config(DEFAULT_CONFIG, [f"eval.seed={2**64 - 200}"]).eval_seed == 2**64 - 200
+    # [eval] flies seeds eval.seed ... eval.seed + eval.episodes - 1 (100 episodes).
+    assert load_config(DEFAULT_CONFIG, [f"eval.seed={2**64 - 100}"]).eval_seed == 2**64 - 100
     with pytest.raises(ValueError, match=r"eval\.seed"):
-        load_config(DEFAULT_CONFIG, [f"eval.seed={2**64 - 199}"])
+        load_config(DEFAULT_CONFIG, [f"eval.seed={2**64 - 99}"])
 
 
 def test_render_mode_is_not_a_training_env_setting():
