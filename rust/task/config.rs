@@ -18,7 +18,6 @@ use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::{FlareThrottle, LandingConfig};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::task::randomize::Randomization;
-use crate::task::reward::RewardWeights;
 
 /// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
 /// The time limit is not the task's: the registry's `max_episode_steps` truncates.
@@ -74,7 +73,7 @@ pub struct TaskConfig {
     /// `plant` ([`crate::task::randomize`]); None (the default) flies them as they are.
     pub randomize: Option<Randomization>,
     /// Weight of the per-step penalty on the squared change of the normalized action
-    /// ([`RewardWeights::action_change`]): the reward's price on dithering.
+    /// (the reward's `action_change`, [`ACTION_PENALTY`] by default): the price of dithering.
     pub action_penalty: f64,
 }
 
@@ -143,6 +142,10 @@ impl TaskOptions {
     }
 }
 
+/// The default weight of the reward's penalty on the squared change of the normalized
+/// action per step ([`TaskConfig::action_penalty`]).
+pub const ACTION_PENALTY: f64 = 0.0025;
+
 /// The touchdown airspeed the reference policies aim at, in stall speeds: inside
 /// the good band V_s … 1.3 V_s (`docs/landing.md`) with room for gusts either way.
 pub const TOUCHDOWN_SPEED_RATIO: f64 = 1.25;
@@ -179,7 +182,7 @@ impl Default for TaskConfig {
             substeps: 2,
             plant: PlantConfig::default(),
             randomize: None,
-            action_penalty: RewardWeights::default().action_change,
+            action_penalty: ACTION_PENALTY,
         }
     }
 }

@@ -61,7 +61,7 @@ impl Default for RewardWeights {
             cross_track: 1.0,
             airspeed: 0.5,
             course: 0.5,
-            action_change: 0.0025,
+            action_change: crate::task::config::ACTION_PENALTY,
             crash: -10.0,
             contact: 2.0,
             sink: 3.0,
