@@ -48,6 +48,7 @@ __all__ = [
     "load_learned",
     "make_policy",
     "reference_of",
+    "reference_policy",
     "residual_action",
 ]
 
@@ -247,7 +248,8 @@ def residual_action(reference: npt.NDArray[np.float32], correction: npt.NDArray[
     return np.clip(reference + np.float32(scale) * correction, -1.0, 1.0).astype(np.float32)
 
 
-def _reference(name: str, **task_kwargs: Any) -> _ReferencePolicy:
+def reference_policy(name: str, **task_kwargs: Any) -> PidPolicy | LqrPolicy:
+    """The autopilot ``name`` ("pid" or "lqr") designed for the task of ``task_kwargs``."""
     return PidPolicy(**task_kwargs) if name == "pid" else LqrPolicy(**task_kwargs)
 
 
@@ -293,7 +295,9 @@ def learned_kind(path: Path) -> tuple[str, float]:
     return kind, float(data.get("ppo", {}).get("residual_scale", 0.0))
 
 
-_LOADED: dict[Path, PpoPolicy] = {}
+# The networks loaded, by folder and the model file's modification time and size (a model
+# trained again into the same folder is loaded again).
+_LOADED: dict[tuple[Path, int, int], PpoPolicy] = {}
 
 
 def load_learned(path: Path, env_kwargs: dict[str, Any] | None = None) -> PpoPolicy | ResidualPolicy:
@@ -302,14 +306,16 @@ def load_learned(path: Path, env_kwargs: dict[str, Any] | None = None) -> PpoPol
     ``env_kwargs`` (the env's keyword arguments). The network is loaded once per folder and
     shared (its ``predict`` keeps no state); each call gets its own autopilot state."""
     check_model_dir(path)
-    key = Path(path).resolve()
+    folder = Path(path).resolve()
+    stat = (folder / MODEL_FILE).stat()
+    key = (folder, stat.st_mtime_ns, stat.st_size)
     if key not in _LOADED:
-        _LOADED[key] = PpoPolicy.load(key)
-    kind, scale = learned_kind(key)
+        _LOADED[key] = PpoPolicy.load(folder)
+    kind, scale = learned_kind(folder)
     reference = reference_of(kind)
     if reference is None:
         return _LOADED[key]
-    return ResidualPolicy(_LOADED[key], _reference(reference, **(env_kwargs or {})), scale)
+    return ResidualPolicy(_LOADED[key], reference_policy(reference, **(env_kwargs or {})), scale)
 
 
 def make_policy(name: str, env_kwargs: dict[str, Any], model: Path | None = None) -> Policy:

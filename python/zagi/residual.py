@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from zagi.policies import LqrPolicy, PidPolicy, residual_action
+from zagi.policies import reference_policy, residual_action
 
 __all__ = ["residual_vec_env"]
 
@@ -27,7 +27,7 @@ def residual_vec_env(venv: Any, reference: str, scale: float, env_kwargs: dict[s
     the task of ``env_kwargs``."""
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
-    autopilot = PidPolicy(**env_kwargs) if reference == "pid" else LqrPolicy(**env_kwargs)
+    autopilot = reference_policy(reference, **env_kwargs)
 
     class ResidualVecEnv(VecEnvWrapper):  # type: ignore[misc, valid-type]
         def __init__(self) -> None:

@@ -70,12 +70,11 @@ from zagi.policies import (
     LEARNED,
     MODEL_FILE,
     NORMALIZE_FILE,
-    LqrPolicy,
-    PidPolicy,
     PpoPolicy,
     ResidualPolicy,
     check_model_dir,
     reference_of,
+    reference_policy,
 )
 from zagi.rollout import run_episodes
 
@@ -474,8 +473,7 @@ def learned_policy(config: TrainConfig, model: Any) -> PpoPolicy | ResidualPolic
     reference = reference_of(config.policy)
     if reference is None:
         return ppo
-    autopilot = PidPolicy(**config.env) if reference == "pid" else LqrPolicy(**config.env)
-    return ResidualPolicy(ppo, autopilot, config.residual_scale)
+    return ResidualPolicy(ppo, reference_policy(reference, **config.env), config.residual_scale)
 
 
 def _save_best(model: Any, best: Path) -> None:
