@@ -14,7 +14,7 @@ interval, ``zagi.metrics``), with the median seed named: the one to ship, not th
 Each trial's grid goes to ``OUT/trials/<trial>/cells/`` (``zagi evaluate``'s files); the
 summary to ``OUT/cells.json`` and ``OUT/cells.md``. The median seed of a configuration is
 the one whose mean success over the cells is the median (the lower middle one for an even
-count; ties go to the earlier seed).
+count), the seeds sorted by that mean and, where it is equal, in the sweep's order.
 """
 
 from __future__ import annotations
@@ -103,7 +103,8 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
             lo, hi = bootstrap_interval(values)
             across[cell] = {"iqm": iqm(values), "ci95": [float(lo), float(hi)],
                             "per_seed": {str(s): per_seed[s][cell] for s in per_seed}}
-        means = sorted(per_seed, key=lambda s: (sum(per_seed[s].values()) / len(names), -list(per_seed).index(s)))
+        order = list(per_seed)
+        means = sorted(order, key=lambda s: (sum(per_seed[s].values()) / len(names), order.index(s)))
         median = means[(len(means) - 1) // 2]
         configs.append({"label": label, "policy": group[0]["policy"], "seeds": list(per_seed), "cells": across,
                         "median_seed": median,
