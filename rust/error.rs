@@ -82,3 +82,12 @@ pub fn require_positive(field: &str, value: f64) -> Result<f64> {
         Err(Error::invalid(field, format!("must be positive, got {value}")))
     }
 }
+
+/// The field an [`Error::InvalidInput`] names; a panic for any other error (tests only).
+#[cfg(test)]
+pub(crate) fn field_of(e: Error) -> String {
+    match e {
+        Error::InvalidInput { field, .. } => field,
+        other => panic!("{other}"),
+    }
+}

@@ -715,39 +715,55 @@ use crate::task::randomize::{PlantVariation, Randomization};
 use crate::task::start::WIND_FIGURES;
 use pyo3::types::PyBool;
 
-/// `actuators=`: None (the plant's), False (instant), True (PyFly's servos) or a dict of
-/// `ActuatorConfig::NAMES` over PyFly's values.
-fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<ActuatorConfig>>> {
+/// A keyword that is None (not given: `None`), a bool (`Some(None)` for False, `Some(Some(d))`
+/// for True, `d` the defaults) or a dict of numbers by field over the defaults, each set with
+/// `set` (which names an unknown field); errors name `keyword` or `keyword.<field>`.
+fn parse_flag_or_fields<T>(
+    value: Option<&Bound<'_, PyAny>>,
+    keyword: &str,
+    names: &[&str],
+    defaults: fn() -> T,
+    set: fn(&mut T, &str, f64) -> crate::error::Result<()>,
+) -> PyResult<Option<Option<T>>> {
     let Some(value) = value.filter(|v| !v.is_none()) else {
         return Ok(None);
     };
     if let Ok(flag) = value.cast::<PyBool>() {
-        return Ok(Some(flag.is_true().then(ActuatorConfig::pyfly)));
+        return Ok(Some(flag.is_true().then(defaults)));
     }
-    let expected = format!(
-        "expected None, True, False or a dict of {}",
-        ActuatorConfig::NAMES.join(", ")
-    );
+    let expected = format!("expected None, True, False or a dict of {}", names.join(", "));
     let Ok(dict) = value.cast::<PyDict>() else {
-        return Err(Error::invalid("actuators", format!("{expected}, got {}", value.repr()?)).into());
+        return Err(Error::invalid(keyword, format!("{expected}, got {}", value.repr()?)).into());
     };
-    let mut config = ActuatorConfig::pyfly();
+    let mut fields = defaults();
     for (key, item) in dict.iter() {
         let key: String = key
             .extract()
-            .map_err(|_| Error::invalid("actuators", format!("{expected}: keys must be strings")))?;
+            .map_err(|_| Error::invalid(keyword, format!("{expected}: keys must be strings")))?;
         let number: f64 = item.extract().map_err(|_| {
             Error::invalid(
-                format!("actuators.{key}"),
+                format!("{keyword}.{key}"),
                 format!(
                     "must be a number, got {}",
                     item.repr().map(|r| r.to_string()).unwrap_or_default()
                 ),
             )
         })?;
-        config.set(&key, number)?;
+        set(&mut fields, &key, number)?;
     }
-    Ok(Some(Some(config)))
+    Ok(Some(Some(fields)))
+}
+
+/// `actuators=`: None (the plant's), False (instant), True (PyFly's servos) or a dict of
+/// `ActuatorConfig::NAMES` over PyFly's values.
+fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<ActuatorConfig>>> {
+    parse_flag_or_fields(
+        value,
+        "actuators",
+        &ActuatorConfig::NAMES,
+        ActuatorConfig::pyfly,
+        ActuatorConfig::set,
+    )
 }
 
 fn actuators_value<'py>(py: Python<'py>, actuators: &Option<ActuatorConfig>) -> PyResult<Bound<'py, PyAny>> {
@@ -760,36 +776,14 @@ fn actuators_value<'py>(py: Python<'py>, actuators: &Option<ActuatorConfig>) -> 
 /// `randomize=`: None or False (off), True (`Randomization::default`) or a dict of
 /// `Randomization::NAMES` over the defaults.
 fn parse_randomize(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Randomization>> {
-    let Some(value) = value.filter(|v| !v.is_none()) else {
-        return Ok(None);
-    };
-    if let Ok(flag) = value.cast::<PyBool>() {
-        return Ok(flag.is_true().then(Randomization::default));
-    }
-    let expected = format!(
-        "expected None, True, False or a dict of {}",
-        Randomization::NAMES.join(", ")
-    );
-    let Ok(dict) = value.cast::<PyDict>() else {
-        return Err(Error::invalid("randomize", format!("{expected}, got {}", value.repr()?)).into());
-    };
-    let mut randomization = Randomization::default();
-    for (key, item) in dict.iter() {
-        let key: String = key
-            .extract()
-            .map_err(|_| Error::invalid("randomize", format!("{expected}: keys must be strings")))?;
-        let number: f64 = item.extract().map_err(|_| {
-            Error::invalid(
-                format!("randomize.{key}"),
-                format!(
-                    "must be a number, got {}",
-                    item.repr().map(|r| r.to_string()).unwrap_or_default()
-                ),
-            )
-        })?;
-        randomization.set(&key, number)?;
-    }
-    Ok(Some(randomization))
+    Ok(parse_flag_or_fields(
+        value,
+        "randomize",
+        &Randomization::NAMES,
+        Randomization::default,
+        Randomization::set,
+    )?
+    .flatten())
 }
 
 fn randomize_value<'py>(py: Python<'py>, randomize: &Option<Randomization>) -> PyResult<Bound<'py, PyAny>> {

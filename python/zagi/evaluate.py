@@ -105,8 +105,8 @@ SHIPPED: dict[str, Path] = {"ppo": SHIPPED_MODEL, "residual": SHIPPED_RESIDUAL}
 
 def model_folders(model: Path | None = None, residual_model: Path | None = None) -> dict[str, Path]:
     """The model folder of each learned policy: the one given, else the shipped one."""
-    given = {"ppo": model, "residual": residual_model}
-    return {name: SHIPPED[name] if given[name] is None else Path(given[name]) for name in SHIPPED}  # type: ignore[arg-type]
+    return {"ppo": SHIPPED["ppo"] if model is None else Path(model),
+            "residual": SHIPPED["residual"] if residual_model is None else Path(residual_model)}
 
 
 def check_grid(policies: Sequence[str], turbulence: Sequence[str], crosswinds: Sequence[float], episodes: int, seed: int,
@@ -242,8 +242,7 @@ def evaluate(
         results = distributed.run_grid(policies, cells, seeds, folders, tracks, progress, ray,
                                        distributed.DEFAULT_BLOCK if block is None else block, plant_kwargs)
 
-    document = _document(results, cells, seeds, policies, {n: (m, folders[n]) for n, m in
-                                                            (("ppo", model), ("residual", residual_model))})
+    document = _document(results, cells, seeds, policies, folders)
     document["conditions"]["plant"] = {**_core.PLANT_PRESETS[plant], **plant_kwargs}
     (out / "results.json").write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")
     (out / "results.md").write_text(markdown_table(document))
@@ -258,7 +257,7 @@ def evaluate(
 
 def _document(
     results: dict[str, dict[Cell, Episodes]], cells: list[Cell], seeds: list[int], policies: list[str],
-    models: dict[str, tuple[Path | None, Path]],
+    folders: dict[str, Path],
 ) -> dict[str, Any]:
     def clean(value: Any) -> Any:
         # JSON has no NaN: a figure that cannot be computed is null.
@@ -272,8 +271,8 @@ def _document(
         "episodes_per_cell": len(seeds),
         "seeds": seeds,
         "policies": policies,
-        "model": _model_record(*models["ppo"]) if "ppo" in policies else None,
-        "residual_model": _model_record(*models["residual"]) if "residual" in policies else None,
+        "model": _model_record(folders["ppo"]) if "ppo" in policies else None,
+        "residual_model": _model_record(folders["residual"]) if "residual" in policies else None,
         "conditions": {
             "turbulence": list(dict.fromkeys(c.turbulence for c in cells)),
             "crosswind": list(dict.fromkeys(c.crosswind for c in cells)),
@@ -300,9 +299,9 @@ def _document(
     }
 
 
-def _model_record(model: Path | None, path: Path) -> dict[str, Any]:
-    """Where a learned policy's model folder ``path`` came from (``model``: as given, None
-    for the shipped one) and, if recorded, how long it trained."""
+def _model_record(path: Path) -> dict[str, Any]:
+    """Where a learned policy's model folder ``path`` is and, if recorded, how long it
+    trained."""
     # Relative to the package for a shipped model, so that results do not name a machine.
     shipped = Path(path).resolve().parent == SHIPPED_MODEL.resolve().parent
     shown = f"zagi/data/{path.name}" if shipped else str(path)

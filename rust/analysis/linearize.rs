@@ -428,12 +428,7 @@ mod tests {
         assert_eq!(field(linearize_with_step(&model, &t, -1.0).unwrap_err()), "scale");
     }
 
-    fn field(e: Error) -> String {
-        match e {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("{other}"),
-        }
-    }
+    use crate::error::field_of as field;
 
     /// Max over entries of |x − y|, relative to |y| where |y| is significant (above 1e-6 of
     /// the matrix's largest entry) and to that largest entry elsewhere.

@@ -198,12 +198,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    fn field(e: Error) -> String {
-        match e {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("{other}"),
-        }
-    }
+    use crate::error::field_of as field;
 
     #[test]
     fn central_differences_are_exact_on_smooth_functions() {

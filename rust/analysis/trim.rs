@@ -746,12 +746,7 @@ mod tests {
         }
     }
 
-    fn field_of(e: Error) -> String {
-        match e {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("expected InvalidInput, got {other}"),
-        }
-    }
+    use crate::error::field_of;
 
     /// The grid of the brief: Va × γ × R.
     fn grid() -> Vec<TrimTarget> {

@@ -452,12 +452,7 @@ mod tests {
         );
     }
 
-    fn field_of(err: Error) -> String {
-        match err {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("expected InvalidInput, got {other}"),
-        }
-    }
+    use crate::error::field_of;
 
     #[test]
     fn invalid_values_name_the_field() {

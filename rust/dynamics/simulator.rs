@@ -612,10 +612,7 @@ mod tests {
 
     #[test]
     fn bad_input_is_rejected_with_the_field_named() {
-        let field = |e: Error| match e {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("{other}"),
-        };
+        let field = crate::error::field_of;
         for dt in [0.0, -0.01, f64::NAN, f64::INFINITY] {
             let e = AnySimulator::new(ModelKind::SixDof, Airframe::zagi(), Wind::calm(), dt, 0).unwrap_err();
             assert_eq!(field(e), "dt");

@@ -700,12 +700,7 @@ mod tests {
         [p.sigma_u, p.sigma_v, p.sigma_w]
     }
 
-    fn field_of(err: Error) -> String {
-        match err {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("expected InvalidInput, got {other:?}"),
-        }
-    }
+    use crate::error::field_of;
 
     /// Sample σ matches the spec for every level, both models and two step sizes.
     ///

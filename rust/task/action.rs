@@ -111,10 +111,7 @@ mod tests {
 
     #[test]
     fn bad_actions_name_the_component() {
-        let field = |e: Error| match e {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("{other}"),
-        };
+        let field = crate::error::field_of;
         assert_eq!(
             field(check_action(&[f64::NAN, 0.0, 0.0]).unwrap_err()),
             "action.delta_e"

@@ -381,12 +381,7 @@ mod tests {
         LandingTask::new(config).unwrap()
     }
 
-    fn field_of(e: Error) -> String {
-        match e {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("{other}"),
-        }
-    }
+    use crate::error::field_of;
 
     #[test]
     fn observation_round_trips_to_flight() {

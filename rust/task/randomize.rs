@@ -415,12 +415,7 @@ mod tests {
     use super::*;
     use crate::task::plant::Plant;
 
-    fn field_of(e: Error) -> String {
-        match e {
-            Error::InvalidInput { field, .. } => field,
-            other => panic!("{other}"),
-        }
-    }
+    use crate::error::field_of;
 
     fn realistic() -> PlantConfig {
         Plant::Realistic.config()
