@@ -114,9 +114,11 @@ def test_typical_sensors_feed_the_observation_and_the_truth_judges():
 
 @pytest.mark.parametrize("policy", ["pid", "lqr"])
 def test_the_autopilots_land_in_calm_air_on_the_realistic_plant(policy):
-    # The plant issue's target: >= 98 % in calm air with a 0-6 m/s crosswind (50 seeds).
+    # The plant issue's target: >= 98 % in calm air with a 0-6 m/s crosswind (100 seeds;
+    # 300 of 300 and 299 of 300 measured, docs/plant.md).
     kwargs = dict(turbulence="none", wind_speed=(0.0, 6.0), wind_direction=math.pi / 2)
-    episodes = run_episodes(make_policy(policy, kwargs), list(range(50)), kwargs)
+    episodes = run_episodes(make_policy(policy, kwargs), list(range(100)), kwargs)
     assert episodes.success_rate >= 0.98, dict(zip(*np.unique(episodes.end["reason"], return_counts=True)))
-    # Slow, soft and on the centreline is possible: good landings (1.25 V_s aimed at).
-    assert episodes.good_rate > 0.5
+    # Slow, soft and on the centreline is possible: good landings (1.25 V_s aimed at); with
+    # the path law's default weights 84-89 % of them were good.
+    assert episodes.good_rate >= 0.95

@@ -1,5 +1,6 @@
 """The residual policy: PPO's bounded correction added to an autopilot's action
-(``run.policy = "residual:lqr"`` / ``"residual:pid"``), in training and at evaluation."""
+(``run.policy = "residual:lqr"`` / ``"residual:pid"``) or to the previous action
+(``"residual:hold"``, a rate-limited PPO), in training and at evaluation."""
 
 import numpy as np
 import pytest
@@ -7,7 +8,10 @@ import pytest
 pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
-from zagi.policies import LqrPolicy, PidPolicy, ResidualPolicy, load_learned, reference_of, residual_action  # noqa: E402
+import gymnasium as gym  # noqa: E402
+
+from zagi import _core  # noqa: E402
+from zagi.policies import HoldPolicy, LqrPolicy, PidPolicy, ResidualPolicy, load_learned, reference_of, reference_policy, residual_action  # noqa: E402
 from zagi.rollout import run_episodes  # noqa: E402
 from zagi.train import DEFAULT_CONFIG, _make_ppo, learned_policy, load_config, training_vec_env  # noqa: E402
 
@@ -92,3 +96,59 @@ def test_a_trained_residual_model_loads_as_a_residual_policy(tiny_residual_model
     assert len(episodes.returns) == 2
     # Bare words with a colon are strings on the command line, as a shell user means them.
     assert load_config(DEFAULT_CONFIG, ["run.policy=residual:pid"]).policy == "residual:pid"
+
+
+def test_an_untrained_rate_limited_policy_holds_the_trim_action(tmp_path):
+    """With the zero-initialized correction, "residual:hold" flies the approach trim's action
+    from the first step on, exactly, as the env's previous-action fields report it."""
+    config = _config("residual:hold", "ppo.residual_scale=0.08")
+    policy = learned_policy(config, _make_ppo(config, training_vec_env(config), tmp_path))
+    assert isinstance(policy, ResidualPolicy) and isinstance(policy.reference, HoldPolicy)
+    kwargs = {**config.env, **SHORT}
+    trim = np.asarray(_core.LandingTask(_core.LandingTaskConfig()).trim_action, dtype=np.float32)
+    sent, _ = _actions(policy, kwargs)
+    np.testing.assert_array_equal(sent, np.broadcast_to(trim, sent.shape))
+
+
+def test_the_rate_limited_policy_moves_each_action_at_most_its_scale_per_step():
+    """Full corrections every step: every action differs from the one before by at most
+    scale (and by exactly scale while inside the box), so its elevon rate is bounded."""
+    scale = 0.08
+    env = gym.make("ZagiLanding-v0", **SHORT)
+    hold = HoldPolicy(env)
+    obs, _ = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    previous, start = hold.trim_action, True
+    for _ in range(200):
+        reference, _ = hold.predict(obs, episode_start=[start])
+        start = False
+        np.testing.assert_array_equal(reference, previous)
+        full = np.sign(rng.normal(size=3)).astype(np.float32)
+        action = residual_action(reference, full, scale)
+        step = np.abs(action - previous)
+        assert (step <= scale + 1e-6).all()
+        inside = np.abs(previous + full * scale) <= 1.0
+        np.testing.assert_allclose(step[inside], scale, atol=1e-6)
+        obs, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            break
+        previous = action
+    # 0.08 of the normalized range per 20 ms step: 4 deg of virtual elevon, 200 deg/s.
+    surface = 2.0 * np.degrees(_core.Airframe().to_dict()["elevon_limit"])
+    assert scale * surface * env.unwrapped.task_config.to_dict()["control_rate"] == pytest.approx(200.0)
+
+
+def test_the_hold_reference_checks_its_input():
+    hold = HoldPolicy(**SHORT)
+    obs = np.zeros((2, len(_core.OBSERVATION_FIELDS)), dtype=np.float32)
+    obs[:, -3:] = [[0.1, 0.2, 0.3], [-0.4, 0.5, -0.6]]
+    actions, _ = hold.predict(obs, episode_start=[False, True])
+    np.testing.assert_array_equal(actions[0], obs[0, -3:])
+    np.testing.assert_array_equal(actions[1], hold.trim_action)
+    with pytest.raises(ValueError, match="episode_start"):
+        hold.predict(obs, episode_start=[True])
+    obs[0, 3] = np.nan
+    with pytest.raises(ValueError, match="height_error"):
+        hold.predict(obs)
+    with pytest.raises(ValueError, match="unknown reference"):
+        reference_policy("mpc")

@@ -12,7 +12,9 @@ reset where ``episode_start`` is true.
 ``vecnormalize.pkl``); stable-baselines3 (and torch) are imported only when one is loaded,
 so this module imports without them. :func:`load_learned` reads the folder's
 ``config.toml`` too: a model trained with ``run.policy = "residual:lqr"`` (or
-``"residual:pid"``) flies as a :class:`ResidualPolicy` on that autopilot.
+``"residual:pid"``) flies as a :class:`ResidualPolicy` on that autopilot, and one trained
+with ``"residual:hold"`` on :class:`HoldPolicy` (the previous action): PPO then commands
+bounded increments of the action, a rate limit on its output.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from zagi.env import make_task_config
 
 __all__ = [
     "LEARNED",
+    "HoldPolicy",
     "MODEL_FILE",
     "NAMES",
     "NORMALIZE_FILE",
@@ -67,13 +70,17 @@ NORMALIZE_FILE = "vecnormalize.pkl"
 #: The policies by name, as ``zagi evaluate --policies`` takes them.
 NAMES: tuple[str, ...] = ("pid", "lqr", "ppo", "residual")
 #: What a training config's ``run.policy`` can train: plain PPO, or PPO's bounded correction
-#: added to the action of the autopilot after the colon (:class:`ResidualPolicy`).
-LEARNED: tuple[str, ...] = ("ppo", "residual:lqr", "residual:pid")
+#: added to the action of the reference after the colon (:class:`ResidualPolicy`): an
+#: autopilot, or ``hold``, the previous action (:class:`HoldPolicy`), which makes PPO's
+#: output a rate command.
+LEARNED: tuple[str, ...] = ("ppo", "residual:lqr", "residual:pid", "residual:hold")
 _CONFIG_FILE = "config.toml"
 
 _OBS_SIZE = len(_core.OBSERVATION_FIELDS)
 _ACTION_SIZE = len(_core.ACTION_NAMES)
 _OBS_NAMES = tuple(f[0] for f in _core.OBSERVATION_FIELDS)
+# The observation's previous action (offset 0, scale 1: the normalized action itself).
+_LAST_ACTION = [_OBS_NAMES.index(f"last_{name}") for name in _core.ACTION_NAMES]
 
 
 def _observations(observation: Any) -> tuple[npt.NDArray[np.float32], bool]:
@@ -231,9 +238,45 @@ class PpoPolicy:
         return action.astype(np.float32), state
 
 
+class HoldPolicy:
+    """The previous action, read from the observation's ``last_delta_*`` fields (the action
+    the env applied, clipped), and the approach trim's action at an episode start (the env
+    reports a zero previous action there). As the reference of a residual policy it turns
+    PPO's output into increments of at most ``ppo.residual_scale`` per control step: a rate
+    limit on the learned policy's commands, which the servos' own limit is not (a policy
+    may still command faster than the surfaces move)."""
+
+    controller = "hold"
+
+    def __init__(self, env: gym.Env | None = None, **task_kwargs: Any) -> None:
+        """The trim action of ``env``'s task or, without an env, of ``task_kwargs``."""
+        if env is not None and task_kwargs:
+            raise ValueError("give either env or the task's keyword arguments, not both")
+        config = getattr(env.unwrapped, "task_config", None) if env is not None else make_task_config(**task_kwargs)
+        if not isinstance(config, _core.LandingTaskConfig):
+            raise ValueError(f"env must be a ZagiLanding-v0 env (single or vector), got {env!r}")
+        self.trim_action = np.asarray(_core.LandingTask(config).trim_action, dtype=np.float32)
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, None]:
+        """The previous actions of one observation (23,) or a batch (n, 23); the trim action
+        where ``episode_start`` is true."""
+        batch, single = _observations(observation)
+        _check_finite(batch, single)
+        actions = batch[:, _LAST_ACTION].astype(np.float32)
+        if episode_start is not None:
+            starts = np.asarray(episode_start, dtype=bool).reshape(-1)
+            if starts.shape != (len(batch),):
+                raise ValueError(f"episode_start must have one entry per observation, got {starts.shape}")
+            actions[starts] = self.trim_action
+        return (actions[0] if single else actions), None
+
+
 def reference_of(kind: str) -> str | None:
-    """The autopilot a learned policy kind (one of :data:`LEARNED`) corrects: ``"lqr"`` for
-    ``"residual:lqr"``, None for plain ``"ppo"``; ValueError naming ``run.policy`` otherwise."""
+    """The reference a learned policy kind (one of :data:`LEARNED`) corrects: ``"lqr"`` for
+    ``"residual:lqr"``, ``"hold"`` for ``"residual:hold"``, None for plain ``"ppo"``;
+    ValueError naming ``run.policy`` otherwise."""
     if kind not in LEARNED:
         raise ValueError(f"run.policy must be one of {', '.join(LEARNED)}, got {kind!r}")
     return kind.partition(":")[2] or None
@@ -248,9 +291,13 @@ def residual_action(reference: npt.NDArray[np.float32], correction: npt.NDArray[
     return np.clip(reference + np.float32(scale) * correction, -1.0, 1.0).astype(np.float32)
 
 
-def reference_policy(name: str, **task_kwargs: Any) -> PidPolicy | LqrPolicy:
-    """The autopilot ``name`` ("pid" or "lqr") designed for the task of ``task_kwargs``."""
-    return PidPolicy(**task_kwargs) if name == "pid" else LqrPolicy(**task_kwargs)
+def reference_policy(name: str, **task_kwargs: Any) -> PidPolicy | LqrPolicy | HoldPolicy:
+    """The reference ``name`` ("pid" or "lqr": the autopilot designed for the task of
+    ``task_kwargs``; "hold": the previous action, :class:`HoldPolicy`)."""
+    references = {"pid": PidPolicy, "lqr": LqrPolicy, "hold": HoldPolicy}
+    if name not in references:
+        raise ValueError(f"unknown reference policy {name!r}; expected one of {', '.join(references)}")
+    return references[name](**task_kwargs)
 
 
 class ResidualPolicy:

@@ -1,7 +1,8 @@
 """Training a residual policy: the SB3 ``VecEnv`` whose actions are corrections to an
 autopilot's.
 
-PPO trained with ``run.policy = "residual:lqr"`` (or ``"residual:pid"``) acts on
+PPO trained with ``run.policy = "residual:lqr"`` (or ``"residual:pid"``, or ``"residual:hold"``
+whose reference is the previous action) acts on
 :func:`residual_vec_env`: it takes PPO's action c (SB3 clips it to [-1, 1]^3), asks the
 autopilot for its action on the observation PPO saw, and steps the wrapped envs with
 ``zagi.policies.residual_action`` of the two, the action :class:`zagi.policies.ResidualPolicy`
@@ -23,8 +24,8 @@ __all__ = ["residual_vec_env"]
 
 def residual_vec_env(venv: Any, reference: str, scale: float, env_kwargs: dict[str, Any]) -> Any:
     """``venv`` (an SB3 VecEnv of ZagiLanding-v0 landings of ``env_kwargs``) flown as
-    corrections of ``scale`` to the ``reference`` autopilot ("pid" or "lqr") designed for
-    the task of ``env_kwargs``."""
+    corrections of ``scale`` to the ``reference`` ("pid" or "lqr": the autopilot designed
+    for the task of ``env_kwargs``; "hold": the previous action)."""
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
     autopilot = reference_policy(reference, **env_kwargs)

@@ -25,7 +25,10 @@ drifts a late fall can come from. The learned policy's loader is
 What is trained (``run.policy``): ``"ppo"``, the network's action, or ``"residual:lqr"`` /
 ``"residual:pid"``, the network's correction (at most ``ppo.residual_scale`` of each action's
 range) added to that autopilot's action (``zagi.residual``, ``zagi.policies.ResidualPolicy``);
-the correction's last layer starts at zero, so training starts from the autopilot.
+the correction's last layer starts at zero, so training starts from the autopilot. With
+``"residual:hold"`` the correction is added to the previous action
+(``zagi.policies.HoldPolicy``): PPO commands increments of at most ``ppo.residual_scale``
+per control step, a rate limit on its output, starting from the approach trim.
 
 Steps: PPO trains whole rollouts, so ``run.total_timesteps`` is rounded up to a multiple of
 ``vec.n_envs x ppo.n_steps`` (a printed notice says so where it is not one); the progress

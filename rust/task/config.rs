@@ -8,6 +8,7 @@
 //! chosen so that the nominal flare from 2 m lands 5 m past the aim point.
 
 use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
+use crate::control::lqr_autopilot::LqrDesign;
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::aero::stall_speed;
 use crate::dynamics::models::six_dof::SixDof;
@@ -156,6 +157,12 @@ pub const PRE_FLARE_HEIGHT: f64 = 14.0;
 /// Where the reference policies fly the touchdown speed from, m (about 60 m of steady
 /// approach before the flare).
 pub const SLOWED_HEIGHT: f64 = 6.0;
+
+/// Bryson's maximum roll rate of the reference policies' lateral path law where the drag
+/// is real, rad/s ([`TaskConfig::lqr_design`]; the default design's is 1 rad/s).
+pub const LANDING_PATH_ROLL_RATE: f64 = 0.3;
+/// Bryson's maximum course error of that law, deg (the default design's is 10°).
+pub const LANDING_PATH_COURSE_ERROR: f64 = 30.0;
 
 /// The finest RK4 step the task accepts, s (integration at 100 Hz or finer).
 pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
@@ -323,6 +330,23 @@ impl TaskConfig {
             h_aim: guidance.glide_path_height(),
             tan_slope: self.glide_slope.tan(),
         })
+    }
+
+    /// The LQR design choices of the task's reference policies (both autopilots fly its
+    /// lateral path law). Where deflection never lowers the drag (the realistic plant) the
+    /// path law weighs the roll rate more (Bryson 0.3 rad/s, not 1) and the course error
+    /// less (30°, not 10°). With the default weights the yaw-rate gain (K_r ≈ −9.7 rad of
+    /// aileron per rad/s) turned the start's body-rate dispersion (±0.05 rad/s) into a full
+    /// aileron and a 35–48° bank in the first second, and the slow recapture left 4–12 of
+    /// 300 calm approaches in a 0–6 m/s crosswind off the strip, 1–5 m downwind; with these
+    /// weights 0–1 of 300 (docs/plant.md). The thesis' plant keeps the default design.
+    pub fn lqr_design(&self) -> LqrDesign {
+        let mut design = LqrDesign::default();
+        if self.airframe.deflection_drag == DeflectionDrag::Absolute {
+            design.path_max.p = LANDING_PATH_ROLL_RATE;
+            design.path_max.course_error = LANDING_PATH_COURSE_ERROR.to_radians();
+        }
+        design
     }
 
     /// The landing-guidance settings whose glide path the task uses. The flare throttle

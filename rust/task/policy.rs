@@ -35,7 +35,8 @@ impl ReferencePolicy {
     /// with the default design choices and the task's landing guidance.
     ///
     /// On a plant with actuators the PID design is tuned on the linear model with the
-    /// actuators in it ([`PidDesign::for_actuators`]).
+    /// actuators in it ([`PidDesign::for_actuators`]); the lateral path law's weights are
+    /// the task's ([`TaskConfig::lqr_design`]).
     pub fn new(kind: ControllerKind, config: &TaskConfig) -> Result<ReferencePolicy> {
         let pid = match &config.plant.actuators {
             Some(actuators) => {
@@ -45,7 +46,7 @@ impl ReferencePolicy {
             }
             None => PidDesign::default(),
         };
-        Self::with_designs(kind, config, config.guidance(), &pid, &LqrDesign::default())
+        Self::with_designs(kind, config, config.guidance(), &pid, &config.lqr_design())
     }
 
     /// As [`ReferencePolicy::new`] with the given guidance settings and design choices.
@@ -163,6 +164,29 @@ mod tests {
             for (kind, landed) in landings(&config, episodes) {
                 assert_eq!(landed as u64, episodes, "{name}, {kind:?}: {landed} of {episodes}");
             }
+        }
+    }
+
+    /// The realistic plant's path law (its own weights, [`TaskConfig::lqr_design`]) lands
+    /// every calm approach in a 6 m/s crosswind; the thesis' plant keeps the default design.
+    #[test]
+    fn the_realistic_path_law_holds_a_strong_crosswind() {
+        let config = TaskConfig {
+            wind_speed: (6.0, 6.0),
+            wind_direction: (std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        };
+        let design = config.lqr_design();
+        assert_eq!(design.path_max.p, crate::task::config::LANDING_PATH_ROLL_RATE);
+        let ideal = TaskConfig {
+            airframe: Airframe::zagi(),
+            plant: crate::task::plant::Plant::Ideal.config(),
+            ..config.clone()
+        };
+        assert_eq!(ideal.lqr_design(), LqrDesign::default());
+        for (kind, landed) in landings(&config, 30) {
+            assert_eq!(landed, 30, "{kind:?}: {landed} of 30");
         }
     }
 
