@@ -339,10 +339,12 @@ impl TaskConfig {
     /// aileron per rad/s) turned the start's body-rate dispersion (±0.05 rad/s) into a full
     /// aileron and a 35–48° bank in the first second, and the slow recapture left 4–12 of
     /// 300 calm approaches in a 0–6 m/s crosswind off the strip, 1–5 m downwind; with these
-    /// weights 0–1 of 300 (docs/plant.md). The thesis' plant keeps the default design.
+    /// weights 0–1 of 300 (docs/plant.md). Behind typical sensors the looser course weight
+    /// costs calm landings (7–15 % against 21–23 % with the default weights), so that plant,
+    /// and the thesis' plant, keep the default design.
     pub fn lqr_design(&self) -> LqrDesign {
         let mut design = LqrDesign::default();
-        if self.airframe.deflection_drag == DeflectionDrag::Absolute {
+        if self.airframe.deflection_drag == DeflectionDrag::Absolute && self.plant.sensors == SensorSuite::Ideal {
             design.path_max.p = LANDING_PATH_ROLL_RATE;
             design.path_max.course_error = LANDING_PATH_COURSE_ERROR.to_radians();
         }

@@ -168,7 +168,8 @@ mod tests {
     }
 
     /// The realistic plant's path law (its own weights, [`TaskConfig::lqr_design`]) lands
-    /// every calm approach in a 6 m/s crosswind; the thesis' plant keeps the default design.
+    /// every calm approach in a 6 m/s crosswind; the thesis' plant and the typical sensors
+    /// keep the default design.
     #[test]
     fn the_realistic_path_law_holds_a_strong_crosswind() {
         let config = TaskConfig {
@@ -185,6 +186,9 @@ mod tests {
             ..config.clone()
         };
         assert_eq!(ideal.lqr_design(), LqrDesign::default());
+        let mut typical = config.clone();
+        typical.plant.sensors = crate::task::plant::SensorSuite::Typical;
+        assert_eq!(typical.lqr_design(), LqrDesign::default());
         for (kind, landed) in landings(&config, 30) {
             assert_eq!(landed, 30, "{kind:?}: {landed} of 30");
         }
