@@ -159,11 +159,11 @@ def test_reference_policies_never_return_non_finite_actions(policy_cls):
 def shipped_ppo():
     pytest.importorskip("torch")
     pytest.importorskip("stable_baselines3")
-    from zagi.policies import SHIPPED_MODEL, MODEL_FILE, PpoPolicy
+    from zagi.policies import SHIPPED_MODEL, MODEL_FILE, load_learned
 
     if not (SHIPPED_MODEL / MODEL_FILE).is_file():
         pytest.skip("no shipped model")
-    return PpoPolicy.load(SHIPPED_MODEL)
+    return load_learned(SHIPPED_MODEL)
 
 
 def test_ppo_predict_checks_the_observation_shape(shipped_ppo):

@@ -11,7 +11,17 @@ pytest.importorskip("stable_baselines3")
 import gymnasium as gym  # noqa: E402
 
 from zagi import _core  # noqa: E402
-from zagi.policies import HoldPolicy, LqrPolicy, PidPolicy, ResidualPolicy, load_learned, reference_of, reference_policy, residual_action  # noqa: E402
+from zagi.policies import (  # noqa: E402
+    HoldPolicy,
+    LqrPolicy,
+    PidPolicy,
+    PpoPolicy,
+    ResidualPolicy,
+    load_learned,
+    reference_of,
+    reference_policy,
+    residual_action,
+)
 from zagi.rollout import run_episodes  # noqa: E402
 from zagi.train import DEFAULT_CONFIG, _make_ppo, learned_policy, load_config, training_vec_env  # noqa: E402
 
@@ -91,6 +101,9 @@ def test_bad_policy_kinds_and_scales_are_named():
 def test_a_trained_residual_model_loads_as_a_residual_policy(tiny_residual_model):
     policy = load_learned(tiny_residual_model, SHORT)
     assert isinstance(policy, ResidualPolicy) and policy.scale == 0.2
+    # Its network is a correction, not a policy: loading it as one is refused.
+    with pytest.raises(ValueError, match="load_learned"):
+        PpoPolicy.load(tiny_residual_model)
     assert isinstance(policy.reference, LqrPolicy)
     episodes = run_episodes(policy, [0, 1], SHORT)
     assert len(episodes.returns) == 2

@@ -208,8 +208,19 @@ class PpoPolicy:
         self.normalizer = normalizer
 
     @classmethod
-    def load(cls, path: Path = SHIPPED_MODEL, device: str = "cpu") -> PpoPolicy:
-        """Loads ``model.zip`` and, if present, ``vecnormalize.pkl`` from the folder ``path``."""
+    def load(cls, path: Path = SHIPPED_IDEAL, device: str = "cpu") -> PpoPolicy:
+        """Loads ``model.zip`` and, if present, ``vecnormalize.pkl`` from the folder ``path``
+        (default: the ideal-plant model, whose network is its policy). A residual model's
+        network is a correction, not a policy: its folder raises ValueError naming
+        :func:`load_learned`, which flies it on its reference."""
+        kind, _ = learned_kind(Path(path))
+        if reference_of(kind) is not None:
+            raise ValueError(f"{path} holds a {kind} model (its network is a correction): load it with zagi.policies.load_learned")
+        return cls._network(path, device)
+
+    @classmethod
+    def _network(cls, path: Path, device: str = "cpu") -> PpoPolicy:
+        """The network of the model folder ``path``, whatever its kind."""
         from stable_baselines3 import PPO
 
         check_model_dir(path)
@@ -357,7 +368,7 @@ def load_learned(path: Path, env_kwargs: dict[str, Any] | None = None) -> PpoPol
     stat = (folder / MODEL_FILE).stat()
     key = (folder, stat.st_mtime_ns, stat.st_size)
     if key not in _LOADED:
-        _LOADED[key] = PpoPolicy.load(folder)
+        _LOADED[key] = PpoPolicy._network(folder)
     kind, scale = learned_kind(folder)
     reference = reference_of(kind)
     if reference is None:
