@@ -197,7 +197,7 @@ def test_train_cli_reports_config_errors(tmp_path, capsys):
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Each shipped learned model and the sweep whose median seed it is.
-SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_ppo"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
+SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_rate"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
 
 
 @pytest.mark.parametrize("name", list(SHIPPED_SWEEPS))
@@ -222,9 +222,13 @@ def test_the_default_config_trains_the_shipped_ppo_model():
 
 
 def test_the_shipped_models_load_as_their_kinds():
-    assert isinstance(load_learned(SHIPPED_MODEL), PpoPolicy)
+    from zagi.policies import HoldPolicy, LqrPolicy, ResidualPolicy
+
+    ppo = load_learned(SHIPPED_MODEL)  # rate-limited: increments of the previous action
+    assert isinstance(ppo, ResidualPolicy) and isinstance(ppo.reference, HoldPolicy) and ppo.scale == 0.08
     residual = load_learned(SHIPPED_RESIDUAL)
-    assert type(residual).__name__ == "ResidualPolicy" and residual.scale == 0.3
+    assert isinstance(residual, ResidualPolicy) and isinstance(residual.reference, LqrPolicy) and residual.scale == 0.3
+    assert isinstance(load_learned(SHIPPED_IDEAL), PpoPolicy)
 
 
 def _fly(name, turbulence, crosswind, episodes):
@@ -239,13 +243,16 @@ def _fly(name, turbulence, crosswind, episodes):
 
 
 def test_the_shipped_ppo_model_lands_on_the_realistic_plant():
-    """docs/evaluation/learned/realistic_seeds.md: 21 % of 100 light-turbulence landings with
-    4 m/s crosswind (8 of these 30), where PID and LQR land 0 %; every calm landing with
-    2 m/s crosswind, all of them good."""
+    """docs/evaluation/learned/realistic_seeds.md: the rate-limited PPO lands 24 % of 100
+    light-turbulence landings with 4 m/s crosswind (10 of these 30), where PID and LQR land
+    0-1 %, and 71 % of the calm ones (27 of these 30), none of them good; in calm air without
+    wind it floats past the touchdown zone (19 of 20 `long`)."""
     light = _fly("ppo", "light", 4.0, 30)
     assert light.success_rate >= 0.2, Counter(str(o) for o in light.end["reason"])
-    calm = _fly("ppo", "none", 2.0, 20)
-    assert calm.success_rate == 1.0 and calm.good_rate == 1.0
+    calm = _fly("ppo", "none", 4.0, 30)
+    assert calm.success_rate >= 0.8 and calm.good_rate == 0.0, Counter(str(o) for o in calm.end["reason"])
+    still = _fly("ppo", "none", 0.0, 20)
+    assert Counter(str(o) for o in still.end["reason"])["long"] >= 15
 
 
 def test_the_shipped_residual_model_lands_downwind_of_the_centreline():

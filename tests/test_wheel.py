@@ -35,7 +35,8 @@ for folder in (zagi.policies.SHIPPED_MODEL, zagi.policies.SHIPPED_RESIDUAL, zagi
     policy = zagi.policies.load_learned(folder)
     action, _ = policy.predict(obs)
     assert action.shape == (3,) and np.isfinite(action).all()
-kinds = [type(zagi.policies.load_learned(f)).__name__ for f in (zagi.policies.SHIPPED_MODEL, zagi.policies.SHIPPED_RESIDUAL)]
+shipped = (zagi.policies.SHIPPED_MODEL, zagi.policies.SHIPPED_RESIDUAL, zagi.policies.SHIPPED_IDEAL)
+kinds = [[type(p).__name__, type(getattr(p, "reference", None)).__name__] for p in map(zagi.policies.load_learned, shipped)]
 print(json.dumps({"file": zagi.__file__, "model": str(zagi.policies.SHIPPED_MODEL),
                   "residual": str(zagi.policies.SHIPPED_RESIDUAL), "kinds": kinds,
                   "config": str(zagi.train.DEFAULT_CONFIG), "path": sys.path}))
@@ -80,7 +81,8 @@ def test_the_installed_wheel_has_its_model_and_config(venv):
         assert Path(found[key]).resolve().is_relative_to(env.resolve()), (key, found[key])
     assert str(ROOT / "python") not in found["path"]
     assert Path(found["model"], "model.zip").is_file() and Path(found["config"]).is_file()
-    assert found["kinds"] == ["PpoPolicy", "ResidualPolicy"]
+    # The rate-limited PPO (on the previous action), the residual on the LQR, the ideal-plant PPO.
+    assert found["kinds"] == [["ResidualPolicy", "HoldPolicy"], ["ResidualPolicy", "LqrPolicy"], ["PpoPolicy", "NoneType"]]
 
 
 def test_the_console_script_evaluates_and_trains(venv):

@@ -305,20 +305,24 @@ def residual_action(reference: npt.NDArray[np.float32], correction: npt.NDArray[
 def reference_policy(name: str, **task_kwargs: Any) -> PidPolicy | LqrPolicy | HoldPolicy:
     """The reference ``name`` ("pid" or "lqr": the autopilot designed for the task of
     ``task_kwargs``; "hold": the previous action, :class:`HoldPolicy`)."""
-    references = {"pid": PidPolicy, "lqr": LqrPolicy, "hold": HoldPolicy}
-    if name not in references:
-        raise ValueError(f"unknown reference policy {name!r}; expected one of {', '.join(references)}")
-    return references[name](**task_kwargs)
+    if name == "pid":
+        return PidPolicy(**task_kwargs)
+    if name == "lqr":
+        return LqrPolicy(**task_kwargs)
+    if name == "hold":
+        return HoldPolicy(**task_kwargs)
+    raise ValueError(f"unknown reference policy {name!r}; expected one of pid, lqr, hold")
 
 
 class ResidualPolicy:
-    """A learned correction on an autopilot: on each observation the autopilot (PID or LQR,
-    designed for the task flown) gives its action, PPO its correction c in [-1, 1]^3, and
-    the action is ``clip(autopilot + scale * c, -1, 1)`` (:func:`residual_action`). The
-    correction's network starts at zero (``zagi train``), so an untrained residual policy
-    flies the autopilot exactly."""
+    """A learned correction on a reference: on each observation the reference (the PID or LQR
+    autopilot designed for the task flown, or :class:`HoldPolicy`, the previous action) gives
+    its action, PPO its correction c in [-1, 1]^3, and the action is
+    ``clip(reference + scale * c, -1, 1)`` (:func:`residual_action`). The correction's
+    network starts at zero (``zagi train``), so an untrained residual policy flies its
+    reference exactly (on ``hold``: the approach trim's action)."""
 
-    def __init__(self, correction: PpoPolicy, reference: _ReferencePolicy, scale: float) -> None:
+    def __init__(self, correction: PpoPolicy, reference: _ReferencePolicy | HoldPolicy, scale: float) -> None:
         if not (isinstance(scale, (int, float)) and math.isfinite(scale) and 0 < scale <= 1):
             raise ValueError(f"ppo.residual_scale must be a number in (0, 1], got {scale!r}")
         self.correction = correction
