@@ -6,8 +6,10 @@ import numpy as np
 
 import pytest
 
-# A few thousand steps of the shipped config, on short approaches (150 m) so episodes end soon.
+# A few thousand steps of the shipped config as plain PPO (the network's action; the shipped
+# model's rate limit is tested with its own kind), on short approaches (150 m) so episodes end soon.
 TINY = [
+    'run.policy="ppo"',
     "run.total_timesteps=2048",
     "vec.n_envs=4",
     "ppo.n_steps=256",
