@@ -255,14 +255,17 @@ def test_the_shipped_ppo_model_lands_on_the_realistic_plant():
     assert Counter(str(o) for o in still.end["reason"])["long"] >= 15
 
 
-def test_the_shipped_residual_model_lands_downwind_of_the_centreline():
-    """The residual policy's documented failure: its learned correction puts a calm landing
-    with 4 m/s crosswind from the right 3-5 m left of the centreline (off the strip), where
-    the LQR it corrects lands 97 % within 2 m."""
-    e = _fly("residual", "none", 4.0, 20)
+def test_the_shipped_residual_model_lands_off_the_centreline_in_a_crosswind():
+    """The residual policy's documented failure: its learned lateral correction grows with
+    the crosswind and puts every calm landing with 6 m/s crosswind from the right about 4 m
+    right of the centreline (off the strip), where the LQR it corrects lands 100 % within
+    1 m; with 2 m/s it lands 84 % (docs/evaluation/learned/realistic_seeds.md)."""
+    e = _fly("residual", "none", 6.0, 20)
     lateral = np.asarray(e.end["lateral"])[np.asarray(e.end["touchdown"], dtype=bool)]
-    assert len(lateral) == 20 and -6.0 < lateral.mean() < -3.0
+    assert len(lateral) == 20 and 3.0 < lateral.mean() < 5.5
     assert Counter(str(r) for r in e.end["reason"])["off_strip"] == 20
+    lqr = _fly("lqr", "none", 6.0, 20)
+    assert lqr.success_rate == 1.0
 
 
 def test_the_ideal_plant_model_lands_on_its_plant():
