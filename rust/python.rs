@@ -793,8 +793,8 @@ fn randomize_value<'py>(py: Python<'py>, randomize: &Option<Randomization>) -> P
     })
 }
 
-/// An episode's draw for its reset `info`: every multiplier by field name, and
-/// `typical_sensors`.
+/// An episode's draw for its reset `info`: every multiplier by field name,
+/// `typical_sensors` and `added_delay`.
 fn variation_dict<'py>(py: Python<'py>, variation: Option<&PlantVariation>) -> PyResult<Option<Bound<'py, PyDict>>> {
     let Some(v) = variation else {
         return Ok(None);
@@ -804,6 +804,7 @@ fn variation_dict<'py>(py: Python<'py>, variation: Option<&PlantVariation>) -> P
         dict.set_item(name, k)?;
     }
     dict.set_item("typical_sensors", v.typical_sensors)?;
+    dict.set_item("added_delay", v.added_delay)?;
     Ok(Some(dict))
 }
 

@@ -44,7 +44,7 @@ def _same(a, b):
 
 
 def test_the_defaults_are_exported_and_off_is_the_default():
-    assert zagi.RANDOMIZATION_DEFAULTS == {"airframe": 0.1, "mass_inertia": 0.1, "actuators": 0.3, "sensors": 0.0}
+    assert zagi.RANDOMIZATION_DEFAULTS == {"airframe": 0.1, "mass_inertia": 0.1, "actuators": 0.3, "sensors": 0.0, "action_delay": 0.0}
     assert zagi.env.DEFAULTS["randomize"] is None
     assert make_task_config().to_dict()["randomize"] is None
     assert make_task_config(randomize=False) == make_task_config() == make_task_config(randomize=None)
@@ -71,9 +71,9 @@ def test_zero_widths_fly_the_nominal_episode():
         a, b = _episode(nominal, seed), _episode(zero, seed)
         assert _same(a, b)
         variation = b[2]["plant_variation"]
-        assert set(variation) == {*AIRFRAME, *MASS_INERTIA, *ACTUATORS, "typical_sensors"}
-        assert all(variation[k] == 1.0 for k in variation if k != "typical_sensors")
-        assert variation["typical_sensors"] is False
+        assert set(variation) == {*AIRFRAME, *MASS_INERTIA, *ACTUATORS, "typical_sensors", "added_delay"}
+        assert all(variation[k] == 1.0 for k in variation if k not in ("typical_sensors", "added_delay"))
+        assert variation["typical_sensors"] is False and variation["added_delay"] == 0
         # Besides the draw, the reset info is the nominal one.
         assert {k: v for k, v in b[2].items() if k != "plant_variation"} == a[2]
 
@@ -170,6 +170,21 @@ def test_the_draws_are_uniform_on_their_ranges_and_the_sensors_share_is_its_prob
     assert abs(share - 0.3) < 4.0 * math.sqrt(0.3 * 0.7 / n), share
 
 
+def test_a_drawn_delay_is_reported_and_flies_as_the_configured_one():
+    """randomize.action_delay = 2 adds 0, 1 or 2 control steps to the configured delay; the
+    episode of a drawn d is the one of action_delay = d + 1 (the configured step kept)."""
+    delays = {**ZERO, "action_delay": 2}
+    env = gym.make("ZagiLanding-v0", turbulence="moderate", action_delay=1, randomize=delays)
+    seen = set()
+    for seed in range(8):
+        a = _episode(env, seed)
+        d = a[2]["plant_variation"]["added_delay"]
+        seen.add(d)
+        b = _episode(gym.make("ZagiLanding-v0", turbulence="moderate", action_delay=1 + d), seed)
+        assert _same(a, b), (seed, d)
+    assert seen == {0, 1, 2}
+
+
 def test_without_actuators_theirs_are_not_varied_and_configured_typical_sensors_stay():
     _, info = gym.make("ZagiLanding-v0", plant="ideal", sensors="typical", randomize=True).reset(seed=1)
     variation = info["plant_variation"]
@@ -196,6 +211,8 @@ def test_without_actuators_theirs_are_not_varied_and_configured_typical_sensors_
         ({"actuators": None}, "randomize.actuators"),
         ({"sensors": 1.5}, "randomize.sensors"),
         ({"sensors": -0.01}, "randomize.sensors"),
+        ({"action_delay": 1.5}, "randomize.action_delay"),
+        ({"action_delay": 6}, "randomize.action_delay"),
     ],
 )
 def test_bad_values_name_their_field(value, field):

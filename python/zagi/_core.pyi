@@ -413,8 +413,8 @@ class LandingTask:
     def wind_figures(self) -> list[float]:
         """The episode's wind (WIND_FIGURES)."""
     def plant_variation(self) -> dict[str, float | bool] | None:
-        """The episode's draw with randomization (every multiplier by field name, and
-        typical_sensors); None without it or before the first reset."""
+        """The episode's draw with randomization (every multiplier by field name,
+        typical_sensors and added_delay); None without it or before the first reset."""
     def flight(self) -> list[float]:
         """The measured flight (FLIGHT_NAMES)."""
     @property

@@ -293,8 +293,9 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     headwind, crosswind (from the right), turbulence. ``reset`` returns the wind part, and
     with ``randomize`` ``plant_variation``: the episode's multiplier of every drawn field by
     name (``c_l_alpha``, ..., ``mass``, ``jx``, ..., ``natural_frequency``, ``rate_limit``,
-    ``throttle_time_constant``; 1.0 for the actuators' without actuators) and
-    ``typical_sensors`` (whether it flies the typical sensors).
+    ``throttle_time_constant``; 1.0 for the actuators' without actuators),
+    ``typical_sensors`` (whether it flies the typical sensors) and ``added_delay`` (the
+    control steps of delay drawn on top of ``action_delay``).
     Every other step's ``info`` is empty, the one of a truncation too: the env cannot see
     ``TimeLimit``, which adds nothing. The native vector env agrees (``info`` as
     ``SyncVectorEnv`` of these envs gives it); its ``end_records`` has a truncation's
@@ -348,8 +349,10 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     - ``randomize=None``: domain randomization, off (None or False); True draws at every
       reset each aerodynamic coefficient and each of mass, Jx, Jy, Jz, Jxz times U(1 - w,
       1 + w) with w = 0.1, the servo omega0 and rate limit and the throttle lag with w = 0.3,
-      and the typical sensors with probability 0; a dict over those (airframe,
-      mass_inertia: 0 to 0.5; actuators: 0 to 0.6; sensors: a probability) changes them
+      and the typical sensors with probability 0, and adds no delay; a dict over those
+      (airframe, mass_inertia: 0 to 0.5; actuators: 0 to 0.6; sensors: a probability;
+      action_delay: the most control steps added to ``action_delay``, a whole number 0 to 5,
+      each episode adding 0 ... that many uniformly) changes them
       (``zagi.RANDOMIZATION_DEFAULTS``). The touchdown criteria and the reward stay the
       configured airframe's; the draw is ``reset``'s ``info["plant_variation"]``.
     - ``action_penalty=0.0025``: the reward's weight on the squared change of the

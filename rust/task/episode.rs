@@ -227,7 +227,8 @@ impl LandingTask {
         }
         // The elevon limit (all the action's scaling uses) is never varied.
         let trim_action = clip_action(&controls_to_action(&trim.controls, &self.config.airframe));
-        self.pending = std::iter::repeat_n(trim_action, plant.action_delay).collect();
+        let delay = plant.action_delay + varied.as_ref().map_or(0, |v| v.variation.added_delay);
+        self.pending = std::iter::repeat_n(trim_action, delay).collect();
         self.episode_trim = *trim;
         self.variation = varied.map(|v| v.variation);
         self.wind = start.record;
@@ -860,6 +861,7 @@ mod tests {
             mass_inertia: 0.0,
             actuators: 0.0,
             sensors: 0.0,
+            action_delay: 0.0,
         };
         let (mut off, mut on) = (
             task(TaskConfig {
@@ -874,6 +876,38 @@ mod tests {
             assert!(on.plant_variation().unwrap().multipliers().all(|(_, k)| k == 1.0));
             assert!(off.plant_variation().is_none());
         }
+    }
+
+    /// A drawn delay of d steps flies the episode of the configured plant with
+    /// `action_delay = d`, bit for bit.
+    #[test]
+    fn a_drawn_delay_flies_as_the_configured_one() {
+        let delays = Randomization {
+            airframe: 0.0,
+            mass_inertia: 0.0,
+            actuators: 0.0,
+            sensors: 0.0,
+            action_delay: 3.0,
+        };
+        let mut on = task(randomized(delays));
+        let mut drawn = std::collections::BTreeSet::new();
+        for seed in 0..12 {
+            let mut obs = [0f32; OBSERVATION_SIZE];
+            on.reset(seed, &mut obs).unwrap();
+            let d = on.plant_variation().unwrap().added_delay;
+            drawn.insert(d);
+            let mut fixed = TaskConfig {
+                turbulence: Turbulence::Moderate,
+                ..TaskConfig::default()
+            };
+            fixed.plant.action_delay = d;
+            assert_eq!(
+                trace(&mut on, seed, 200),
+                trace(&mut task(fixed), seed, 200),
+                "seed {seed}, delay {d}"
+            );
+        }
+        assert!(drawn.len() >= 3, "{drawn:?}");
     }
 
     /// With randomization a seed gives one plant and one episode; another seed another

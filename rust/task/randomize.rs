@@ -60,6 +60,9 @@ pub const MAX_AIRFRAME_WIDTH: f64 = 0.5;
 /// The largest relative half-width of the actuator draw: the servos and the motor stay at
 /// or above 0.4 of their nominal speed.
 pub const MAX_ACTUATOR_WIDTH: f64 = 0.6;
+/// The most control steps of transport delay the `action_delay` draw may add (100 ms at
+/// the default 50 Hz).
+pub const MAX_ACTION_DELAY_DRAW: f64 = 5.0;
 
 /// The airframe fields the `airframe` width multiplies, in draw order (see the module docs).
 pub const AERODYNAMIC_COEFFICIENTS: [&str; 28] = [
@@ -111,30 +114,40 @@ pub struct Randomization {
     pub actuators: f64,
     /// Probability of flying the typical sensors instead of the configured ones, in [0, 1].
     pub sensors: f64,
+    /// The most control steps of transport delay added to the configured `action_delay`,
+    /// a whole number in [0, 5]: each episode adds 0 … this many, uniformly.
+    pub action_delay: f64,
 }
 
 impl Default for Randomization {
     /// ±10 % on the derivatives and on mass and inertia (a usual identification
     /// uncertainty), ±30 % on the servos and motor (the spread between hobby servos), the
-    /// configured sensors always (`docs/plant.md`).
+    /// configured sensors and transport delay always (`docs/plant.md`).
     fn default() -> Self {
         Randomization {
             airframe: 0.10,
             mass_inertia: 0.10,
             actuators: 0.30,
             sensors: 0.0,
+            action_delay: 0.0,
         }
     }
 }
 
 impl Randomization {
     /// The field names, in [`Randomization::values`] order.
-    pub const NAMES: [&'static str; 4] = ["airframe", "mass_inertia", "actuators", "sensors"];
+    pub const NAMES: [&'static str; 5] = ["airframe", "mass_inertia", "actuators", "sensors", "action_delay"];
 
     /// The fields by name.
-    pub fn values(&self) -> [(&'static str, f64); 4] {
-        let v = [self.airframe, self.mass_inertia, self.actuators, self.sensors];
-        [0, 1, 2, 3].map(|i| (Self::NAMES[i], v[i]))
+    pub fn values(&self) -> [(&'static str, f64); 5] {
+        let v = [
+            self.airframe,
+            self.mass_inertia,
+            self.actuators,
+            self.sensors,
+            self.action_delay,
+        ];
+        [0, 1, 2, 3, 4].map(|i| (Self::NAMES[i], v[i]))
     }
 
     /// Sets the field `name` (checked by [`Randomization::validate`], not here); an unknown
@@ -145,6 +158,7 @@ impl Randomization {
             "mass_inertia" => &mut self.mass_inertia,
             "actuators" => &mut self.actuators,
             "sensors" => &mut self.sensors,
+            "action_delay" => &mut self.action_delay,
             _ => {
                 return Err(Error::invalid(
                     format!("randomize.{name}"),
@@ -163,6 +177,7 @@ impl Randomization {
             MAX_AIRFRAME_WIDTH,
             MAX_ACTUATOR_WIDTH,
             1.0, // a probability
+            MAX_ACTION_DELAY_DRAW,
         ];
         for ((name, value), hi) in self.values().into_iter().zip(limits) {
             let field = format!("randomize.{name}");
@@ -170,6 +185,12 @@ impl Randomization {
             if !(0.0..=hi).contains(&value) {
                 return Err(Error::invalid(field, format!("must lie in [0, {hi}], got {value}")));
             }
+        }
+        if self.action_delay.fract() != 0.0 {
+            return Err(Error::invalid(
+                "randomize.action_delay",
+                format!("must be a whole number of control steps, got {}", self.action_delay),
+            ));
         }
         Ok(())
     }
@@ -221,13 +242,19 @@ impl Randomization {
 
     /// The next variation of `rng`, in the module's order; the actuator multipliers are
     /// drawn but recorded as 1 when `plant` has no actuators, and the sensors are the
-    /// typical ones when drawn or configured.
+    /// typical ones when drawn or configured. The added delay is drawn last and only when
+    /// `action_delay` is above zero, so the other draws of a seed do not depend on it.
     pub fn draw_from(&self, rng: &mut ChaCha8Rng, plant: &PlantConfig) -> PlantVariation {
         let mut factor = |w: f64| 1.0 + w * (2.0 * rng.random::<f64>() - 1.0);
         let aerodynamics = [(); AERODYNAMIC_COEFFICIENTS.len()].map(|_| factor(self.airframe));
         let mass_inertia = [(); MASS_INERTIA.len()].map(|_| factor(self.mass_inertia));
         let drawn = [(); ACTUATOR_ITEMS.len()].map(|_| factor(self.actuators));
         let typical = rng.random::<f64>() < self.sensors;
+        let added_delay = if self.action_delay > 0.0 {
+            rng.random_range(0..=self.action_delay as usize)
+        } else {
+            0
+        };
         PlantVariation {
             aerodynamics,
             mass_inertia,
@@ -237,6 +264,7 @@ impl Randomization {
                 [1.0; ACTUATOR_ITEMS.len()]
             },
             typical_sensors: typical || plant.sensors == SensorSuite::Typical,
+            added_delay,
         }
     }
 }
@@ -252,6 +280,8 @@ pub struct PlantVariation {
     pub actuators: [f64; ACTUATOR_ITEMS.len()],
     /// Whether the episode flies the typical sensor suite (drawn, or configured).
     pub typical_sensors: bool,
+    /// Control steps of transport delay drawn on top of the configured `action_delay`.
+    pub added_delay: usize,
 }
 
 impl PlantVariation {
@@ -421,6 +451,30 @@ mod tests {
         Plant::Realistic.config()
     }
 
+    /// The added delay takes every whole value 0 … action_delay over the seeds, and is
+    /// drawn after everything else: a seed's multipliers and sensors do not depend on it.
+    #[test]
+    fn the_added_delay_is_uniform_and_drawn_last() {
+        let plain = Randomization::default();
+        let delayed = Randomization {
+            action_delay: 2.0,
+            ..plain
+        };
+        let mut seen = [0usize; 3];
+        for seed in 0..300 {
+            let (a, b) = (plain.draw(seed, &realistic()), delayed.draw(seed, &realistic()));
+            assert_eq!(a.added_delay, 0);
+            assert_eq!(
+                (a.aerodynamics, a.mass_inertia, a.actuators),
+                (b.aerodynamics, b.mass_inertia, b.actuators)
+            );
+            assert_eq!(a.typical_sensors, b.typical_sensors);
+            seen[b.added_delay] += 1;
+        }
+        // 100 expected each; 3 sigma of a binomial(300, 1/3) is about 25.
+        assert!(seen.iter().all(|&n| (75..=125).contains(&n)), "{seen:?}");
+    }
+
     #[test]
     fn bad_widths_name_their_field() {
         let d = Randomization::default();
@@ -435,6 +489,9 @@ mod tests {
             ("actuators", -1.0),
             ("sensors", 1.01),
             ("sensors", -0.5),
+            ("action_delay", 1.5),
+            ("action_delay", 6.0),
+            ("action_delay", -1.0),
         ];
         for (name, value) in cases {
             let mut r = d;
@@ -451,6 +508,7 @@ mod tests {
             ("mass_inertia", 0.0),
             ("actuators", 0.6),
             ("sensors", 1.0),
+            ("action_delay", 5.0),
         ] {
             let mut r = d;
             r.set(name, value).unwrap();
@@ -494,6 +552,7 @@ mod tests {
             mass_inertia: 0.5,
             actuators: 0.6,
             sensors: 1.0,
+            action_delay: MAX_ACTION_DELAY_DRAW,
         };
         widest
             .validate_for(&Airframe::zagi(), Some(&ActuatorConfig::pyfly()))
@@ -526,6 +585,7 @@ mod tests {
             mass_inertia: 0.0,
             actuators: 0.0,
             sensors: 0.0,
+            action_delay: 0.0,
         };
         let plant = realistic();
         for seed in 0..50 {
