@@ -217,6 +217,21 @@ def test_a_shipped_model_is_its_sweeps_median_seed(name):
     assert median["configs"][0]["median_seed"] == config.seed
 
 
+def test_a_config_with_tables_and_lists_in_its_env_round_trips(tmp_path):
+    """config.toml is written after training: every value [env] can hold must write and read
+    back equal (a dict as an inline table, a pair as a list), or the run's model is lost."""
+    from zagi.train import config_to_toml
+
+    config = load_config(DEFAULT_CONFIG, [
+        "env.randomize={airframe=0.0, action_delay=2}",
+        "env.wind_speed=[2.0, 6.0]",
+        "env.actuators={rate_limit=2.0}",
+        "env.sensors=typical",
+    ])
+    (tmp_path / "config.toml").write_text(config_to_toml(config))
+    assert load_config(tmp_path / "config.toml") == config
+
+
 def test_the_default_config_trains_the_shipped_ppo_model():
     assert load_config(SHIPPED_MODEL / "config.toml") == load_config(DEFAULT_CONFIG)
 
