@@ -12,7 +12,8 @@
 //! | `actuators` (0.30) | servo ω0, servo rate limit, throttle τ_t ([`ACTUATOR_ITEMS`]; only with actuators) |
 //!
 //! and `sensors` (default 0) is the probability that the episode flies the typical sensor
-//! suite instead of the configured one. The aerodynamic coefficients are the C_* fields
+//! suite instead of the configured one; `action_delay` (default 0, a whole number ≤ 5)
+//! adds 0 … that many control steps of transport delay, uniformly. The aerodynamic coefficients are the C_* fields
 //! that enter the forces and moments (lift, drag, pitch, side force, roll, yaw: their
 //! values at zero and their α, β, rate and control derivatives), the propeller's C_prop and
 //! the Oswald factor e (the induced part of the drag polar, k = 1/(π e AR)); C_Dα and C_Dp
@@ -23,9 +24,10 @@
 //!
 //! **Stream.** The draw comes from the episode's seed on its own ChaCha8 stream
 //! ([`RANDOMIZE_STREAM`]; [`crate::task::start`] draws on stream 0), in a fixed order
-//! (coefficients, mass and inertia, actuators, sensors), every item drawn whatever its
-//! width: a seed gives the same wind, gusts and start dispersion with randomization on as
-//! off, and the same multiplier draws whatever the other items' widths.
+//! (coefficients, mass and inertia, actuators, sensors, then the added delay, drawn only
+//! when its bound is above zero), every other item drawn whatever its width: a seed gives
+//! the same wind, gusts and start dispersion with randomization on as off, and the same
+//! multiplier draws whatever the other items' widths.
 //!
 //! **Redraws.** The episode starts on the trim of its airframe, and not every draw trims
 //! the approach: the book's propeller is near the top of its throttle on the realistic
