@@ -115,6 +115,30 @@ class Policy(Protocol):
     ) -> tuple[np.ndarray, Any]: ...
 
 
+def _task_config(env: gym.Env | None, task_kwargs: dict[str, Any]) -> _core.LandingTaskConfig:
+    """The task of ``env`` (single or vector) or, without an env, of ``task_kwargs`` (the
+    env's keyword arguments); ValueError for both or for another env."""
+    if env is not None and task_kwargs:
+        raise ValueError("give either env or the task's keyword arguments, not both")
+    if env is None:
+        return make_task_config(**task_kwargs)
+    config = getattr(env.unwrapped, "task_config", None)
+    if not isinstance(config, _core.LandingTaskConfig):
+        raise ValueError(f"env must be a ZagiLanding-v0 env (single or vector), got {env!r}")
+    return config
+
+
+def _episode_starts(episode_start: Any, n: int) -> npt.NDArray[np.bool_]:
+    """``episode_start`` as one bool per observation (all False for None); ValueError for
+    another count."""
+    if episode_start is None:
+        return np.zeros(n, dtype=bool)
+    starts = np.asarray(episode_start, dtype=bool).reshape(-1)
+    if starts.shape != (n,):
+        raise ValueError(f"episode_start must have one entry per observation, got {starts.shape}")
+    return starts
+
+
 class _ReferencePolicy:
     controller: str
 
@@ -122,15 +146,7 @@ class _ReferencePolicy:
         """Designs the autopilot for ``env``'s task (its approach speed, glide slope,
         airframe and control rate) or, without an env, for ``task_kwargs`` (the env's
         keyword arguments)."""
-        if env is not None and task_kwargs:
-            raise ValueError("give either env or the task's keyword arguments, not both")
-        if env is not None:
-            config = getattr(env.unwrapped, "task_config", None)
-            if not isinstance(config, _core.LandingTaskConfig):
-                raise ValueError(f"env must be a ZagiLanding-v0 env (single or vector), got {env!r}")
-            self._config = config
-        else:
-            self._config = make_task_config(**task_kwargs)
+        self._config = _task_config(env, task_kwargs)
         self._policies: list[_core.ReferencePolicy] = []
 
     def _policy(self, i: int) -> _core.ReferencePolicy:
@@ -162,9 +178,7 @@ class _ReferencePolicy:
             # A batch is refused whole, before any env's controller steps (one observation
             # is checked by the core, which names the field the same way).
             _check_finite(batch, single)
-        starts = np.zeros(len(batch), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1)
-        if starts.shape != (len(batch),):
-            raise ValueError(f"episode_start must have one entry per observation, got {starts.shape}")
+        starts = _episode_starts(episode_start, len(batch))
         actions = np.empty((len(batch), _ACTION_SIZE), dtype=np.float32)
         for i, row in enumerate(batch):
             policy = self._policy(i)
@@ -261,11 +275,7 @@ class HoldPolicy:
 
     def __init__(self, env: gym.Env | None = None, **task_kwargs: Any) -> None:
         """The trim action of ``env``'s task or, without an env, of ``task_kwargs``."""
-        if env is not None and task_kwargs:
-            raise ValueError("give either env or the task's keyword arguments, not both")
-        config = getattr(env.unwrapped, "task_config", None) if env is not None else make_task_config(**task_kwargs)
-        if not isinstance(config, _core.LandingTaskConfig):
-            raise ValueError(f"env must be a ZagiLanding-v0 env (single or vector), got {env!r}")
+        config = _task_config(env, task_kwargs)
         self.trim_action = np.asarray(_core.LandingTask(config).trim_action, dtype=np.float32)
 
     def predict(
@@ -276,11 +286,7 @@ class HoldPolicy:
         batch, single = _observations(observation)
         _check_finite(batch, single)
         actions = batch[:, _LAST_ACTION].astype(np.float32)
-        if episode_start is not None:
-            starts = np.asarray(episode_start, dtype=bool).reshape(-1)
-            if starts.shape != (len(batch),):
-                raise ValueError(f"episode_start must have one entry per observation, got {starts.shape}")
-            actions[starts] = self.trim_action
+        actions[_episode_starts(episode_start, len(batch))] = self.trim_action
         return (actions[0] if single else actions), None
 
 
@@ -385,10 +391,8 @@ def make_policy(name: str, env_kwargs: dict[str, Any], model: Path | None = None
     loaded from the model folder ``model`` (default: the shipped one of each,
     :data:`SHIPPED_MODEL` and :data:`SHIPPED_RESIDUAL`), a residual one on its autopilot
     designed for that task."""
-    if name == "pid":
-        return PidPolicy(**env_kwargs)
-    if name == "lqr":
-        return LqrPolicy(**env_kwargs)
+    if name in ("pid", "lqr"):
+        return reference_policy(name, **env_kwargs)
     if name in ("ppo", "residual"):
         shipped = SHIPPED_MODEL if name == "ppo" else SHIPPED_RESIDUAL
         return load_learned(shipped if model is None else model, env_kwargs)

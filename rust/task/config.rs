@@ -340,7 +340,7 @@ impl TaskConfig {
     /// aileron and a 35–48° bank in the first second, and the slow recapture left 4–12 of
     /// 300 calm approaches in a 0–6 m/s crosswind off the strip, 1–5 m downwind; with these
     /// weights 0–1 of 300 (docs/plant.md). Behind typical sensors the looser course weight
-    /// costs calm landings (7–15 % against 21–23 % with the default weights), so that plant,
+    /// costs calm landings (7–11 % against 21–23 % with the default weights), so that plant,
     /// and the thesis' plant, keep the default design.
     pub fn lqr_design(&self) -> LqrDesign {
         let mut design = LqrDesign::default();

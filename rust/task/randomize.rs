@@ -13,8 +13,8 @@
 //!
 //! and `sensors` (default 0) is the probability that the episode flies the typical sensor
 //! suite instead of the configured one; `action_delay` (default 0, a whole number ≤ 5)
-//! adds 0 … that many control steps of transport delay, uniformly. The aerodynamic coefficients are the C_* fields
-//! that enter the forces and moments (lift, drag, pitch, side force, roll, yaw: their
+//! adds 0 … that many control steps of transport delay, uniformly. The aerodynamic
+//! coefficients are the C_* fields that enter the forces and moments (lift, drag, pitch, side force, roll, yaw: their
 //! values at zero and their α, β, rate and control derivatives), the propeller's C_prop and
 //! the Oswald factor e (the induced part of the drag polar, k = 1/(π e AR)); C_Dα and C_Dp
 //! are left out because the model's forces do not use them (the quadratic polar replaces
