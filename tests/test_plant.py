@@ -122,3 +122,14 @@ def test_the_autopilots_land_in_calm_air_on_the_realistic_plant(policy):
     # Slow, soft and on the centreline is possible: good landings (1.25 V_s aimed at); with
     # the path law's default weights 84-89 % of them were good.
     assert episodes.good_rate >= 0.95
+
+
+@pytest.mark.parametrize("policy", ["pid", "lqr"])
+def test_the_autopilots_land_in_calm_air_with_the_wind_from_anywhere(policy):
+    # Head- and tailwinds too: with the course error itself in the path law and the flare
+    # from the measured ground speed, 4-6 m/s headwinds failed (about 84 % of 200 such
+    # approaches landed; 200 and 199 of 200 now, docs/plant.md).
+    kwargs = dict(turbulence="none", wind_speed=(0.0, 6.0), wind_direction=(0.0, 2 * math.pi))
+    episodes = run_episodes(make_policy(policy, kwargs), list(range(100)), kwargs)
+    assert episodes.success_rate >= 0.98, dict(zip(*np.unique(episodes.end["reason"], return_counts=True)))
+    assert episodes.good_rate >= 0.9

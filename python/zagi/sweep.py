@@ -148,7 +148,9 @@ def _toml(value: Any, name: str) -> str:
         return json.dumps(value)
     if isinstance(value, list):
         return "[" + ", ".join(_toml(v, name) for v in value) + "]"
-    raise ValueError(f"{name}: a sweep value must be a number, string, boolean or list, got {value!r}")
+    if isinstance(value, dict):  # an inline table, e.g. "env.randomize" = {action_delay = 2}
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {_toml(v, name)}" for k, v in value.items()) + "}"
+    raise ValueError(f"{name}: a sweep value must be a number, string, boolean, list or table, got {value!r}")
 
 
 def _short(value: Any) -> str:
@@ -161,12 +163,13 @@ def _label(point: dict[str, Any]) -> str:
 
 def _entries(table: Any, where: str) -> dict[str, Any]:
     """``{"section.key": value}`` of a ``[set]`` or ``[grid]`` table, quoted dotted keys
-    or sub-tables; ValueError naming ``where`` for anything else."""
+    or sub-tables; ValueError naming ``where`` for anything else. The value of a quoted
+    dotted key may itself be a table (``"env.randomize" = {action_delay = 2}``)."""
     if not isinstance(table, dict):
         raise ValueError(f"{where} must be a table ([{where}]), got {table!r}")
     out: dict[str, Any] = {}
     for key, value in table.items():
-        if isinstance(value, dict):
+        if isinstance(value, dict) and "." not in key:
             for sub, v in value.items():
                 if isinstance(v, dict):
                     raise ValueError(f"{where}: {key}.{sub}: expected section.key = value, got a table")

@@ -176,6 +176,26 @@ pub struct LqrDesign {
     /// Time constant τ_w of the wind estimate, s: the laws feed back the motion relative
     /// to the wind low-passed with τ_w ([`WindEstimate`]); 0 feeds back the raw air data.
     pub wind_time_constant: f64,
+    /// Whether the path law feeds back the course error as the design's cross-track rate
+    /// ([`path_course_error`]): the path from the ground track scaled by V_g / V_a, so that
+    /// a head- or tailwind does not change the loop gain; false feeds back χ − χ_q itself.
+    pub path_rate_course: bool,
+}
+
+/// The course error that the path law feeds back (module docs). The design's path model
+/// has ė_y = V_g* χ̃ with V_g* the trim airspeed: in calm air χ̃ = χ − χ_q is that rate over
+/// the airspeed. In wind the ground speed V_g differs from the airspeed V_a, and the same
+/// sideslip turns the ground track by V_a/V_g times more (a headwind) or less (a tailwind):
+/// a 4 m/s headwind at the 10.8 m/s touchdown speed doubles the loop's gain on the lateral
+/// motion. With `scaled`, the law feeds back atan2(V_g sin χ̃, V_a cos χ̃): (ė_y / V_a) for
+/// small errors, as designed whatever the wind, and χ̃ itself at ±90° and ±180°.
+pub fn path_course_error(f: &Flight, path_course: f64, scaled: bool) -> f64 {
+    let error = wrap_angle(f.course - path_course);
+    if !scaled {
+        return error;
+    }
+    let (s, c) = error.sin_cos();
+    (f.ground_speed * s).atan2(f.va.max(1.0) * c)
 }
 
 impl Default for LqrDesign {
@@ -225,6 +245,7 @@ impl Default for LqrDesign {
             v_integrate: 5.0,
             anti_windup: true,
             wind_time_constant: 2.0,
+            path_rate_course: false,
         }
     }
 }
@@ -244,6 +265,7 @@ pub struct LateralLqr {
     pub path_eigenvalues: Vec<(f64, f64)>,
     path_capture: f64,
     path_integrate: f64,
+    path_rate_course: bool,
     path_integrator: f64,
     delta_a_max: f64,
     chi_integrate: f64,
@@ -302,6 +324,7 @@ impl LateralLqr {
             path_eigenvalues,
             path_capture: design.path_capture,
             path_integrate: design.path_integrate,
+            path_rate_course: design.path_rate_course,
             path_integrator: 0.0,
             delta_a_max: SurfaceLimits::new(&lin.airframe, design.delta_a_max).delta_a,
             chi_integrate: design.chi_integrate,
@@ -363,7 +386,7 @@ impl LateralLqr {
                     - kp.p * f.p
                     - kp.r * f.r
                     - kp.phi * f.phi
-                    - kp.course_error * wrap_angle(f.course - track.course)
+                    - kp.course_error * path_course_error(f, track.course, self.path_rate_course)
                     - kp.cross_track * e_y
                     - kp.cross_track_integral * self.path_integrator
             }
@@ -559,5 +582,57 @@ impl Autopilot for LqrAutopilot {
 
     fn schedule(&self) -> &TrimSchedule {
         &self.schedule
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    fn flight(course: f64, ground_speed: f64, va: f64) -> Flight {
+        Flight {
+            course,
+            ground_speed,
+            va,
+            ..Flight::default()
+        }
+    }
+
+    /// The scaled course error is the cross-track rate over the airspeed for small errors
+    /// (half the angle when a headwind halves the ground speed), χ − χ_q in calm air, and
+    /// keeps ±90° and 180° and the sign.
+    #[test]
+    fn the_path_course_error_is_the_cross_track_rate_over_the_airspeed() {
+        let small = 0.05;
+        assert_relative_eq!(
+            path_course_error(&flight(small, 6.5, 13.0), 0.0, true),
+            (6.5 * small.sin()).atan2(13.0 * small.cos())
+        );
+        assert_relative_eq!(
+            path_course_error(&flight(small, 6.5, 13.0), 0.0, true),
+            0.5 * small,
+            max_relative = 1e-3
+        );
+        assert_relative_eq!(
+            path_course_error(&flight(small, 13.0, 13.0), 0.0, true),
+            small,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(path_course_error(&flight(small, 6.5, 13.0), 0.0, false), small);
+        for e in [FRAC_PI_2, -FRAC_PI_2, PI - 1e-9] {
+            assert_relative_eq!(
+                path_course_error(&flight(e + 0.3, 6.5, 13.0), 0.3, true),
+                e,
+                epsilon = 1e-6
+            );
+        }
+        for e in [-2.5, -0.2, 0.2, 2.5] {
+            assert_eq!(
+                path_course_error(&flight(e, 20.0, 13.0), 0.0, true).signum(),
+                e.signum()
+            );
+        }
     }
 }

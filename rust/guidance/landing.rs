@@ -109,6 +109,13 @@ pub struct LandingConfig {
     pub k_path: f64,
     /// The throttle in the flare.
     pub flare_throttle: FlareThrottle,
+    /// The along-track ground speed (m/s) that fixes the flare's path over the ground; None
+    /// takes the speed measured at flare entry. A path fixed in ground terms touches down at
+    /// the same point in any head- or tailwind, its sink scaling with the ground speed
+    /// (ḣ = V_x dh/dx); from the measured speed, a 6 m/s headwind at 10.8 m/s stretched τ to
+    /// 23 s, the flare hardly bent the glide path, and every approach touched down short
+    /// where the path meets the ground.
+    pub flare_ground_speed: Option<f64>,
 }
 
 impl Default for LandingConfig {
@@ -132,6 +139,7 @@ impl Default for LandingConfig {
             chi_inf: StraightLine::CHI_INF,
             k_path: StraightLine::K_PATH,
             flare_throttle: FlareThrottle::Cut,
+            flare_ground_speed: None,
         }
     }
 }
@@ -146,6 +154,9 @@ impl LandingConfig {
         require_positive("landing.flare_roll_limit", self.flare_roll_limit)?;
         require_positive("landing.approach_roll_limit", self.approach_roll_limit)?;
         crate::error::require_finite("landing.touchdown_target", self.touchdown_target)?;
+        if let Some(v) = self.flare_ground_speed {
+            require_positive("landing.flare_ground_speed", v)?;
+        }
         if let FlareThrottle::Bleed {
             touchdown_speed,
             pre_flare_height,
@@ -293,7 +304,7 @@ impl LandingGuidance {
             cross_track: lateral.path_error,
         };
         if self.flare.is_none() && f.h <= c.flare_height {
-            let v = f.vx.max(1.0);
+            let v = c.flare_ground_speed.unwrap_or(f.vx).max(1.0);
             let tau = c.flare_tau(v) * (f.h.max(0.05) / c.flare_height);
             self.flare = Some(Flare {
                 x_entry: f.x,
@@ -357,6 +368,53 @@ impl LandingGuidance {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// With `flare_ground_speed` the flare's path over the ground is the same whatever the
+    /// ground speed at entry (a head- or tailwind), so the touchdown point does not move; from
+    /// the measured speed a slow entry (τ = 23 s at 4.8 m/s) hardly bends the glide path and
+    /// meets the ground early.
+    #[test]
+    fn a_flare_fixed_over_the_ground_ignores_the_entry_speed() {
+        let fixed = LandingConfig {
+            flare_ground_speed: Some(10.8),
+            ..LandingConfig::default()
+        };
+        let measured = LandingConfig::default();
+        let path = |config: LandingConfig, vx: f64| {
+            let mut g = LandingGuidance::new(config).unwrap();
+            let entry = Flight {
+                x: -30.0,
+                h: 1.99,
+                vx,
+                ..Flight::default()
+            };
+            g.update(&entry);
+            [5.0, 15.0, 30.0].map(|dx| {
+                g.update(&Flight {
+                    x: -30.0 + dx,
+                    h: 1.0,
+                    vx,
+                    ..Flight::default()
+                })
+                .altitude
+            })
+        };
+        let (head, tail) = (path(fixed, 4.8), path(fixed, 16.8));
+        for (a, b) in head.iter().zip(tail) {
+            assert_relative_eq!(*a, b, epsilon = 1e-12);
+        }
+        let (head, tail) = (path(measured, 4.8), path(measured, 16.8));
+        assert!(head[2] < tail[2] - 0.3, "{head:?} {tail:?}");
+        let bad = LandingConfig {
+            flare_ground_speed: Some(0.0),
+            ..LandingConfig::default()
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("landing.flare_ground_speed"));
+    }
 
     #[test]
     fn flare_matches_landing_md_example() {

@@ -341,12 +341,19 @@ impl TaskConfig {
     /// 300 calm approaches in a 0–6 m/s crosswind off the strip, 1–5 m downwind; with these
     /// weights 0–1 of 300 (docs/plant.md). Behind typical sensors the looser course weight
     /// costs calm landings (7–11 % against 21–23 % with the default weights), so that plant,
-    /// and the thesis' plant, keep the default design.
+    /// and the thesis' plant, keep the default weights. On the realistic plant, behind either
+    /// sensor suite, the path law feeds back the course error scaled to the design's
+    /// cross-track rate ([`LqrDesign::path_rate_course`]): with χ − χ_q itself a calm 4 m/s
+    /// headwind doubled the loop's gain at the touchdown speed and every such approach rolled
+    /// into the ground or sank (0 of 30; 30 of 30 with it).
     pub fn lqr_design(&self) -> LqrDesign {
         let mut design = LqrDesign::default();
         if self.airframe.deflection_drag == DeflectionDrag::Absolute && self.plant.sensors == SensorSuite::Ideal {
             design.path_max.p = LANDING_PATH_ROLL_RATE;
             design.path_max.course_error = LANDING_PATH_COURSE_ERROR.to_radians();
+        }
+        if self.airframe.deflection_drag == DeflectionDrag::Absolute {
+            design.path_rate_course = true;
         }
         design
     }
@@ -354,7 +361,10 @@ impl TaskConfig {
     /// The landing-guidance settings whose glide path the task uses. The flare throttle
     /// follows the plant's drag: cut where deflection drag falls as the elevons rise (the
     /// thesis' plant), bled on the airspeed loop to [`TOUCHDOWN_SPEED_RATIO`] × V_s where
-    /// deflection never lowers the drag ([`crate::guidance::landing`]).
+    /// deflection never lowers the drag ([`crate::guidance::landing`]); there the flare's
+    /// path over the ground is fixed by that speed in still air
+    /// ([`LandingConfig::flare_ground_speed`]), so a head- or tailwind does not move the
+    /// touchdown.
     pub fn guidance(&self) -> LandingConfig {
         let flare_throttle = match self.airframe.deflection_drag {
             DeflectionDrag::Linear => FlareThrottle::Cut,
@@ -364,10 +374,15 @@ impl TaskConfig {
                 slowed_height: SLOWED_HEIGHT,
             },
         };
+        let flare_ground_speed = match flare_throttle {
+            FlareThrottle::Cut => None,
+            FlareThrottle::Bleed { touchdown_speed, .. } => Some(touchdown_speed * self.glide_slope.cos()),
+        };
         LandingConfig {
             approach_speed: self.approach_speed,
             glide_slope: self.glide_slope,
             flare_throttle,
+            flare_ground_speed,
             ..LandingConfig::default()
         }
     }

@@ -188,9 +188,36 @@ mod tests {
         assert_eq!(ideal.lqr_design(), LqrDesign::default());
         let mut typical = config.clone();
         typical.plant.sensors = crate::task::plant::SensorSuite::Typical;
-        assert_eq!(typical.lqr_design(), LqrDesign::default());
+        assert_eq!(
+            typical.lqr_design(),
+            LqrDesign {
+                path_rate_course: true,
+                ..LqrDesign::default()
+            }
+        );
         for (kind, landed) in landings(&config, 30) {
             assert_eq!(landed, 30, "{kind:?}: {landed} of 30");
+        }
+    }
+
+    /// On the realistic plant a calm 6 m/s head- or tailwind lands like a crosswind: the
+    /// path law's course error scaled to the cross-track rate and the flare fixed over the
+    /// ground (with the course error itself and the flare from the measured ground speed, no
+    /// approach of either autopilot landed in the headwind: rolls into the ground at 6 m/s,
+    /// short at 6 m/s once the course was scaled).
+    #[test]
+    fn the_realistic_autopilots_land_in_a_strong_head_and_tailwind() {
+        for (name, direction) in [("headwind", 0.0), ("tailwind", std::f64::consts::PI)] {
+            let config = TaskConfig {
+                wind_speed: (6.0, 6.0),
+                wind_direction: (direction, direction),
+                turbulence: Turbulence::None,
+                ..TaskConfig::default()
+            };
+            assert!(config.lqr_design().path_rate_course && config.guidance().flare_ground_speed.is_some());
+            for (kind, landed) in landings(&config, 20) {
+                assert!(landed >= 19, "{name}, {kind:?}: {landed} of 20");
+            }
         }
     }
 
