@@ -167,12 +167,28 @@ def test_control_effort_and_variation():
         (["--policies", "pid", "--randomize", "yes"], "randomize"),
         (["--policies", "pid", "--randomize", '{"airfram": 0.2}'], "randomize.airfram"),
         (["--policies", "pid", "--randomize", '{"actuators": 2.0}'], "randomize.actuators"),
+        (["--policies", "pid", "--action-delay", "-1"], "action_delay"),
+        (["--policies", "pid", "--action-delay", "99"], "action_delay"),
     ],
 )
 def test_bad_flags_are_named(flags, field, tmp_path, capsys):
     rc = cli.main(["evaluate", *flags, "--out", str(tmp_path), "--no-progress"])
     assert rc == 2
     assert field in capsys.readouterr().err
+
+
+def test_evaluate_flies_a_transport_delay(tmp_path):
+    """--action-delay is recorded in the conditions and delays the commands: the LQR's
+    commands chatter behind 20 ms of delay (their mean change per step rises)."""
+    argv = ["evaluate", "--policies", "lqr", "--episodes", "3", "--turbulence", "none", "--crosswind", "4",
+            "--no-progress", "--trajectories", "0"]
+    rates = []
+    for delay in (0, 1):
+        assert cli.main([*argv, "--action-delay", str(delay), "--out", str(tmp_path / str(delay))]) == 0
+        doc = json.loads((tmp_path / str(delay) / "results.json").read_text())
+        assert doc["conditions"]["plant"]["action_delay"] == delay
+        rates.append(doc["cells"][0]["policies"]["lqr"]["control_variation"]["mean"])
+    assert rates[1] > 2 * rates[0], rates
 
 
 def test_evaluate_flies_plant_variations_with_randomize(tmp_path):

@@ -220,7 +220,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         "model": None if args.model is None else Path(args.model),
         "residual_model": None if args.residual_model is None else Path(args.residual_model),
     }
-    plant = {"plant": args.plant, "sensors": args.sensors, "randomize": _randomize(args.randomize)}
+    plant = {"plant": args.plant, "sensors": args.sensors, "randomize": _randomize(args.randomize),
+             "action_delay": args.action_delay}
     evaluate.plant_keywords(**plant)
     # The grid's arguments are checked before the folder is made, the folder before any flying.
     evaluate.check_grid(**grid)
@@ -266,6 +267,8 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
     ev.add_argument("--randomize", default=None, metavar="JSON",
                     help="fly every episode on a plant drawn from its seed: true (the default widths) or a JSON "
                          "object of widths, e.g. '{\"airframe\": 0.2, \"actuators\": 0.5}' (docs/plant.md)")
+    ev.add_argument("--action-delay", type=int, default=None, metavar="STEPS",
+                    help="control steps (20 ms each) of transport delay from action to servo (default: the plant's, 0)")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_ray_argument(ev, "fly the grid as Ray tasks of --block episodes (the same results as without)")
     ev.add_argument("--block", type=int, default=None,

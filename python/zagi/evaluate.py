@@ -147,9 +147,11 @@ def check_ray(ray: str | None, block: int | None) -> None:
     distributed.check_ray(ray)
 
 
-def plant_keywords(plant: str, sensors: str | None, randomize: Any = None) -> dict[str, Any]:
-    """The env keywords of a plant preset, sensor suite and domain randomization (the env's
-    ``randomize``: None, a bool or a dict of widths); ValueError naming a bad one."""
+def plant_keywords(plant: str, sensors: str | None, randomize: Any = None,
+                   action_delay: int | None = None) -> dict[str, Any]:
+    """The env keywords of a plant preset, sensor suite, domain randomization (the env's
+    ``randomize``: None, a bool or a dict of widths) and transport delay (whole control
+    steps; None: the preset's); ValueError naming a bad one."""
     if plant not in _core.PLANTS:
         raise ValueError(f"plant: expected {_either(_core.PLANTS)}, got {plant!r}")
     if sensors is not None and sensors not in _core.SENSOR_SUITES:
@@ -159,7 +161,10 @@ def plant_keywords(plant: str, sensors: str | None, randomize: Any = None) -> di
         keywords["sensors"] = sensors
     if randomize is not None:
         keywords["randomize"] = randomize
-        make_task_config(**keywords)  # ValueError naming randomize.<field>
+    if action_delay is not None:
+        keywords["action_delay"] = action_delay
+    if randomize is not None or action_delay is not None:
+        make_task_config(**keywords)  # ValueError naming randomize.<field> or action_delay
     return keywords
 
 
@@ -209,6 +214,7 @@ def evaluate(
     plant: str = "realistic",
     sensors: str | None = None,
     randomize: Any = None,
+    action_delay: int | None = None,
 ) -> dict[str, Any]:
     """Runs the grid, writes the JSON, Markdown table, CSV and plots to ``out`` and returns
     the JSON document. The arguments are checked (``check_grid``, ``check_ray``) and the
@@ -224,12 +230,13 @@ def evaluate(
     ``plant`` (a preset of ``zagi.PLANTS``) and ``sensors`` (None: the preset's; one of
     ``zagi.SENSOR_SUITES``) are the plant keywords of every env (``docs/plant.md``);
     ``randomize`` (the env's keyword: None, True or a dict of widths) flies every episode on
-    a plant drawn from its seed, for scoring on plant variations (``docs/plant.md``).
+    a plant drawn from its seed, for scoring on plant variations (``docs/plant.md``);
+    ``action_delay`` (None: the preset's, 0) adds that many control steps of transport delay.
     """
     policies = list(policies)
     check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model, residual_model)
     folders = model_folders(model, residual_model)
-    plant_kwargs = plant_keywords(plant, sensors, randomize)
+    plant_kwargs = plant_keywords(plant, sensors, randomize, action_delay)
     check_ray(ray, block)
     out.mkdir(parents=True, exist_ok=True)
     cells = [Cell(t, float(w)) for t in turbulence for w in crosswinds]

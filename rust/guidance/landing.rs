@@ -224,6 +224,24 @@ impl LandingConfig {
         tau * v * ((self.flare_height + h0) / h0).ln()
     }
 
+    /// The airspeed commanded at height `h` before the flare (and, being the touchdown
+    /// speed there, in it): the approach speed with a cut flare throttle; with the bleed,
+    /// falling linearly from the approach speed at the pre-flare height to the touchdown
+    /// speed at the slowed height (see the module docs).
+    pub fn airspeed_command(&self, h: f64) -> f64 {
+        match self.flare_throttle {
+            FlareThrottle::Cut => self.approach_speed,
+            FlareThrottle::Bleed {
+                touchdown_speed,
+                pre_flare_height,
+                slowed_height,
+            } => {
+                let share = ((h - slowed_height) / (pre_flare_height - slowed_height)).clamp(0.0, 1.0);
+                touchdown_speed + (self.approach_speed - touchdown_speed) * share
+            }
+        }
+    }
+
     /// Height of the glide path over the aim point, h_aim, m (see the module docs).
     pub fn glide_path_height(&self) -> f64 {
         let v = self.approach_speed * self.glide_slope.cos();
@@ -321,17 +339,7 @@ impl LandingGuidance {
                 course_rate: 0.0,
                 altitude: self.glide_path(f.x),
                 climb_rate: -f.vx * tan_gs,
-                airspeed: match c.flare_throttle {
-                    FlareThrottle::Cut => c.approach_speed,
-                    FlareThrottle::Bleed {
-                        touchdown_speed,
-                        pre_flare_height,
-                        slowed_height,
-                    } => {
-                        let share = ((f.h - slowed_height) / (pre_flare_height - slowed_height)).clamp(0.0, 1.0);
-                        touchdown_speed + (c.approach_speed - touchdown_speed) * share
-                    }
-                },
+                airspeed: c.airspeed_command(f.h),
                 throttle_cut: false,
                 roll_limit: c.approach_roll_limit,
                 pitch_min: c.approach_pitch.0,
@@ -414,6 +422,33 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("landing.flare_ground_speed"));
+    }
+
+    #[test]
+    fn the_airspeed_command_bleeds_between_the_pre_flare_and_slowed_heights() {
+        let cut = LandingConfig::default();
+        for h in [0.0, 5.0, 30.0] {
+            assert_eq!(cut.airspeed_command(h), cut.approach_speed);
+        }
+        let bleed = LandingConfig {
+            flare_throttle: FlareThrottle::Bleed {
+                touchdown_speed: 10.8,
+                pre_flare_height: 14.0,
+                slowed_height: 6.0,
+            },
+            ..LandingConfig::default()
+        };
+        for (h, v) in [(30.0, 13.0), (14.0, 13.0), (10.0, 11.9), (6.0, 10.8), (0.5, 10.8)] {
+            assert_relative_eq!(bleed.airspeed_command(h), v, epsilon = 1e-12);
+        }
+        let mut g = LandingGuidance::new(bleed).unwrap();
+        let c = g.update(&Flight {
+            x: -120.0,
+            h: 10.0,
+            vx: 12.0,
+            ..Flight::default()
+        });
+        assert_relative_eq!(c.airspeed, 11.9, epsilon = 1e-12);
     }
 
     #[test]
