@@ -204,3 +204,19 @@ def test_evaluate_flies_plant_variations_with_randomize(tmp_path):
     assert "randomize" not in nominal["conditions"]["plant"]
     sinks = [d["cells"][0]["policies"]["lqr"]["touchdown"]["sink_rate"]["mean"] for d in (doc, nominal)]
     assert sinks[0] != sinks[1]
+
+
+def test_the_robustness_table_flies_each_imperfection_for_each_policy(tiny_model, tmp_path):
+    """``python -m zagi.ablation --robustness``: the realistic plant, one and two steps of
+    delay, typical sensors; the autopilots, the shipped models and a named one."""
+    from zagi import ablation
+
+    argv = ["--robustness", "--episodes", "2", "--out", str(tmp_path), "--model", f"tiny={tiny_model}"]
+    assert ablation.main(argv) == 0
+    doc = json.loads((tmp_path / "robustness.json").read_text())
+    assert [r["keywords"].get("action_delay", 0) for r in doc["rows"]] == [0, 0, 1, 1, 2, 2, 0, 0]
+    assert doc["rows"][-1]["keywords"]["sensors"] == "typical"
+    assert all(list(r["policies"]) == ["pid", "lqr", "ppo", "residual", "tiny"] for r in doc["rows"])
+    assert "| action_delay=1 (20 ms) | light, 4 m/s | tiny |" in (tmp_path / "robustness.md").read_text()
+    with pytest.raises(SystemExit):
+        ablation.main(["--robustness", "--model", "lqr=somewhere"])

@@ -1,4 +1,6 @@
-"""``python -m zagi.ablation``: what each item of the realistic plant does to each policy.
+"""``python -m zagi.ablation``: what each item of the realistic plant does to each policy;
+``--robustness``: what the realistic plant's imperfections (a transport delay, typical
+sensors) do to the shipped learned policies and the autopilots.
 
 The plant grows one item at a time (``STEPS``): the thesis' ideal plant, + actuators, +
 rotational gusts, + drag that never helps (= the realistic plant), + typical sensors. Each
@@ -8,6 +10,11 @@ both with a 4 m/s crosswind from the right. The
 autopilots are designed for each row's plant (``zagi.policies``: a plant with actuators gets
 the PID design chosen on the linear model with them, one whose drag never falls gets the
 slowing pre-flare); the learned policy is the same network throughout.
+
+The robustness table (``ROBUSTNESS``) flies the realistic plant, then with one and two
+control steps of transport delay (20 and 40 ms), then behind typical sensors, with the
+shipped PPO and residual models beside the autopilots (``--model name=folder`` adds or
+replaces a learned policy, e.g. a training run's).
 
 Reported per (row, condition, policy): success and good-landing rates with their 95 % Wilson
 intervals, the share of touchdowns failed as hard (``hard`` or ``sink``), the lateral
@@ -28,10 +35,10 @@ from typing import Any
 import numpy as np
 
 from zagi.metrics import DitherSignature, format_rate
-from zagi.policies import SHIPPED_IDEAL, make_policy
+from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, load_learned, make_policy
 from zagi.rollout import Cell, cell_kwargs, run_episodes
 
-__all__ = ["CONDITIONS", "STEPS", "ablation", "markdown"]
+__all__ = ["CONDITIONS", "ROBUSTNESS", "STEPS", "ablation", "markdown"]
 
 #: The rows: a name and the env keywords that make its plant.
 STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
@@ -41,13 +48,20 @@ STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("+ drag that never helps (realistic)", {"plant": "realistic"}),
     ("+ typical sensors", {"plant": "realistic", "sensors": "typical"}),
 )
+#: The robustness table's rows: the realistic plant and its imperfections, one at a time.
+ROBUSTNESS: tuple[tuple[str, dict[str, Any]], ...] = (
+    ("realistic", {"plant": "realistic"}),
+    ("action_delay=1 (20 ms)", {"plant": "realistic", "action_delay": 1}),
+    ("action_delay=2 (40 ms)", {"plant": "realistic", "action_delay": 2}),
+    ("sensors=typical", {"plant": "realistic", "sensors": "typical"}),
+)
 #: The conditions: calm air and light turbulence, 4 m/s crosswind from the right.
 CONDITIONS: tuple[Cell, ...] = (Cell("none", 4.0), Cell("light", 4.0))
-POLICIES = ("pid", "lqr", "ppo")
+AUTOPILOTS = ("pid", "lqr")
 
 
-def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], ppo: Any) -> dict[str, Any]:
-    pilot = ppo if policy == "ppo" else make_policy(policy, kwargs)
+def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], learned: dict[str, Path]) -> dict[str, Any]:
+    pilot = load_learned(learned[policy], kwargs) if policy in learned else make_policy(policy, kwargs)
     signature = DitherSignature()
     e = run_episodes(pilot, seeds, kwargs, on_step=signature)
     n = len(seeds)
@@ -66,21 +80,25 @@ def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], ppo: Any) -> dic
     }
 
 
-def ablation(episodes: int = 100, seed: int = 0) -> dict[str, Any]:
-    """Every (row, condition, policy) of the table on seeds seed … seed + episodes − 1."""
+def ablation(episodes: int = 100, seed: int = 0, steps: tuple[tuple[str, dict[str, Any]], ...] = STEPS,
+             learned: dict[str, Path] | None = None) -> dict[str, Any]:
+    """Every (row of ``steps``, condition, policy) on seeds seed … seed + episodes − 1; the
+    policies are PID, LQR and the model folders of ``learned`` by name (default: ``ppo``,
+    the ideal-plant model)."""
     seeds = list(range(seed, seed + episodes))
-    ppo = make_policy("ppo", {}, SHIPPED_IDEAL)
+    models = {"ppo": SHIPPED_IDEAL} if learned is None else dict(learned)
     rows = []
-    for name, plant in STEPS:
+    for name, plant in steps:
         for cell in CONDITIONS:
             kwargs = cell_kwargs(cell, plant)
             rows.append({
                 "plant": name,
                 "keywords": plant,
                 "condition": cell.label,
-                "policies": {p: _row(p, kwargs, seeds, ppo) for p in POLICIES},
+                "policies": {p: _row(p, kwargs, seeds, models) for p in (*AUTOPILOTS, *models)},
             })
-    return {"episodes": episodes, "seeds": [seeds[0], seeds[-1]], "rows": rows}
+    return {"episodes": episodes, "seeds": [seeds[0], seeds[-1]], "rows": rows,
+            "models": {name: str(folder) for name, folder in models.items()}}
 
 
 def _fmt(value: float | None, digits: int) -> str:
@@ -107,18 +125,33 @@ def markdown(document: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _model(text: str) -> tuple[str, Path]:
+    name, eq, folder = text.partition("=")
+    if not eq or not name or name in AUTOPILOTS:
+        raise argparse.ArgumentTypeError(f"expected name=folder (a name other than pid, lqr), got {text!r}")
+    return name, Path(folder)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m zagi.ablation", description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=100)
+    parser.add_argument("--robustness", action="store_true",
+                        help="the robustness table (robustness.json, .md) instead of the ablation")
+    parser.add_argument("--model", type=_model, action="append", default=[], metavar="NAME=FOLDER",
+                        help="a learned policy's model folder (repeatable); the robustness table's default: "
+                             "ppo and residual, the shipped ones")
     parser.add_argument("--out", default="docs/evaluation", help="folder for ablation.json and ablation.md")
     args = parser.parse_args(argv)
     if args.episodes < 1:
-        raise SystemExit("--episodes: expected a positive integer")
+        parser.error("--episodes: expected a positive integer")
+    shipped = {"ppo": SHIPPED_MODEL, "residual": SHIPPED_RESIDUAL} if args.robustness else {"ppo": SHIPPED_IDEAL}
+    learned = {**shipped, **dict(args.model)}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    document = ablation(args.episodes)
-    (out / "ablation.json").write_text(json.dumps(document, indent=1) + "\n")
-    (out / "ablation.md").write_text(markdown(document))
+    name = "robustness" if args.robustness else "ablation"
+    document = ablation(args.episodes, steps=ROBUSTNESS if args.robustness else STEPS, learned=learned)
+    (out / f"{name}.json").write_text(json.dumps(document, indent=1) + "\n")
+    (out / f"{name}.md").write_text(markdown(document))
     print(markdown(document))
     return 0
 
