@@ -33,7 +33,6 @@ use crate::dynamics::models::six_dof::{Controls, SixDof, State};
 use crate::dynamics::sensors::{SensorConfig, Sensors};
 use crate::dynamics::simulator::Simulator;
 use crate::error::{Error, Result};
-use crate::guidance::landing::LandingConfig;
 use crate::guidance::touchdown::{self, Criteria, Touchdown};
 use crate::task::action::{action_to_controls, check_action, clip_action, controls_to_action, ACTION_SIZE};
 use crate::task::config::{approach_trim, GlidePath, TaskConfig};
@@ -74,8 +73,6 @@ pub struct LandingTask {
     model: SixDof,
     trim: SixDofTrim,
     glide: GlidePath,
-    /// The landing guidance's settings: the reward's airspeed reference is its schedule.
-    landing: LandingConfig,
     criteria: Criteria,
     weights: RewardWeights,
     runway: Runway,
@@ -117,13 +114,11 @@ impl LandingTask {
             ));
         }
         let criteria = Criteria::for_airframe(&config.airframe);
-        let landing = config.guidance();
         Ok(LandingTask {
             config,
             model,
             trim,
             glide,
-            landing,
             criteria,
             weights,
             runway: Runway::ned(),
@@ -248,12 +243,7 @@ impl LandingTask {
         self.sim = Some(sim);
         self.observe();
         self.last_action = [0.0; ACTION_SIZE];
-        self.potential = potential(
-            &self.flight,
-            &self.glide,
-            self.landing.airspeed_command(self.flight.h),
-            &self.weights,
-        );
+        self.potential = potential(&self.flight, &self.glide, self.config.approach_speed, &self.weights);
         self.end = None;
         encode_observation(&self.observed, &self.last_action, &self.glide, obs);
         Ok(())
@@ -299,12 +289,7 @@ impl LandingTask {
                 in_flight_end(&self.flight, &self.glide, &self.config)
             }
         };
-        let new_potential = potential(
-            &self.flight,
-            &self.glide,
-            self.landing.airspeed_command(self.flight.h),
-            &self.weights,
-        );
+        let new_potential = potential(&self.flight, &self.glide, self.config.approach_speed, &self.weights);
         let mut reward = new_potential - self.potential - self.weights.action_change * change;
         self.potential = new_potential;
         self.last_action = clipped;

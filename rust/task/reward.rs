@@ -3,17 +3,11 @@
 //! r = (Φ(s′) − Φ(s)) − c_Δu ‖a − a_prev‖² + terminal, with the potential
 //! Φ = −Σ w_i min(|e_i| / σ_i, 4) over the glide-path height error (σ 5 m), the
 //! cross-track error (10 m), the airspeed error (3 m/s) and the course error (0.5 rad)
-//! ([`RewardWeights`]). The airspeed error is taken from the landing guidance's airspeed
-//! command at the aircraft's height ([`LandingConfig::airspeed_command`](crate::guidance::landing::LandingConfig::airspeed_command)):
-//! the approach speed on the thesis' plant, and on the realistic plant the bleed to
-//! 1.25 V_s = 10.8 m/s between 14 and 6 m, so that the reward asks for the slow touchdown
-//! that a good landing needs (V_s … 1.3 V_s, `docs/landing.md`); with the approach speed
-//! as the reference there, an 11 m/s touchdown cost 0.33 more than a 13 m/s one, and no
-//! policy trained on it touched down slower than 1.5 V_s. The shaping sums to
-//! Φ(end) − Φ(start) over an episode, so Φ(end) also scores the state the episode ends in.
-//! At the default glide path a touchdown costs 0.3 at the nominal point (the glide path's
-//! extension runs 1.6 m below the ground there) and 0.7 at 30 m long, 0.2 more for 2 m off
-//! the centreline and, on the thesis' plant, 0.7 more at the stall speed. With Φ(end) = 0, the form that
+//! ([`RewardWeights`]). The shaping sums to Φ(end) − Φ(start) over an episode, so Φ(end)
+//! also scores the state the episode ends in. At the default glide path a touchdown costs
+//! 0.3 at the nominal point (the glide path's extension runs 1.6 m below the ground there)
+//! and 0.7 at 30 m long, 0.2 more for 2 m off the centreline and 0.7 more at the stall
+//! speed: it favours touching down at the approach speed. With Φ(end) = 0, the form that
 //! leaves the best policy unchanged, the PPO config of the time (none/light/light/moderate
 //! turbulence) learned sooner, 65 % at 2.1 M steps against 0 %, but then drifted to
 //! touchdowns 18 m short with γ = 0.995, or long and off the centreline with γ = 0.999: its
@@ -81,11 +75,11 @@ impl Default for RewardWeights {
 }
 
 /// The shaping potential Φ ≤ 0 of a flight state (see the module docs).
-pub fn potential(f: &Flight, glide: &GlidePath, airspeed_reference: f64, w: &RewardWeights) -> f64 {
+pub fn potential(f: &Flight, glide: &GlidePath, approach_speed: f64, w: &RewardWeights) -> f64 {
     let term = |error: f64, scale: f64| (error.abs() / scale).min(4.0);
     let phi = w.height * term(f.h - glide.height(f.x), 5.0)
         + w.cross_track * term(f.y, 10.0)
-        + w.airspeed * term(f.va - airspeed_reference, 3.0)
+        + w.airspeed * term(f.va - approach_speed, 3.0)
         + w.course * term(wrap_angle(f.course), 0.5);
     if phi.is_finite() {
         -phi
