@@ -289,10 +289,13 @@ def test_a_bad_cells_entry_is_named(cells, name, tmp_path):
 
 
 def test_the_realistic_seed_sweeps_load():
-    for name, policy in (("realistic_ppo", "ppo"), ("realistic_residual", "residual:lqr")):
+    sweeps = (("realistic_ppo", "ppo", False), ("realistic_residual", "residual:lqr", False),
+              ("realistic_rate", "residual:hold", False), ("realistic_robust", "residual:hold", True))
+    for name, policy, randomized in sweeps:
         loaded = sweep.load_sweep(ROOT / "agents" / f"{name}.toml")
         assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
         assert {t.config.env["plant"] for t in loaded.trials} == {"realistic"}
+        assert all(bool(t.config.env["randomize"]) == randomized for t in loaded.trials)
         assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")
 
 

@@ -197,7 +197,7 @@ def test_train_cli_reports_config_errors(tmp_path, capsys):
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Each shipped learned model and the sweep whose median seed it is.
-SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_rate"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
+SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_robust"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
 
 
 @pytest.mark.parametrize("name", list(SHIPPED_SWEEPS))
@@ -246,28 +246,29 @@ def test_the_shipped_models_load_as_their_kinds():
     assert isinstance(load_learned(SHIPPED_IDEAL), PpoPolicy)
 
 
-def _fly(name, turbulence, crosswind, episodes):
+def _fly(name, turbulence, crosswind, episodes, **plant):
     import torch
 
     from zagi.policies import make_policy
     from zagi.rollout import Cell, cell_kwargs
 
     torch.set_num_threads(1)
-    kwargs = cell_kwargs(Cell(turbulence, crosswind), {"plant": "realistic"})
+    kwargs = cell_kwargs(Cell(turbulence, crosswind), {"plant": "realistic", **plant})
     return run_episodes(make_policy(name, kwargs), list(range(episodes)), kwargs)
 
 
 def test_the_shipped_ppo_model_lands_on_the_realistic_plant():
-    """docs/evaluation/learned/realistic_seeds.md: the rate-limited PPO lands 24 % of 100
-    light-turbulence landings with 4 m/s crosswind (10 of these 30), where PID and LQR land
-    0-1 %, and 71 % of the calm ones (27 of these 30), none of them good; in calm air without
-    wind it floats past the touchdown zone (19 of 20 `long`)."""
+    """docs/evaluation/learned/realistic_seeds.md: the rate-limited PPO trained on randomized
+    servos and delay lands 33 % of 100 light-turbulence landings with 4 m/s crosswind (8 of
+    these 30), where PID and LQR land 0 %, and 36 % of the calm ones (15 of these 30), none of
+    them good; 20 ms of transport delay does not undo it (10 and 17 of these 30), where the
+    policy trained without it landed 0 %."""
     light = _fly("ppo", "light", 4.0, 30)
     assert light.success_rate >= 0.2, Counter(str(o) for o in light.end["reason"])
     calm = _fly("ppo", "none", 4.0, 30)
-    assert calm.success_rate >= 0.8 and calm.good_rate == 0.0, Counter(str(o) for o in calm.end["reason"])
-    still = _fly("ppo", "none", 0.0, 20)
-    assert Counter(str(o) for o in still.end["reason"])["long"] >= 15
+    assert calm.success_rate >= 0.4 and calm.good_rate == 0.0, Counter(str(o) for o in calm.end["reason"])
+    delayed = _fly("ppo", "light", 4.0, 30, action_delay=1)
+    assert delayed.success_rate >= 0.2, Counter(str(o) for o in delayed.end["reason"])
 
 
 def test_the_shipped_residual_model_lands_off_the_centreline_in_a_crosswind():
