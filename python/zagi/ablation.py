@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from zagi.evaluate import model_record
 from zagi.metrics import DitherSignature, format_rate
 from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, load_learned, make_policy
 from zagi.rollout import Cell, cell_kwargs, run_episodes
@@ -98,7 +99,7 @@ def ablation(episodes: int = 100, seed: int = 0, steps: tuple[tuple[str, dict[st
                 "policies": {p: _row(p, kwargs, seeds, models) for p in (*AUTOPILOTS, *models)},
             })
     return {"episodes": episodes, "seeds": [seeds[0], seeds[-1]], "rows": rows,
-            "models": {name: str(folder) for name, folder in models.items()}}
+            "models": {name: model_record(Path(folder)) for name, folder in models.items()}}
 
 
 def _fmt(value: float | None, digits: int) -> str:

@@ -63,6 +63,8 @@ __all__ = [
     "check_ray",
     "evaluate",
     "markdown_table",
+    "model_record",
+    "plant_keywords",
     "summarize",
 ]
 
@@ -278,8 +280,8 @@ def _document(
         "episodes_per_cell": len(seeds),
         "seeds": seeds,
         "policies": policies,
-        "model": _model_record(folders["ppo"]) if "ppo" in policies else None,
-        "residual_model": _model_record(folders["residual"]) if "residual" in policies else None,
+        "model": model_record(folders["ppo"]) if "ppo" in policies else None,
+        "residual_model": model_record(folders["residual"]) if "residual" in policies else None,
         "conditions": {
             "turbulence": list(dict.fromkeys(c.turbulence for c in cells)),
             "crosswind": list(dict.fromkeys(c.crosswind for c in cells)),
@@ -306,7 +308,7 @@ def _document(
     }
 
 
-def _model_record(path: Path) -> dict[str, Any]:
+def model_record(path: Path) -> dict[str, Any]:
     """Where a learned policy's model folder ``path`` is and, if recorded, how long it
     trained."""
     # Relative to the package for a shipped model, so that results do not name a machine.
@@ -317,6 +319,8 @@ def _model_record(path: Path) -> dict[str, Any]:
     if training.is_file():
         data = json.loads(training.read_text())
         record.update({k: data.get(k) for k in ("timesteps", "wall_time_s", "command")})
+        if isinstance(record["command"], str):  # a run's folders, relative to here where they were
+            record["command"] = record["command"].replace(f"{Path.cwd()}/", "")
         # The steps the kept model (the best evaluated, or the last) had trained for.
         record["kept"] = data.get("kept")
     return record
