@@ -15,6 +15,7 @@ from zagi.metrics import (
     distribution,
     format_rate,
     rate,
+    smoothed_fall,
     wilson_interval,
 )
 
@@ -104,3 +105,18 @@ def test_distribution():
     assert figures["abs_p95"] == pytest.approx(2.0)
     empty = distribution(np.array([]))
     assert empty["n"] == 0 and all(v is None for k, v in empty.items() if k != "n")
+
+
+def test_smoothed_fall_reports_a_fall_and_not_the_noise_of_the_best_evaluation():
+    # A curve that ends at its best falls 0; one that drops from a plateau by 30 points
+    # falls 30 once the drop fills the window.
+    assert smoothed_fall([0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]) == 0.0
+    assert smoothed_fall([0.6] * 10 + [0.3] * 5) == pytest.approx(0.3)
+    assert smoothed_fall([0.5, 0.2], window=5) == 0.0 and math.isnan(smoothed_fall([]))
+    # A policy that never changes (50 % on 100 landings, 40 evaluations): the best evaluation
+    # exceeds the last by about 10 points on average, the smoothed figure by about 4.
+    rng = np.random.default_rng(0)
+    runs = rng.binomial(100, 0.5, size=(2000, 40)) / 100
+    raw = np.mean(runs.max(axis=1) - runs[:, -1])
+    smooth = np.mean([smoothed_fall(r) for r in runs])
+    assert 0.09 < raw < 0.12 and smooth < 0.05, (raw, smooth)

@@ -295,7 +295,7 @@ def test_the_realistic_seed_sweeps_load():
         loaded = sweep.load_sweep(ROOT / "agents" / f"{name}.toml")
         assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
         assert {t.config.env["plant"] for t in loaded.trials} == {"realistic"}
-        assert all(bool(t.config.env["randomize"]) == randomized for t in loaded.trials)
+        assert all(bool(t.config.env.get("randomize")) == randomized for t in loaded.trials)
         assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")
 
 

@@ -421,3 +421,12 @@ def test_the_log_std_floor_holds_the_exploration_std(tmp_path):
         rows = list(csv.DictReader(f))
     assert float(rows[0]["action_std"]) == pytest.approx(math.exp(-1.0), rel=1e-6)  # log_std_init, before any update
     assert all(float(r["action_std"]) >= math.exp(-0.5) * (1 - 1e-6) for r in rows[1:])
+
+
+def test_randomize_false_is_the_config_without_it():
+    """The shipped config randomizes the servos; the sweeps of the nominal plant turn it off
+    with randomize = false, which must be the config (and the record) without the keyword."""
+    base = load_config(DEFAULT_CONFIG)
+    assert base.env["randomize"]["action_delay"] == 2
+    off = load_config(DEFAULT_CONFIG, ["env.randomize=false"])
+    assert off.env == {k: v for k, v in base.env.items() if k != "randomize"}

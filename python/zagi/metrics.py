@@ -38,6 +38,7 @@ from zagi import _core
 
 __all__ = [
     "BOOTSTRAP_REPS",
+    "FALL_WINDOW",
     "Z95",
     "bootstrap_interval",
     "ControlTally",
@@ -50,6 +51,7 @@ __all__ = [
     "format_rate",
     "iqm",
     "rate",
+    "smoothed_fall",
     "wilson_interval",
 ]
 
@@ -236,6 +238,29 @@ def iqm(values: npt.ArrayLike, axis: int = 0) -> Any:
     cut = n // 4
     mean = np.take(v, range(cut, n - cut), axis=axis).mean(axis=axis)
     return float(mean) if np.ndim(mean) == 0 else mean
+
+
+#: Evaluations averaged by ``smoothed_fall``.
+FALL_WINDOW = 5
+
+
+def smoothed_fall(rates: npt.ArrayLike, window: int = FALL_WINDOW) -> float:
+    """How far a learning curve ends below its best: the best mean of ``window`` consecutive
+    evaluations minus the mean of the last ``window`` (0 for a curve that ends at its best;
+    the whole curve when it is shorter; NaN for none).
+
+    Why not the best evaluation minus the last: each evaluation is a sample (100 landings
+    give a binomial σ of 5 points at 50 %), and the best of a run's 40 evaluations is its
+    largest sample. For a policy that never changes, at 30-50 % success, the best of 40
+    evaluations of 100 landings exceeds the last by about 10 points on average, so that
+    figure reports a fall where none happened; this one gives about 4 points for it
+    (the mean of 5 evaluations has σ = 2.2 points)."""
+    v = np.asarray(rates, dtype=np.float64)
+    if v.size == 0:
+        return math.nan
+    k = max(1, min(int(window), v.size))
+    means = np.convolve(v, np.ones(k) / k, mode="valid")
+    return float(means.max() - means[-1])
 
 
 def bootstrap_interval(values: npt.ArrayLike, statistic: Any = iqm, *, confidence: float = 0.95,

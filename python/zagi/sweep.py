@@ -60,7 +60,7 @@ from pathlib import Path
 from typing import Any
 
 from zagi import plots
-from zagi.metrics import BOOTSTRAP_REPS, bootstrap_interval, iqm
+from zagi.metrics import BOOTSTRAP_REPS, FALL_WINDOW, bootstrap_interval, iqm, smoothed_fall
 from zagi.sweep_cells import Cells, cells_from_table, score_cells
 from zagi.train import ADDED_FIELDS, DEFAULT_CONFIG, TrainConfig, load_config, parse_override
 
@@ -403,6 +403,7 @@ def summarize_sweep(sweep: Sweep, errors: dict[str, dict[str, Any]] | None = Non
     for label, trials in by_label.items():
         final: dict[int, float] = {}
         best: dict[int, float] = {}
+        fall: dict[int, float] = {}
         seeds_curve: dict[int, tuple[list[float], list[float]]] = {}
         failed, missing = [], []
         for t in trials:
@@ -412,6 +413,7 @@ def summarize_sweep(sweep: Sweep, errors: dict[str, dict[str, Any]] | None = Non
                 final[t.seed] = float(record["final_eval"]["success_rate"])
                 best[t.seed] = float(record["best_eval_success_rate"])
                 seeds_curve[t.seed] = _curve(folder)
+                fall[t.seed] = smoothed_fall(seeds_curve[t.seed][1])
             elif t.name in errors:
                 failed.append({"trial": t.name, "seed": t.seed, **errors[t.name]})
             else:
@@ -424,6 +426,7 @@ def summarize_sweep(sweep: Sweep, errors: dict[str, dict[str, Any]] | None = Non
             "finished": len(final),
             "final_success": _across(final),
             "best_success": _across(best),
+            "smoothed_fall": _across(fall),
             "failed": failed,
             "not_run": missing,
         }
@@ -450,8 +453,9 @@ def summarize_sweep(sweep: Sweep, errors: dict[str, dict[str, Any]] | None = Non
         "ran": ran or [],
         "skipped": skipped or [],
         "statistic": ("evaluation success rate of each seed's run (final: the last evaluation; best: the best "
-                      "evaluation), across seeds: interquartile mean and 95 % percentile-bootstrap interval over the "
-                      f"seeds ({BOOTSTRAP_REPS} resamples; Agarwal et al. 2021)"),
+                      f"evaluation; fall: the best mean of {FALL_WINDOW} consecutive evaluations minus the mean of the "
+                      f"last {FALL_WINDOW}, zagi.metrics.smoothed_fall), across seeds: interquartile mean and 95 % "
+                      f"percentile-bootstrap interval over the seeds ({BOOTSTRAP_REPS} resamples; Agarwal et al. 2021)"),
         "configs": configs,
     }
     out = sweep.out
@@ -476,14 +480,17 @@ def _figure(stats: dict[str, Any]) -> str:
 def markdown_summary(summary: dict[str, Any]) -> str:
     """The summary table: one row per configuration, then the failed trials."""
     lines = [
-        "| config | seeds finished | final success IQM (95 % CI) | best success IQM (95 % CI) | final per seed | best per seed |",
-        "|---|---|---|---|---|---|",
+        "| config | seeds finished | final success IQM (95 % CI) | best success IQM (95 % CI) | final per seed "
+        f"| best per seed | fall of the {FALL_WINDOW}-evaluation mean, per seed (points) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for c in summary["configs"]:
         per = {k: ", ".join(f"{s}: {_pct(v)}" for s, v in c[k]["per_seed"].items()) or "–"
                for k in ("final_success", "best_success")}
+        falls = c.get("smoothed_fall", {"per_seed": {}})["per_seed"]
+        fall = ", ".join(f"{s}: {100 * v:.0f}" for s, v in falls.items()) or "–"
         lines.append(f"| {c['label']} | {c['finished']}/{len(c['seeds'])} | {_figure(c['final_success'])} "
-                     f"| {_figure(c['best_success'])} | {per['final_success']} | {per['best_success']} |")
+                     f"| {_figure(c['best_success'])} | {per['final_success']} | {per['best_success']} | {fall} |")
     text = "\n".join(lines) + "\n\n" + summary["statistic"] + ".\n"
     if summary["failed"]:
         text += "\nFailed trials:\n" + "".join(f"- {f['trial']} (seed {f['seed']}): {f['error']} ({f['error_file']})\n"

@@ -277,6 +277,10 @@ def config_from_dict(data: dict[str, Any]) -> TrainConfig:
     if missing:
         raise ValueError(f"{', '.join(missing)}: missing field(s)")
     env = dict(data.get("env", {}))
+    # randomize = false is the env without the keyword (bit for bit): one config, one record,
+    # so that a sweep that turns off the base config's randomization matches its trials.
+    if env.get("randomize") is False:
+        del env["randomize"]
     _check_env(env)
     config = TrainConfig(**values, env=env)
     _check_together(config)
