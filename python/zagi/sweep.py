@@ -62,7 +62,7 @@ from typing import Any
 from zagi import plots
 from zagi.metrics import BOOTSTRAP_REPS, FALL_WINDOW, bootstrap_interval, iqm, smoothed_fall
 from zagi.sweep_cells import Cells, cells_from_table, score_cells
-from zagi.train import ADDED_FIELDS, DEFAULT_CONFIG, TrainConfig, load_config, parse_override
+from zagi.train import ADDED_FIELDS, DEFAULT_CONFIG, TrainConfig, load_config, parse_override, toml_value
 
 try:
     import tomllib
@@ -134,27 +134,8 @@ class Sweep:
         return True
 
 
-def _toml(value: Any, name: str) -> str:
-    """A TOML value's text (what ``parse_override`` reads back)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise ValueError(f"{name}: expected a finite number, got {value!r}")
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml(v, name) for v in value) + "]"
-    if isinstance(value, dict):  # an inline table, e.g. "env.randomize" = {action_delay = 2}
-        return "{" + ", ".join(f"{json.dumps(str(k))} = {_toml(v, name)}" for k, v in value.items()) + "}"
-    raise ValueError(f"{name}: a sweep value must be a number, string, boolean, list or table, got {value!r}")
-
-
 def _short(value: Any) -> str:
-    return json.dumps(value, separators=(",", ":")) if isinstance(value, (list, str)) else _toml(value, "")
+    return json.dumps(value, separators=(",", ":")) if isinstance(value, (list, str)) else toml_value(value, "")
 
 
 def _label(point: dict[str, Any]) -> str:
@@ -228,7 +209,7 @@ def load_sweep(path: Path, *, out: Path | None = None, overrides: list[str] | tu
         raise ValueError(f"sweep.out: expected a folder, got {out_text!r}")
     folder = Path(out_text) if out is None else Path(out)
 
-    fixed = [f"{k}={_toml(v, f'set: {k}')}" for k, v in _entries(data.get("set", {}), "set").items()]
+    fixed = [f"{k}={toml_value(v, f'set: {k}')}" for k, v in _entries(data.get("set", {}), "set").items()]
     for text in overrides:
         section, key, _ = parse_override(text)
         if f"{section}.{key}" == "run.seed":
@@ -246,13 +227,13 @@ def load_sweep(path: Path, *, out: Path | None = None, overrides: list[str] | tu
     _load(base, common, "set")
     for key, values in grid.items():
         for value in values:
-            _load(base, [*common, f"{key}={_toml(value, f'grid: {key}')}"], "grid")
+            _load(base, [*common, f"{key}={toml_value(value, f'grid: {key}')}"], "grid")
     trials: list[Trial] = []
     names: set[str] = set()
     for combo in itertools.product(*grid.values()):
         point = dict(zip(grid, combo))
         for seed in seeds:
-            texts = [*common, *(f"{k}={_toml(v, f'grid: {k}')}" for k, v in point.items()), f"run.seed={seed}"]
+            texts = [*common, *(f"{k}={toml_value(v, f'grid: {k}')}" for k, v in point.items()), f"run.seed={seed}"]
             config = _load(base, texts, f"grid: {_label(point)}, seed {seed}" if point else f"sweep.seeds: {seed}")
             name = _UNSAFE.sub("_", f"{_label(point) + '_' if point else ''}seed={seed}")
             if name in names:

@@ -96,6 +96,7 @@ __all__ = [
     "default_logs",
     "load_config",
     "parse_override",
+    "toml_value",
     "learned_policy",
     "train",
     "whole_rollouts",
@@ -356,19 +357,26 @@ def load_config(path: Path, overrides: list[str] | tuple[str, ...] = ()) -> Trai
     return config_from_dict(data)
 
 
-def _toml_value(value: Any) -> str:
+def toml_value(value: Any, name: str = "value") -> str:
+    """A value's TOML text, which ``load_config`` and ``parse_override`` read back: a
+    boolean, a finite number, a string, a list (or tuple) or a table (an inline table, e.g.
+    ``{airframe = 0.2, action_delay = 2}``) of those; ValueError naming ``name`` for
+    anything else."""
     if isinstance(value, bool):
         return "true" if value else "false"
-    if isinstance(value, (int, float)):
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"{name}: expected a finite number, got {value!r}")
         return repr(value)
     if isinstance(value, str):
         return json.dumps(value)
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+        return "[" + ", ".join(toml_value(v, name) for v in value) + "]"
     if isinstance(value, dict):
-        # An inline table, e.g. [env] randomize = {airframe = 0.2, action_delay = 2}.
-        return "{" + ", ".join(f"{json.dumps(str(k))} = {_toml_value(v)}" for k, v in value.items()) + "}"
-    raise ValueError(f"cannot write {value!r} to TOML")
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {toml_value(v, name)}" for k, v in value.items()) + "}"
+    raise ValueError(f"{name}: expected a number, string, boolean, list or table, got {value!r}")
 
 
 def config_to_toml(config: TrainConfig) -> str:
@@ -377,10 +385,10 @@ def config_to_toml(config: TrainConfig) -> str:
     lines: list[str] = []
     for section in ("run", "vec", "ppo", "normalize", "eval", "checkpoint"):
         lines.append(f"[{section}]")
-        lines += [f"{key} = {_toml_value(values[attr])}" for (s, key), (attr, _) in _FIELDS.items() if s == section]
+        lines += [f"{key} = {toml_value(values[attr], f'{section}.{key}')}" for (s, key), (attr, _) in _FIELDS.items() if s == section]
         lines.append("")
     lines.append("[env]")
-    lines += [f"{key} = {_toml_value(value)}" for key, value in config.env.items() if value is not None]
+    lines += [f"{key} = {toml_value(value, f'env.{key}')}" for key, value in config.env.items() if value is not None]
     return "\n".join(lines) + "\n"
 
 

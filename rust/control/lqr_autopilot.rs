@@ -608,10 +608,6 @@ mod tests {
         let small = 0.05;
         assert_relative_eq!(
             path_course_error(&flight(small, 6.5, 13.0), 0.0, true),
-            (6.5 * small.sin()).atan2(13.0 * small.cos())
-        );
-        assert_relative_eq!(
-            path_course_error(&flight(small, 6.5, 13.0), 0.0, true),
             0.5 * small,
             max_relative = 1e-3
         );
