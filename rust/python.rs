@@ -710,7 +710,7 @@ use crate::task::config::{self, TaskConfig, TaskOptions, MAX_EPISODE_STEPS};
 use crate::task::episode::LandingTask;
 use crate::task::observation::{self, OBSERVATION_FIELDS};
 use crate::task::outcome::{Outcome, Reason, END_FIGURES};
-use crate::task::plant::{Plant, PlantConfig, SensorSuite};
+use crate::task::plant::{Plant, PlantConfig, SensorSuite, SIDESLIP_LIMIT};
 use crate::task::randomize::{PlantVariation, Randomization};
 use crate::task::start::WIND_FIGURES;
 use pyo3::types::PyBool;
@@ -764,6 +764,25 @@ fn parse_actuators(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<A
         ActuatorConfig::pyfly,
         ActuatorConfig::set,
     )
+}
+
+/// `sideslip_limit=`: None (the preset's), False (no limit), True
+/// ([`SIDESLIP_LIMIT`]) or a limit in rad (checked by the plant's validation).
+fn parse_sideslip_limit(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Option<f64>>> {
+    let Some(v) = value.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(flag) = v.cast::<PyBool>() {
+        return Ok(Some(flag.is_true().then_some(SIDESLIP_LIMIT)));
+    }
+    match v.extract::<f64>() {
+        Ok(limit) => Ok(Some(Some(limit))),
+        Err(_) => Err(Error::invalid(
+            "sideslip_limit",
+            format!("must be None, True, False or a number of radians, got {v}"),
+        )
+        .into()),
+    }
 }
 
 fn actuators_value<'py>(py: Python<'py>, actuators: &Option<ActuatorConfig>) -> PyResult<Bound<'py, PyAny>> {
@@ -820,6 +839,10 @@ fn plant_dict<'py>(
     dict.set_item("deflection_drag", deflection_drag.name())?;
     dict.set_item("sensors", plant.sensors.name())?;
     dict.set_item("action_delay", plant.action_delay)?;
+    match plant.sideslip_limit {
+        Some(limit) => dict.set_item("sideslip_limit", limit)?,
+        None => dict.set_item("sideslip_limit", false)?,
+    }
     Ok(())
 }
 
@@ -836,7 +859,7 @@ impl PyLandingTaskConfig {
     #[pyo3(signature = (*, turbulence=None, gust_model=None, wind_speed=None, wind_direction=None, glide_slope=None,
         approach_speed=None, dispersion=None, start_distance=None, control_rate=None, substeps=None, airframe=None,
         plant=None, actuators=None, rotational_gusts=None, deflection_drag=None, sensors=None, action_delay=None,
-        randomize=None, action_penalty=None))]
+        sideslip_limit=None, randomize=None, action_penalty=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         turbulence: Option<&str>,
@@ -856,11 +879,13 @@ impl PyLandingTaskConfig {
         deflection_drag: Option<&str>,
         sensors: Option<&str>,
         action_delay: Option<usize>,
+        sideslip_limit: Option<Bound<'_, PyAny>>,
         randomize: Option<Bound<'_, PyAny>>,
         action_penalty: Option<f64>,
     ) -> PyResult<Self> {
         guard(|| {
             let actuators = parse_actuators(actuators.as_ref())?;
+            let sideslip_limit = parse_sideslip_limit(sideslip_limit.as_ref())?;
             let randomize = parse_randomize(randomize.as_ref())?;
             let gust_model = gust_model
                 .map(|g| {
@@ -886,6 +911,7 @@ impl PyLandingTaskConfig {
                 deflection_drag: deflection_drag.map(str::parse::<DeflectionDrag>).transpose()?,
                 sensors: sensors.map(str::parse::<SensorSuite>).transpose()?,
                 action_delay,
+                sideslip_limit,
                 randomize,
                 action_penalty,
             }
@@ -954,6 +980,7 @@ fn task_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         "deflection_drag",
         "sensors",
         "action_delay",
+        "sideslip_limit",
     ] {
         dict.set_item(item, py.None())?;
     }

@@ -169,6 +169,8 @@ def test_control_effort_and_variation():
         (["--policies", "pid", "--randomize", '{"actuators": 2.0}'], "randomize.actuators"),
         (["--policies", "pid", "--action-delay", "-1"], "action_delay"),
         (["--policies", "pid", "--action-delay", "99"], "action_delay"),
+        (["--policies", "pid", "--sideslip-limit", "120"], "sideslip_limit"),
+        (["--policies", "pid", "--sideslip-limit", "-5"], "sideslip_limit"),
     ],
 )
 def test_bad_flags_are_named(flags, field, tmp_path, capsys):
@@ -189,6 +191,21 @@ def test_evaluate_flies_a_transport_delay(tmp_path):
         assert doc["conditions"]["plant"]["action_delay"] == delay
         rates.append(doc["cells"][0]["policies"]["lqr"]["control_variation"]["mean"])
     assert rates[1] > 2 * rates[0], rates
+
+
+def test_evaluate_flies_a_sideslip_limit(tmp_path):
+    """--sideslip-limit (deg; 0 for none) is recorded in the conditions in rad, and a tight
+    one ends light-turbulence approaches that the plant's 25 deg lets fly on."""
+    argv = ["evaluate", "--policies", "lqr", "--episodes", "4", "--turbulence", "light", "--crosswind", "4",
+            "--no-progress", "--trajectories", "0"]
+    reasons = {}
+    for degrees in ("0", "3"):
+        assert cli.main([*argv, "--sideslip-limit", degrees, "--out", str(tmp_path / degrees)]) == 0
+        doc = json.loads((tmp_path / degrees / "results.json").read_text())
+        reasons[degrees] = doc["cells"][0]["policies"]["lqr"]["reasons"]
+        limit = doc["conditions"]["plant"]["sideslip_limit"]
+        assert limit is False if degrees == "0" else limit == pytest.approx(math.radians(3.0))
+    assert "sideslip" not in reasons["0"] and reasons["3"].get("sideslip", 0) >= 3, reasons
 
 
 def test_evaluate_flies_plant_variations_with_randomize(tmp_path):
@@ -214,8 +231,11 @@ def test_the_robustness_table_flies_each_imperfection_for_each_policy(tiny_model
     argv = ["--robustness", "--episodes", "2", "--out", str(tmp_path), "--model", f"tiny={tiny_model}"]
     assert ablation.main(argv) == 0
     doc = json.loads((tmp_path / "robustness.json").read_text())
-    assert [r["keywords"].get("action_delay", 0) for r in doc["rows"]] == [0, 0, 1, 1, 2, 2, 0, 0]
-    assert doc["rows"][-1]["keywords"]["sensors"] == "typical"
+    assert [r["keywords"].get("action_delay", 0) for r in doc["rows"]] == [0, 0, 1, 1, 2, 2, 0, 0, 0, 0]
+    assert doc["rows"][-3]["keywords"]["sensors"] == "typical"
+    assert doc["rows"][-1]["keywords"]["sideslip_limit"] is False
+    assert all(0.0 <= p["sideslip_past_25"] <= 1.0 and p["sideslip_max_p95"] >= 0.0
+               for r in doc["rows"] for p in r["policies"].values())
     assert all(list(r["policies"]) == ["pid", "lqr", "ppo", "residual", "tiny"] for r in doc["rows"])
     assert "| action_delay=1 (20 ms) | light, 4 m/s | tiny |" in (tmp_path / "robustness.md").read_text()
     with pytest.raises(SystemExit):

@@ -6,6 +6,8 @@ import math
 import numpy as np
 import pytest
 
+import zagi
+
 from zagi.metrics import (
     ControlTally,
     command_units,
@@ -120,3 +122,23 @@ def test_smoothed_fall_reports_a_fall_and_not_the_noise_of_the_best_evaluation()
     raw = np.mean(runs.max(axis=1) - runs[:, -1])
     smooth = np.mean([smoothed_fall(r) for r in runs])
     assert 0.09 < raw < 0.12 and smooth < 0.05, (raw, smooth)
+
+
+def test_the_sideslip_signature_keeps_each_episodes_largest_beta_over_its_live_steps():
+    from zagi.metrics import SideslipSignature
+
+    names = [f[0] for f in zagi.OBSERVATION_FIELDS]
+    _, offset, scale = zagi.OBSERVATION_FIELDS[names.index("beta")][:3]
+
+    def obs(*betas_deg):
+        o = np.zeros((len(betas_deg), len(names)), dtype=np.float32)
+        o[:, names.index("beta")] = (np.radians(betas_deg) - offset) / scale
+        return o
+
+    s = SideslipSignature()
+    assert s.max_deg.size == 0 and math.isnan(s.share_past(25.0))
+    s(None, obs(10.0, -30.0), np.array([True, True]))
+    s(None, obs(-20.0, 80.0), np.array([True, False]))  # the second episode has ended
+    np.testing.assert_allclose(s.max_deg, [20.0, 30.0], rtol=1e-5)
+    assert s.share_past(25.0) == pytest.approx(1 / 3)
+    assert s.share_past(5.0) == 1.0

@@ -25,6 +25,7 @@ def test_the_realistic_plant_is_the_default_and_each_item_overrides_its_preset()
                                  "rate_limit": pytest.approx(math.radians(200.0)), "throttle_time_constant": 0.2}
     assert (real["rotational_gusts"], real["deflection_drag"], real["sensors"], real["action_delay"]) == (
         True, "absolute", "ideal", 0)
+    assert real["sideslip_limit"] == pytest.approx(math.radians(25.0))
     # The deflection drag is the airframe's too: one keyword decides it.
     assert real["airframe"].to_dict()["deflection_drag"] == "absolute"
     ideal = make_task_config(plant="ideal").to_dict()
@@ -33,6 +34,10 @@ def test_the_realistic_plant_is_the_default_and_each_item_overrides_its_preset()
     assert mixed["actuators"]["rate_limit"] == 2.0 and mixed["actuators"]["damping"] == 1.71
     assert (mixed["rotational_gusts"], mixed["deflection_drag"], mixed["sensors"], mixed["action_delay"]) == (
         False, "linear", "typical", 3)
+    assert mixed["sideslip_limit"] is False
+    assert make_task_config(plant="ideal", sideslip_limit=True).to_dict()["sideslip_limit"] == real["sideslip_limit"]
+    assert make_task_config(sideslip_limit=False).to_dict()["sideslip_limit"] is False
+    assert make_task_config(sideslip_limit=np.float32(0.3)).to_dict()["sideslip_limit"] == pytest.approx(0.3)
     # The settings round-trip (pickling rebuilds the config from them).
     config = make_task_config(**{k: v for k, v in EVERYTHING.items()})
     assert pickle.loads(pickle.dumps(config)) == config
@@ -56,6 +61,10 @@ def test_the_realistic_plant_is_the_default_and_each_item_overrides_its_preset()
         ({"action_delay": -1}, "action_delay"),
         ({"action_delay": 1.5}, "action_delay"),
         ({"action_delay": 1000}, "action_delay"),
+        ({"sideslip_limit": 0.0}, "sideslip_limit"),
+        ({"sideslip_limit": 2.0}, "sideslip_limit"),
+        ({"sideslip_limit": math.nan}, "sideslip_limit"),
+        ({"sideslip_limit": "25 deg"}, "sideslip_limit"),
         ({"action_penalty": -0.1}, "action_penalty"),
         ({"action_penalty": math.inf}, "action_penalty"),
         ({"action_penalty": "high"}, "action_penalty"),
@@ -64,6 +73,30 @@ def test_the_realistic_plant_is_the_default_and_each_item_overrides_its_preset()
 def test_bad_plant_keywords_name_themselves(kwargs, field):
     with pytest.raises(ValueError, match=field.replace(".", r"\.")):
         gym.make("ZagiLanding-v0", **kwargs)
+
+
+def test_the_sideslip_limit_ends_the_episode_where_the_unlimited_flight_first_passes_it():
+    """The same seeded flight with and without the limit: identical up to the first step
+    with |beta| past it, where the limited one ends as a crash, reason "sideslip". A held
+    aileron slews the rudderless wing sideways in light turbulence."""
+    limit = math.radians(10.0)
+    unlimited = gym.make("ZagiLanding-v0", turbulence="light", sideslip_limit=False).unwrapped
+    limited = gym.make("ZagiLanding-v0", turbulence="light", sideslip_limit=limit).unwrapped
+    unlimited.reset(seed=3)
+    limited.reset(seed=3)
+    action = np.array([*unlimited.trim_action[:1], 0.15, unlimited.trim_action[2]], dtype=np.float32)
+    for step in range(600):
+        free = unlimited.step(action)
+        held = limited.step(action)
+        beta = unlimited.flight()["beta"]
+        if abs(beta) > limit:
+            assert held[2] and held[4]["outcome"] == "crash" and held[4]["reason"] == "sideslip"
+            assert abs(held[4]["lateral"]) < 100.0 and not free[2]
+            break
+        assert not held[2] and np.array_equal(free[0], held[0])
+        assert not free[2], f"the unlimited flight ended first ({free[4].get('reason')}) at step {step}"
+    else:
+        pytest.fail("the held aileron never passed 10 deg of sideslip")
 
 
 def _episode(env, seed, steps=300):

@@ -310,6 +310,7 @@ class _TaskDefaults(TypedDict):
     deflection_drag: str | None
     sensors: str | None
     action_delay: int | None
+    sideslip_limit: bool | float | None
     randomize: bool | dict[str, float] | None
     action_penalty: float
 
@@ -320,8 +321,8 @@ SENSOR_SUITES: tuple[str, ...]
 PLANT_PRESETS: dict[str, dict[str, object]]
 """Each preset's items: actuators (False for instant surfaces, else the servo and motor
 figures natural_frequency rad/s, damping, rate_limit rad/s, throttle_time_constant s),
-rotational_gusts, deflection_drag ("linear" or "absolute"), sensors and action_delay
-(control steps)."""
+rotational_gusts, deflection_drag ("linear" or "absolute"), sensors, action_delay
+(control steps) and sideslip_limit (rad, or False for none)."""
 RANDOMIZATION_DEFAULTS: dict[str, float]
 """What ``randomize=True`` draws (``docs/plant.md``): the relative half-widths airframe
 (every aerodynamic coefficient), mass_inertia (mass, Jx, Jy, Jz, Jxz) and actuators (servo
@@ -389,6 +390,7 @@ class LandingTaskConfig:
         deflection_drag: str | None = None,
         sensors: str | None = None,
         action_delay: int | None = None,
+        sideslip_limit: bool | float | None = None,
         randomize: bool | Mapping[str, float] | None = None,
         action_penalty: float | None = None,
     ) -> Self: ...

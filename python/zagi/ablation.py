@@ -3,7 +3,8 @@
 sensors) do to the shipped learned policies and the autopilots.
 
 The plant grows one item at a time (``STEPS``): the thesis' ideal plant, + actuators, +
-rotational gusts, + drag that never helps (= the realistic plant), + typical sensors. Each
+rotational gusts, + drag that never helps, + the sideslip limit (= the realistic plant), +
+typical sensors. Each
 policy (PID, LQR and the PPO model trained on the ideal plant, ``zagi.policies.SHIPPED_IDEAL``,
 not retrained) flies the same seeded episodes on each, in calm air and in light turbulence,
 both with a 4 m/s crosswind from the right. The
@@ -12,15 +13,18 @@ the PID design chosen on the linear model with them, one whose drag never falls 
 slowing pre-flare); the learned policy is the same network throughout.
 
 The robustness table (``ROBUSTNESS``) flies the realistic plant, then with one and two
-control steps of transport delay (20 and 40 ms), then behind typical sensors, with the
+control steps of transport delay (20 and 40 ms), then behind typical sensors, then without
+the sideslip limit (what a policy's landings owe to flying past it), with the
 shipped PPO and residual models beside the autopilots (``--model name=folder`` adds or
 replaces a learned policy, e.g. a training run's).
 
 Reported per (row, condition, policy): success and good-landing rates with their 95 % Wilson
 intervals, the share of touchdowns failed as hard (``hard`` or ``sink``), the lateral
-touchdown spread (std, m), and the pumping signature (``zagi.metrics.DitherSignature``:
+touchdown spread (std, m), the pumping signature (``zagi.metrics.DitherSignature``:
 the commanded elevon rate's 95th percentile and the mean of p·q, from the observation: the
-gyros with typical sensors).
+gyros with typical sensors), and the sideslip flown (``zagi.metrics.SideslipSignature``:
+the 95th percentile over the episodes of each one's largest |β|, and the share of the flown
+steps past 25°, the realistic plant's limit).
 """
 
 from __future__ import annotations
@@ -35,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from zagi.evaluate import model_record
-from zagi.metrics import DitherSignature, format_rate
+from zagi.metrics import DitherSignature, SideslipSignature, format_rate
 from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, load_learned, make_policy
 from zagi.rollout import Cell, cell_kwargs, run_episodes
 
@@ -46,7 +50,8 @@ STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("ideal", {"plant": "ideal"}),
     ("+ actuators", {"plant": "ideal", "actuators": True}),
     ("+ rotational gusts", {"plant": "ideal", "actuators": True, "rotational_gusts": True}),
-    ("+ drag that never helps (realistic)", {"plant": "realistic"}),
+    ("+ drag that never helps", {"plant": "realistic", "sideslip_limit": False}),
+    ("+ sideslip limit (realistic)", {"plant": "realistic"}),
     ("+ typical sensors", {"plant": "realistic", "sensors": "typical"}),
 )
 #: The robustness table's rows: the realistic plant and its imperfections, one at a time.
@@ -55,6 +60,7 @@ ROBUSTNESS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("action_delay=1 (20 ms)", {"plant": "realistic", "action_delay": 1}),
     ("action_delay=2 (40 ms)", {"plant": "realistic", "action_delay": 2}),
     ("sensors=typical", {"plant": "realistic", "sensors": "typical"}),
+    ("sideslip_limit=False (none)", {"plant": "realistic", "sideslip_limit": False}),
 )
 #: The conditions: calm air and light turbulence, 4 m/s crosswind from the right.
 CONDITIONS: tuple[Cell, ...] = (Cell("none", 4.0), Cell("light", 4.0))
@@ -63,8 +69,13 @@ AUTOPILOTS = ("pid", "lqr")
 
 def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], learned: dict[str, Path]) -> dict[str, Any]:
     pilot = load_learned(learned[policy], kwargs) if policy in learned else make_policy(policy, kwargs)
-    signature = DitherSignature()
-    e = run_episodes(pilot, seeds, kwargs, on_step=signature)
+    signature, sideslip = DitherSignature(), SideslipSignature()
+
+    def on_step(actions: Any, obs: Any, live: Any) -> None:
+        signature(actions, obs, live)
+        sideslip(actions, obs, live)
+
+    e = run_episodes(pilot, seeds, kwargs, on_step=on_step)
     n = len(seeds)
     reasons = Counter(str(r) for r in e.end["reason"])
     landed = np.asarray(e.end["touchdown"], dtype=bool)
@@ -77,6 +88,8 @@ def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], learned: dict[st
         "lateral_std": float(np.std(lateral)) if lateral.size > 1 else None,
         "elevon_rate_p95": signature.elevon_rate_p95,
         "mean_pq": signature.mean_pq,
+        "sideslip_max_p95": float(np.percentile(sideslip.max_deg, 95)),
+        "sideslip_past_25": sideslip.share_past(25.0),
         "reasons": dict(sorted(reasons.items())),
     }
 
@@ -112,8 +125,9 @@ def markdown(document: dict[str, Any]) -> str:
         f"{document['episodes']} episodes per line (seeds {document['seeds'][0]}–{document['seeds'][1]}), 4 m/s crosswind; "
         "rates with 95 % Wilson intervals.",
         "",
-        "| plant | condition | policy | success | good | hard | lateral σ (m) | elevon rate p95 (°/s) | mean p·q (rad²/s²) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| plant | condition | policy | success | good | hard | lateral σ (m) | elevon rate p95 (°/s) | mean p·q (rad²/s²) "
+        "| max \\|β\\| p95 (°) | time past 25° β |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in document["rows"]:
         for policy, r in row["policies"].items():
@@ -121,7 +135,8 @@ def markdown(document: dict[str, Any]) -> str:
             lines.append(
                 f"| {row['plant']} | {row['condition']} | {policy} | {format_rate(r['success'], n)} | "
                 f"{format_rate(r['good'], n)} | {r['hard'] / n:.0%} | {_fmt(r['lateral_std'], 2)} | "
-                f"{_fmt(r['elevon_rate_p95'], 0)} | {_fmt(r['mean_pq'], 4)} |"
+                f"{_fmt(r['elevon_rate_p95'], 0)} | {_fmt(r['mean_pq'], 4)} | {_fmt(r['sideslip_max_p95'], 0)} | "
+                f"{r['sideslip_past_25']:.0%} |"
             )
     return "\n".join(lines) + "\n"
 

@@ -221,7 +221,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         "residual_model": None if args.residual_model is None else Path(args.residual_model),
     }
     plant = {"plant": args.plant, "sensors": args.sensors, "randomize": _randomize(args.randomize),
-             "action_delay": args.action_delay}
+             "action_delay": args.action_delay, "sideslip_limit": _sideslip_limit(args.sideslip_limit)}
     evaluate.plant_keywords(**plant)
     # The grid's arguments are checked before the folder is made, the folder before any flying.
     evaluate.check_grid(**grid)
@@ -231,6 +231,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     print(evaluate.markdown_table(document))
     print(f"wrote results.json, results.md, episodes.csv and the plots to {out}")
     return 0
+
+
+def _sideslip_limit(degrees: float | None) -> bool | float | None:
+    """``--sideslip-limit DEG``: the env's ``sideslip_limit`` in rad; 0 for none."""
+    if degrees is None:
+        return None
+    return False if degrees == 0 else math.radians(degrees)
 
 
 def _randomize(text: str | None) -> Any:
@@ -269,6 +276,9 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
                          "object of widths, e.g. '{\"airframe\": 0.2, \"actuators\": 0.5}' (docs/plant.md)")
     ev.add_argument("--action-delay", type=int, default=None, metavar="STEPS",
                     help="control steps (20 ms each) of transport delay from action to servo (default: the plant's, 0)")
+    ev.add_argument("--sideslip-limit", type=finite_float, default=None, metavar="DEG",
+                    help="|sideslip| past which an episode ends in the air, deg, 1 to 90; 0 for none (default: the "
+                         "plant's, 25 for realistic, none for ideal; docs/plant.md)")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_ray_argument(ev, "fly the grid as Ray tasks of --block episodes (the same results as without)")
     ev.add_argument("--block", type=int, default=None,

@@ -142,6 +142,7 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
         deflection_drag=a["deflection_drag"],
         sensors=a["sensors"],
         action_delay=None if a["action_delay"] is None else int(a["action_delay"]),
+        sideslip_limit=bool(a["sideslip_limit"]) if isinstance(a["sideslip_limit"], np.bool_) else a["sideslip_limit"],
         randomize=bool(a["randomize"]) if isinstance(a["randomize"], np.bool_) else a["randomize"],
         action_penalty=_number("action_penalty", a["action_penalty"]),
     )
@@ -159,6 +160,9 @@ def _check_plant(a: dict[str, Any]) -> None:
     delay = a["action_delay"]
     if delay is not None and (isinstance(delay, (bool, np.bool_)) or not isinstance(delay, (int, np.integer)) or delay < 0):
         raise ValueError(f"action_delay must be a non-negative integer (control steps) or None, got {delay!r}")
+    limit = a["sideslip_limit"]
+    if limit is not None and not isinstance(limit, (bool, np.bool_, int, float, np.integer, np.floating)):
+        raise ValueError(f"sideslip_limit must be None, True, False or a number of radians, got {limit!r}")
 
 
 def draw_seed(generator: np.random.Generator) -> int:
@@ -346,6 +350,10 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       bias and rates; alpha and beta estimated; ``docs/sensors.md``). The outcome, the reward
       and ``flight()`` are the truth.
     - ``action_delay=None``: the preset's (0); whole control steps from action to servo.
+    - ``sideslip_limit=None``: the preset's; |beta| (rad, 1 to 90 deg) past which the
+      episode ends in the air (outcome "crash", reason "sideslip"): the realistic plant's is
+      25 deg (True), where the airframe's small-angle aerodynamics stop being credible
+      (``docs/plant.md``); False (the ideal plant's) sets none.
     - ``randomize=None``: domain randomization, off (None or False); True draws at every
       reset each aerodynamic coefficient and each of mass, Jx, Jy, Jz, Jxz times U(1 - w,
       1 + w) with w = 0.1, the servo omega0 and rate limit and the throttle lag with w = 0.3,

@@ -150,10 +150,11 @@ def check_ray(ray: str | None, block: int | None) -> None:
 
 
 def plant_keywords(plant: str, sensors: str | None, randomize: Any = None,
-                   action_delay: int | None = None) -> dict[str, Any]:
+                   action_delay: int | None = None, sideslip_limit: bool | float | None = None) -> dict[str, Any]:
     """The env keywords of a plant preset, sensor suite, domain randomization (the env's
-    ``randomize``: None, a bool or a dict of widths) and transport delay (whole control
-    steps; None: the preset's); ValueError naming a bad one."""
+    ``randomize``: None, a bool or a dict of widths), transport delay (whole control
+    steps; None: the preset's) and sideslip limit (the env's ``sideslip_limit``: None, a
+    bool or rad); ValueError naming a bad one."""
     if plant not in _core.PLANTS:
         raise ValueError(f"plant: expected {_either(_core.PLANTS)}, got {plant!r}")
     if sensors is not None and sensors not in _core.SENSOR_SUITES:
@@ -165,8 +166,10 @@ def plant_keywords(plant: str, sensors: str | None, randomize: Any = None,
         keywords["randomize"] = randomize
     if action_delay is not None:
         keywords["action_delay"] = action_delay
-    if randomize is not None or action_delay is not None:
-        make_task_config(**keywords)  # ValueError naming randomize.<field> or action_delay
+    if sideslip_limit is not None:
+        keywords["sideslip_limit"] = sideslip_limit
+    if len(keywords) > 1:
+        make_task_config(**keywords)  # ValueError naming randomize.<field>, action_delay or sideslip_limit
     return keywords
 
 
@@ -217,6 +220,7 @@ def evaluate(
     sensors: str | None = None,
     randomize: Any = None,
     action_delay: int | None = None,
+    sideslip_limit: bool | float | None = None,
 ) -> dict[str, Any]:
     """Runs the grid, writes the JSON, Markdown table, CSV and plots to ``out`` and returns
     the JSON document. The arguments are checked (``check_grid``, ``check_ray``) and the
@@ -233,12 +237,13 @@ def evaluate(
     ``zagi.SENSOR_SUITES``) are the plant keywords of every env (``docs/plant.md``);
     ``randomize`` (the env's keyword: None, True or a dict of widths) flies every episode on
     a plant drawn from its seed, for scoring on plant variations (``docs/plant.md``);
-    ``action_delay`` (None: the preset's, 0) adds that many control steps of transport delay.
+    ``action_delay`` (None: the preset's, 0) adds that many control steps of transport delay;
+    ``sideslip_limit`` (None: the preset's) is the env's: True, False or rad.
     """
     policies = list(policies)
     check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model, residual_model)
     folders = model_folders(model, residual_model)
-    plant_kwargs = plant_keywords(plant, sensors, randomize, action_delay)
+    plant_kwargs = plant_keywords(plant, sensors, randomize, action_delay, sideslip_limit)
     check_ray(ray, block)
     out.mkdir(parents=True, exist_ok=True)
     cells = [Cell(t, float(w)) for t in turbulence for w in crosswinds]

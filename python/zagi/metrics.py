@@ -43,6 +43,7 @@ __all__ = [
     "bootstrap_interval",
     "ControlTally",
     "DitherSignature",
+    "SideslipSignature",
     "command_units",
     "control_effort",
     "control_variation",
@@ -99,6 +100,35 @@ class DitherSignature:
     def mean_pq(self) -> float:
         """The mean of p·q over the live steps, rad²/s²; NaN before a step."""
         return float(np.mean(np.concatenate(self.pq))) if self.pq else math.nan
+
+
+class SideslipSignature:
+    """|β| of a batch of episodes from the observation (the estimate behind typical
+    sensors), step by step: pass it as ``zagi.rollout.run_episodes``' ``on_step``, then read
+    each episode's largest |β| (``max_deg``) and the share of the flown steps past an angle
+    (``share_past``)."""
+
+    def __init__(self) -> None:
+        self.largest: npt.NDArray[np.float64] | None = None
+        self.steps: list[npt.NDArray[np.float64]] = []
+
+    def __call__(self, actions: Any, obs: npt.NDArray[np.float32], live: npt.NDArray[np.bool_]) -> None:
+        _, offset, scale = _FIELDS["beta"][:3]
+        beta = np.abs(obs[:, _OBS_INDEX["beta"]].astype(np.float64) * scale + offset)
+        if self.largest is None:
+            self.largest = np.zeros(len(beta))
+        self.largest[live] = np.maximum(self.largest[live], beta[live])
+        self.steps.append(beta[live])
+
+    @property
+    def max_deg(self) -> npt.NDArray[np.float64]:
+        """Each episode's largest |β|, deg (empty before a step)."""
+        return np.degrees(self.largest) if self.largest is not None else np.zeros(0)
+
+    def share_past(self, degrees: float) -> float:
+        """The share of the live steps with |β| past ``degrees``; NaN before a step."""
+        flown = np.concatenate(self.steps) if self.steps else np.zeros(0)
+        return float(np.mean(flown > math.radians(degrees))) if flown.size else math.nan
 
 
 # -- rates ------------------------------------------------------------------------------------

@@ -9,7 +9,9 @@ interval, ``zagi.metrics``), with the median seed named: the one to ship, not th
 - ``crosswind``: steady crosswinds from the right, m/s (default ``[4.0]``);
 - ``episodes``: per cell and seed (default 100), seeds ``seed ... seed + episodes - 1``;
 - ``seed``: the first episode seed (default 0: ``zagi evaluate``'s);
-- ``plant``: the plant preset of every cell (default ``"realistic"``).
+- ``plant``: the plant preset of every cell (default ``"realistic"``);
+- ``sideslip_limit``: the env's ``sideslip_limit`` of every cell (true, false or rad;
+  default: the preset's).
 
 Each trial's grid goes to ``OUT/trials/<trial>/cells/`` (``zagi evaluate``'s files); the
 summary to ``OUT/cells.json`` and ``OUT/cells.md``. The median seed of a configuration is
@@ -30,7 +32,7 @@ from zagi.metrics import BOOTSTRAP_REPS, bootstrap_interval, format_rate, iqm
 
 __all__ = ["Cells", "cells_from_table", "markdown_cells", "score_cells"]
 
-_KEYS = {"turbulence", "crosswind", "episodes", "seed", "plant"}
+_KEYS = {"turbulence", "crosswind", "episodes", "seed", "plant", "sideslip_limit"}
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,7 @@ class Cells:
     episodes: int = 100
     seed: int = 0
     plant: str = "realistic"
+    sideslip_limit: bool | float | None = None
 
 
 def cells_from_table(table: Any) -> Cells:
@@ -59,10 +62,11 @@ def cells_from_table(table: Any) -> Cells:
         episodes=table.get("episodes", d.episodes),
         seed=table.get("seed", d.seed),
         plant=table.get("plant", d.plant),
+        sideslip_limit=table.get("sideslip_limit", d.sideslip_limit),
     )
     try:
         evaluate.check_grid(["pid"], cells.turbulence, cells.crosswind, cells.episodes, cells.seed, 0)
-        evaluate.plant_keywords(cells.plant, None)
+        evaluate.plant_keywords(cells.plant, None, sideslip_limit=cells.sideslip_limit)
     except ValueError as e:
         raise ValueError(f"cells.{e}") from e
     if not cells.turbulence or not cells.crosswind:
@@ -92,6 +96,7 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
             document = evaluate.evaluate(folder / "cells", policies=[name], turbulence=cells.turbulence,
                                          crosswinds=cells.crosswind, episodes=cells.episodes, seed=cells.seed,
                                          tracks=0, progress=progress, ray=ray, plant=cells.plant,
+                                         sideslip_limit=cells.sideslip_limit,
                                          model=folder if name == "ppo" else None,
                                          residual_model=folder if name == "residual" else None)
             per_seed[t["seed"]] = {f"{c['turbulence']} + {c['crosswind']:g} m/s": c["policies"][name]["success_rate"]
@@ -113,6 +118,7 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
         "episodes_per_cell": cells.episodes,
         "episode_seeds": [cells.seed, cells.seed + cells.episodes - 1],
         "plant": cells.plant,
+        "sideslip_limit": cells.sideslip_limit,
         "statistic": ("success rate of each seed's kept model per cell, across seeds: interquartile mean and 95 % "
                       f"percentile-bootstrap interval over the seeds ({BOOTSTRAP_REPS} resamples); the median seed by "
                       "mean success over the cells"),

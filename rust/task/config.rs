@@ -102,6 +102,8 @@ pub struct TaskOptions {
     pub deflection_drag: Option<DeflectionDrag>,
     pub sensors: Option<SensorSuite>,
     pub action_delay: Option<usize>,
+    /// `Some(None)`: no sideslip limit.
+    pub sideslip_limit: Option<Option<f64>>,
     /// Domain randomization ([`TaskConfig::randomize`]); None: off, the default.
     pub randomize: Option<Randomization>,
     pub action_penalty: Option<f64>,
@@ -119,6 +121,7 @@ impl TaskOptions {
             rotational_gusts: self.rotational_gusts.unwrap_or(preset.rotational_gusts),
             sensors: self.sensors.unwrap_or(preset.sensors),
             action_delay: self.action_delay.unwrap_or(preset.action_delay),
+            sideslip_limit: self.sideslip_limit.unwrap_or(preset.sideslip_limit),
         };
         let mut airframe = self.airframe.unwrap_or(d.airframe);
         airframe.deflection_drag = self.deflection_drag.unwrap_or(kind.deflection_drag());

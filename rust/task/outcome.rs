@@ -3,7 +3,8 @@
 //! - touchdown (h crosses 0): `good`, `success` or `fail` by the verdict of `docs/landing.md`,
 //!   except that the verdicts `sink` (> 2.1 m/s) and `stall` (V_a < V_s at contact)
 //!   end as a `crash`;
-//! - `crash` in the air: |φ| > 60° or |θ| > 45°;
+//! - `crash` in the air: |φ| > 60° or |θ| > 45°, or |β| past the plant's sideslip limit
+//!   (`sideslip`; [`crate::task::plant::SIDESLIP_LIMIT`]), outside the aerodynamic model;
 //! - `out_of_corridor`: x < −(start_distance + 200 m) (`behind`), x > 100 m airborne
 //!   (`overshoot`), |y| > 30 m + 0.3 |x| (`lateral`), or h > h_gs(x) + 20 m + 0.1 |x|
 //!   (`high`);
@@ -83,11 +84,13 @@ pub enum Reason {
     High,
     /// The state became non-finite.
     NonFinite,
+    /// |β| past the plant's sideslip limit in the air.
+    Sideslip,
 }
 
 impl Reason {
     /// Every reason, in code order.
-    pub const ALL: [Reason; 18] = [
+    pub const ALL: [Reason; 19] = [
         Reason::Good,
         Reason::Success,
         Reason::Touchdown(FailReason::Hard),
@@ -106,6 +109,7 @@ impl Reason {
         Reason::Lateral,
         Reason::High,
         Reason::NonFinite,
+        Reason::Sideslip,
     ];
 
     /// Lower-case name (a touchdown's is its [`FailReason::name`]).
@@ -121,6 +125,7 @@ impl Reason {
             Reason::Lateral => "lateral",
             Reason::High => "high",
             Reason::NonFinite => "non_finite",
+            Reason::Sideslip => "sideslip",
         }
     }
 
@@ -198,6 +203,9 @@ pub fn in_flight_end(f: &Flight, glide: &GlidePath, config: &TaskConfig) -> Opti
     }
     if f.theta.abs() > 45f64.to_radians() {
         return ended(Reason::Pitch, Outcome::Crash);
+    }
+    if config.plant.sideslip_limit.is_some_and(|limit| f.beta.abs() > limit) {
+        return ended(Reason::Sideslip, Outcome::Crash);
     }
     let reason = if f.x < -(config.start_distance + 200.0) {
         Reason::Behind
@@ -300,6 +308,29 @@ mod tests {
             reason(Flight { h: 38.0, ..on }),
             Some((Outcome::OutOfCorridor, Reason::High))
         );
+        let limit = config
+            .plant
+            .sideslip_limit
+            .expect("the realistic plant limits the sideslip");
+        assert_eq!(
+            reason(Flight {
+                beta: limit * 0.99,
+                ..on
+            }),
+            None
+        );
+        assert_eq!(
+            reason(Flight {
+                beta: -limit * 1.01,
+                ..on
+            }),
+            Some((Outcome::Crash, Reason::Sideslip))
+        );
+        let unlimited = TaskConfig {
+            plant: crate::task::plant::Plant::Ideal.config(),
+            ..TaskConfig::default()
+        };
+        assert_eq!(in_flight_end(&Flight { beta: 1.5, ..on }, &glide, &unlimited), None);
         assert_eq!(
             reason(Flight { va: f64::NAN, ..on }),
             Some((Outcome::Diverged, Reason::NonFinite))

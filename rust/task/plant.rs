@@ -9,6 +9,7 @@
 //! | `deflection_drag` | linear C_D,δe δe (thesis eq. 2.58) | \|δe\|: deflection never lowers drag |
 //! | `sensors` | ideal: the true state | ideal (`typical` adds noise, bias, GPS error) |
 //! | `action_delay` | 0 control steps | 0 control steps |
+//! | `sideslip_limit` | none | 25°: the episode ends past it ([`SIDESLIP_LIMIT`]) |
 //!
 //! `docs/plant.md` gives the figures and their sources. The deflection drag is the
 //! airframe's own field ([`crate::dynamics::params::Airframe::deflection_drag`]): the
@@ -23,6 +24,15 @@ use crate::error::{by_name, Error, Result};
 
 /// The longest transport delay the task accepts, control steps.
 pub const MAX_ACTION_DELAY: usize = 50;
+
+/// The realistic plant's sideslip limit, rad (25°): past it the episode ends (reason
+/// `sideslip`). The airframe's side force, rolling and yawing moments are linear in β and
+/// its lift, drag and pitching moment do not depend on β at all (Beard & McLain's model,
+/// thesis eqs. 2.62–2.63): slopes taken at small angles, with nothing to say how a swept
+/// wing with winglets flies sideways. The rudderless, weathercock-neutral Zagi
+/// (C_n_β = −0.0004) keeps whatever sideslip it is given, so a policy can fly far outside
+/// that range (`docs/plant.md`); the limit keeps the episodes where the model is credible.
+pub const SIDESLIP_LIMIT: f64 = 25.0 * std::f64::consts::PI / 180.0;
 
 /// The plant presets, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,12 +63,14 @@ impl Plant {
                 rotational_gusts: false,
                 sensors: SensorSuite::Ideal,
                 action_delay: 0,
+                sideslip_limit: None,
             },
             Plant::Realistic => PlantConfig {
                 actuators: Some(ActuatorConfig::pyfly()),
                 rotational_gusts: true,
                 sensors: SensorSuite::Ideal,
                 action_delay: 0,
+                sideslip_limit: Some(SIDESLIP_LIMIT),
             },
         }
     }
@@ -120,6 +132,8 @@ pub struct PlantConfig {
     pub sensors: SensorSuite,
     /// Transport delay from action to servo command, whole control steps.
     pub action_delay: usize,
+    /// |β| past which the episode ends in the air, rad; `None`: no limit.
+    pub sideslip_limit: Option<f64>,
 }
 
 impl PlantConfig {
@@ -137,9 +151,20 @@ impl PlantConfig {
                 ),
             ));
         }
+        if let Some(limit) = self.sideslip_limit {
+            if !(limit.is_finite() && (MIN_SIDESLIP_LIMIT..=std::f64::consts::FRAC_PI_2).contains(&limit)) {
+                return Err(Error::invalid(
+                    "sideslip_limit",
+                    format!("must lie in [{MIN_SIDESLIP_LIMIT:.4}, pi/2] rad (1 to 90 deg), got {limit}"),
+                ));
+            }
+        }
         Ok(())
     }
 }
+
+/// The smallest sideslip limit the task accepts, rad (1°).
+pub const MIN_SIDESLIP_LIMIT: f64 = std::f64::consts::PI / 180.0;
 
 impl Default for PlantConfig {
     fn default() -> Self {
@@ -178,6 +203,10 @@ mod tests {
         assert_eq!(Plant::Ideal.deflection_drag(), DeflectionDrag::Linear);
         assert_eq!(Plant::Realistic.deflection_drag(), DeflectionDrag::Absolute);
         assert_eq!((ideal.sensors, real.sensors), (SensorSuite::Ideal, SensorSuite::Ideal));
+        assert_eq!(
+            (ideal.sideslip_limit, real.sideslip_limit),
+            (None, Some(SIDESLIP_LIMIT))
+        );
     }
 
     #[test]
@@ -193,5 +222,15 @@ mod tests {
             ..ActuatorConfig::pyfly()
         });
         assert!(matches!(c.validate(), Err(Error::InvalidInput { field, .. }) if field == "actuators.rate_limit"));
+        c.actuators = None;
+        for bad in [0.0, -0.3, 2.0, f64::NAN, f64::INFINITY] {
+            c.sideslip_limit = Some(bad);
+            assert!(
+                matches!(c.validate(), Err(Error::InvalidInput { field, .. }) if field == "sideslip_limit"),
+                "{bad}"
+            );
+        }
+        c.sideslip_limit = Some(std::f64::consts::FRAC_PI_2);
+        assert!(c.validate().is_ok());
     }
 }
