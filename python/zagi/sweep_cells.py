@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from zagi import evaluate
+from zagi import _core, evaluate
 from zagi.metrics import BOOTSTRAP_REPS, bootstrap_interval, format_rate, iqm
 
 __all__ = ["Cells", "cells_from_table", "markdown_cells", "score_cells"]
@@ -130,13 +130,22 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
     return summary
 
 
+def _limit_radians(limit: bool | float) -> float:
+    """A ``sideslip_limit`` other than False in rad (True: the realistic plant's)."""
+    return float(_core.PLANT_PRESETS["realistic"]["sideslip_limit"]) if limit is True else float(limit)
+
+
 def markdown_cells(summary: dict[str, Any]) -> str:
     """One row per configuration and cell: IQM (95 % CI) across seeds, then each seed's rate
     with its Wilson interval."""
     n = summary["episodes_per_cell"]
+    limit = summary.get("sideslip_limit")
+    plant = f"{summary['plant']} plant" + ("" if limit is None else
+                                           ", no sideslip limit" if limit is False else
+                                           f", sideslip limit {math.degrees(_limit_radians(limit)):g}°")
     lines = [
         f"{n} episodes per cell and seed (episode seeds {summary['episode_seeds'][0]}–{summary['episode_seeds'][1]}), "
-        f"{summary['plant']} plant.",
+        f"{plant}.",
         "",
         "| config | cell | success IQM across seeds (95 % CI) | per seed (95 % Wilson interval) |",
         "|---|---|---|---|",
