@@ -23,7 +23,9 @@ approach (13 m/s, 4 deg descent):
 This bounds the design family of the reference autopilots (linear lateral laws on the
 decoupled lateral model, aileron only), not the airframe: the learned PPO policy, which
 is nonlinear and uses all three controls together, holds the centreline to about half a
-metre in the same turbulence (see the evaluation table in the README).
+metre in the same turbulence (see the evaluation table in the README), flying past 25 deg
+of sideslip in 13 % of its steps there, outside the small-angle aerodynamics
+(docs/plant.md, the sideslip limit).
 """
 
 import math

@@ -283,7 +283,8 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       ``docs/landing.md``: ``good``, ``success`` or ``fail`` (reason: hard,
       off_strip, short, long, wingtip_strike, nose_first, tail_strike);
     - ``crash``: touchdown sink above 2.1 m/s (reason sink) or below the stall speed
-      (stall), or |roll| > 60 deg (roll) or |pitch| > 45 deg (pitch) in the air;
+      (stall), or |roll| > 60 deg (roll), |pitch| > 45 deg (pitch) or |sideslip| past
+      ``sideslip_limit`` (sideslip; 25 deg on the realistic plant) in the air;
     - ``out_of_corridor``: x < -(start_distance + 200 m) (behind), x > 100 m airborne
       (overshoot), |y| > 30 m + 0.3 |x| (lateral), h > h_gs(x) + 20 m + 0.1 |x| (high);
     - ``diverged``: the state became non-finite (the observation is the last finite one).
