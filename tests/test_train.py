@@ -13,7 +13,7 @@ pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
 from zagi import cli  # noqa: E402
-from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, PpoPolicy, load_learned  # noqa: E402
+from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, PpoPolicy, load_learned, make_policy  # noqa: E402
 from zagi.rollout import run_episodes  # noqa: E402
 from zagi.train import DEFAULT_CONFIG, load_config  # noqa: E402
 
@@ -197,7 +197,7 @@ def test_train_cli_reports_config_errors(tmp_path, capsys):
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Each shipped learned model and the sweep whose median seed it is.
-SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_robust"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
+SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_envelope"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
 
 
 @pytest.mark.parametrize("name", list(SHIPPED_SWEEPS))
@@ -249,7 +249,6 @@ def test_the_shipped_models_load_as_their_kinds():
 def _fly(name, turbulence, crosswind, episodes, **plant):
     import torch
 
-    from zagi.policies import make_policy
     from zagi.rollout import Cell, cell_kwargs
 
     torch.set_num_threads(1)
@@ -257,18 +256,25 @@ def _fly(name, turbulence, crosswind, episodes, **plant):
     return run_episodes(make_policy(name, kwargs), list(range(episodes)), kwargs)
 
 
-def test_the_shipped_ppo_model_lands_on_the_realistic_plant():
+def test_the_shipped_ppo_model_lands_on_the_realistic_plant_inside_the_sideslip_limit():
     """docs/evaluation/learned/realistic_seeds.md: the rate-limited PPO trained on randomized
-    servos and delay lands 33 % of 100 light-turbulence landings with 4 m/s crosswind (8 of
-    these 30), where PID and LQR land 0 %, and 36 % of the calm ones (15 of these 30), none of
-    them good; 20 ms of transport delay does not undo it (10 and 17 of these 30), where the
-    policy trained without it landed 0 %."""
+    servos and delay with the 25 deg sideslip limit lands 11 of these 30 default approaches
+    (light turbulence, 0-4 m/s from any direction) and 10 of 30 light-turbulence landings
+    with 4 m/s crosswind, where the LQR ends 29 and 30 of them past the limit; 20 ms of
+    transport delay leaves 8 of those 30. Its documented failure: calm air with 4 m/s
+    crosswind, 0 of 30 (off the strip or hard), and no good landing anywhere."""
+    import torch
+
+    torch.set_num_threads(1)
+    default = run_episodes(make_policy("ppo", {}), list(range(30)), {})
+    assert default.success_rate >= 0.2, Counter(str(o) for o in default.end["reason"])
     light = _fly("ppo", "light", 4.0, 30)
-    assert light.success_rate >= 0.2, Counter(str(o) for o in light.end["reason"])
-    calm = _fly("ppo", "none", 4.0, 30)
-    assert calm.success_rate >= 0.4 and calm.good_rate == 0.0, Counter(str(o) for o in calm.end["reason"])
+    assert light.success_rate >= 0.2 and light.good_rate == 0.0, Counter(str(o) for o in light.end["reason"])
+    assert Counter(str(o) for o in light.end["reason"])["sideslip"] <= 5
     delayed = _fly("ppo", "light", 4.0, 30, action_delay=1)
-    assert delayed.success_rate >= 0.2, Counter(str(o) for o in delayed.end["reason"])
+    assert delayed.success_rate >= 0.15, Counter(str(o) for o in delayed.end["reason"])
+    calm = _fly("ppo", "none", 4.0, 30)
+    assert calm.success_rate <= 0.1, Counter(str(o) for o in calm.end["reason"])
 
 
 def test_the_shipped_residual_model_lands_off_the_centreline_in_a_crosswind():
