@@ -132,7 +132,9 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
 
 def _limit_radians(limit: bool | float) -> float:
     """A ``sideslip_limit`` other than False in rad (True: the realistic plant's)."""
-    return float(_core.PLANT_PRESETS["realistic"]["sideslip_limit"]) if limit is True else float(limit)
+    preset = _core.PLANT_PRESETS["realistic"]["sideslip_limit"]
+    assert isinstance(preset, float)
+    return preset if limit is True else float(limit)
 
 
 def markdown_cells(summary: dict[str, Any]) -> str:
