@@ -24,7 +24,8 @@ pub enum Outcome {
     Success,
     /// Touchdown outside the acceptable limits (the reason names the first one).
     Fail,
-    /// Crash: touchdown sink above 2.1 m/s or stalled, or an attitude excursion in the air.
+    /// Crash: touchdown sink above 2.1 m/s or stalled, or an attitude or sideslip excursion
+    /// in the air.
     Crash,
     /// Left the approach corridor.
     OutOfCorridor,
