@@ -75,13 +75,15 @@ def test_bad_plant_keywords_name_themselves(kwargs, field):
         gym.make("ZagiLanding-v0", **kwargs)
 
 
-def test_the_sideslip_limit_ends_the_episode_where_the_unlimited_flight_first_passes_it():
+@pytest.mark.parametrize("sensors", ["ideal", "typical"])
+def test_the_sideslip_limit_ends_the_episode_where_the_unlimited_flight_first_passes_it(sensors):
     """The same seeded flight with and without the limit: identical up to the first step
-    with |beta| past it, where the limited one ends as a crash, reason "sideslip". A held
+    with the true |beta| past it (behind typical sensors too: the limit judges the truth,
+    not the estimate), where the limited one ends as a crash, reason "sideslip". A held
     aileron slews the rudderless wing sideways in light turbulence."""
     limit = math.radians(10.0)
-    unlimited = gym.make("ZagiLanding-v0", turbulence="light", sideslip_limit=False).unwrapped
-    limited = gym.make("ZagiLanding-v0", turbulence="light", sideslip_limit=limit).unwrapped
+    unlimited = gym.make("ZagiLanding-v0", turbulence="light", sensors=sensors, sideslip_limit=False).unwrapped
+    limited = gym.make("ZagiLanding-v0", turbulence="light", sensors=sensors, sideslip_limit=limit).unwrapped
     unlimited.reset(seed=3)
     limited.reset(seed=3)
     action = np.array([*unlimited.trim_action[:1], 0.15, unlimited.trim_action[2]], dtype=np.float32)
