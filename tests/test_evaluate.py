@@ -206,6 +206,13 @@ def test_evaluate_flies_a_sideslip_limit(tmp_path):
         limit = doc["conditions"]["plant"]["sideslip_limit"]
         assert limit is False if degrees == "0" else limit == pytest.approx(math.radians(3.0))
     assert "sideslip" not in reasons["0"] and reasons["3"].get("sideslip", 0) >= 3, reasons
+    assert "episodes ended past 3° of sideslip" in (tmp_path / "3" / "results.md").read_text()
+    # The preset's limit (True) is recorded as the angle it stands for.
+    from zagi.evaluate import evaluate
+
+    doc = evaluate(tmp_path / "preset", policies=["lqr"], turbulence=["none"], crosswinds=[0.0], episodes=1,
+                   tracks=0, progress=False, sideslip_limit=True)
+    assert doc["conditions"]["plant"]["sideslip_limit"] == pytest.approx(math.radians(25.0))
 
 
 def test_evaluate_flies_plant_variations_with_randomize(tmp_path):

@@ -258,6 +258,8 @@ def evaluate(
 
     document = _document(results, cells, seeds, policies, folders)
     document["conditions"]["plant"] = {**_core.PLANT_PRESETS[plant], **plant_kwargs}
+    # True names the preset's limit: record the angle it stands for.
+    document["conditions"]["plant"]["sideslip_limit"] = make_task_config(**plant_kwargs).to_dict()["sideslip_limit"]
     (out / "results.json").write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")
     (out / "results.md").write_text(markdown_table(document))
     _write_episodes_csv(out / "episodes.csv", results, cells)
@@ -341,6 +343,14 @@ def _rate(record: dict[str, Any], key: str) -> str:
     return format_rate(count(record[key], n), n)
 
 
+def _plant_text(plant: dict[str, Any]) -> str:
+    """The plant of a results document in words: its preset and its sideslip limit."""
+    limit = plant.get("sideslip_limit")
+    if limit is None or limit is False:
+        return f"{plant.get('plant', 'realistic')} plant, no sideslip limit"
+    return f"{plant.get('plant', 'realistic')} plant, episodes ended past {math.degrees(limit):g}° of sideslip"
+
+
 def markdown_table(document: dict[str, Any]) -> str:
     """The results table: one row per cell and policy."""
     header = (
@@ -364,6 +374,7 @@ def markdown_table(document: dict[str, Any]) -> str:
     seeds = document["seeds"]
     note = (
         f"\n{n} episodes per cell and policy (seeds {seeds[0]}…{seeds[-1]}, the same for every policy and cell); "
+        f"{_plant_text(document['conditions'].get('plant', {}))}; "
         "crosswind steady from the right; touchdown figures over the episodes that touched down; "
         "success and good per docs/landing.md, with their 95 % Wilson intervals in percent.\n"
     )
