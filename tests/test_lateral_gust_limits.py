@@ -19,6 +19,9 @@ approach (13 m/s, 4 deg descent):
 
 3. On the realistic plant (the |delta_e| drag's trim, the aileron behind its servo, the
    rotational gusts p_g and r_g) the same bound falls from P = 0.30 to 0.12.
+4. That design flies at about 12 deg RMS of sideslip on the realistic plant, and passes the
+   plant's 25 deg sideslip limit in about 59 % of 25 s approaches (10 % on the ideal
+   plant), which the bound does not count.
 
 This bounds the design family of the reference autopilots (linear lateral laws on the
 decoupled lateral model, aileron only), not the airframe: the learned PPO policy, which
@@ -137,7 +140,9 @@ def full_information_bound(c_n_beta: float, realistic: bool = False) -> dict[str
                 rms_y, rms_phi = math.sqrt(x[5, 5]), math.degrees(math.sqrt(x[3, 3]))
                 prob = math.erf(2.0 / (rms_y * math.sqrt(2))) * math.erf(10.0 / (rms_phi * math.sqrt(2)))
                 if prob > best["probability"]:
-                    best = {"probability": prob, "rms_y": rms_y, "rms_phi_deg": rms_phi}
+                    rms_beta = math.degrees(math.sqrt(x[0, 0]) / va)  # beta ~ v / V
+                    best = {"probability": prob, "rms_y": rms_y, "rms_phi_deg": rms_phi, "rms_beta_deg": rms_beta,
+                            "closed": closed, "noise": g, "covariance": x}
     return best
 
 
@@ -158,8 +163,35 @@ def test_the_realistic_plant_lowers_the_bound():
     # aileron law with full information less than on the ideal plant: P about 0.12 (RMS
     # cross-track 8.0 m, roll 12.2 deg) against 0.30 (3.9 m, 8.8 deg). That is the bound the
     # reference autopilots' light-turbulence results (0-1 % on the realistic plant) are
-    # measured against; it counts the lateral criteria only.
+    # measured against; it counts the lateral criteria only. Its design flies at about 12 deg
+    # RMS of sideslip (8.5 on the ideal plant).
     ideal = full_information_bound(BOOK_C_N_BETA)
     realistic = full_information_bound(BOOK_C_N_BETA, realistic=True)
     assert realistic["probability"] < ideal["probability"], (ideal, realistic)
     assert realistic["probability"] < 0.5, realistic
+    assert 10.0 < realistic["rms_beta_deg"] < 14.0 and realistic["rms_beta_deg"] > ideal["rms_beta_deg"], (ideal, realistic)
+
+
+def _share_past_sideslip(bound: dict, limit_deg: float, duration: float, runs: int = 1000) -> float:
+    """Of ``runs`` simulations of the bound's linear closed loop (Euler-Maruyama, 5 ms),
+    each ``duration`` s from its stationary distribution, the share whose |beta| passes
+    ``limit_deg``."""
+    a, g, x = bound["closed"], bound["noise"], bound["covariance"]
+    rng = np.random.default_rng(0)
+    dt = 0.005
+    state = (np.linalg.cholesky(x + 1e-12 * np.eye(len(x))) @ rng.standard_normal((len(x), runs))).T
+    largest = np.abs(state[:, 0])
+    for _ in range(int(duration / dt)):
+        state = state + dt * state @ a.T + math.sqrt(dt) * rng.standard_normal((runs, g.shape[1])) @ g.T
+        largest = np.maximum(largest, np.abs(state[:, 0]))
+    return float(np.mean(np.degrees(largest / 13.0) > limit_deg))
+
+
+def test_the_bounds_own_design_passes_the_sideslip_limit_in_most_approaches():
+    """The realistic plant ends an episode past 25 deg of sideslip (docs/plant.md). The
+    full-information design of the bound meets that in about 59 % of 25 s stretches of light
+    turbulence (a final approach's length) on the realistic plant, and about 10 % on the ideal
+    one: the bound's P = 0.12 does not count it."""
+    realistic = _share_past_sideslip(full_information_bound(BOOK_C_N_BETA, realistic=True), 25.0, 25.0)
+    ideal = _share_past_sideslip(full_information_bound(BOOK_C_N_BETA), 25.0, 25.0)
+    assert 0.45 < realistic < 0.75 and ideal < 0.2, (ideal, realistic)
