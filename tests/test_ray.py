@@ -289,14 +289,20 @@ def test_a_bad_cells_entry_is_named(cells, name, tmp_path):
 
 
 def test_the_realistic_seed_sweeps_load():
-    sweeps = (("realistic_ppo", "ppo", False), ("realistic_residual", "residual:lqr", False),
-              ("realistic_rate", "residual:hold", False), ("realistic_robust", "residual:hold", True))
-    for name, policy, randomized in sweeps:
+    """Each sweep of agents/ loads as five trials of its policy; those trained before the
+    sideslip limit name it off, the sideslip-limited ones train and score with it."""
+    sweeps = (("realistic_ppo", "ppo", False, False), ("realistic_residual", "residual:lqr", False, False),
+              ("realistic_rate", "residual:hold", False, False), ("realistic_robust", "residual:hold", True, False),
+              ("realistic_envelope", "residual:hold", True, True), ("realistic_envelope_calm", "residual:hold", True, True),
+              ("realistic_envelope_wind6", "residual:hold", True, True))
+    for name, policy, randomized, limited in sweeps:
         loaded = sweep.load_sweep(ROOT / "agents" / f"{name}.toml")
         assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
         assert {t.config.env["plant"] for t in loaded.trials} == {"realistic"}
         assert all(bool(t.config.env.get("randomize")) == randomized for t in loaded.trials)
+        assert {t.config.env["sideslip_limit"] for t in loaded.trials} == {limited}, name
         assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")
+        assert loaded.cells.sideslip_limit is (True if limited else None), name
 
 
 def test_a_trial_trained_before_a_field_was_added_is_still_finished(tmp_path):
