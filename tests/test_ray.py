@@ -9,6 +9,7 @@ address as to a cluster.
 
 import importlib.util
 import json
+import math
 import os
 import socket
 import subprocess
@@ -272,6 +273,10 @@ def test_a_sweep_scores_each_seed_on_the_cells_and_names_the_median(ray_address,
         assert grid["policies"] == ["ppo" if c["policy"] == "ppo" else "residual"]
         assert grid["cells"][0]["policies"][grid["policies"][0]]["success_rate"] == stats["per_seed"][str(c["median_seed"])]
     assert "median seed" in (out / "cells.md").read_text()
+    # The cells flew the realistic preset's limit, recorded as its angle as zagi evaluate does.
+    assert summary["sideslip_limit"] == pytest.approx(math.radians(25.0))
+    assert grid["conditions"]["plant"]["sideslip_limit"] == summary["sideslip_limit"]
+    assert "episodes ended past 25° of sideslip" in (out / "cells.md").read_text()
 
 
 @pytest.mark.parametrize("cells, name", [

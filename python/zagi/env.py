@@ -160,9 +160,6 @@ def _check_plant(a: dict[str, Any]) -> None:
     delay = a["action_delay"]
     if delay is not None and (isinstance(delay, (bool, np.bool_)) or not isinstance(delay, (int, np.integer)) or delay < 0):
         raise ValueError(f"action_delay must be a non-negative integer (control steps) or None, got {delay!r}")
-    limit = a["sideslip_limit"]
-    if limit is not None and not isinstance(limit, (bool, np.bool_, int, float, np.integer, np.floating)):
-        raise ValueError(f"sideslip_limit must be None, True, False or a number of radians, got {limit!r}")
 
 
 def draw_seed(generator: np.random.Generator) -> int:

@@ -65,6 +65,7 @@ __all__ = [
     "markdown_table",
     "model_record",
     "plant_keywords",
+    "plant_text",
     "summarize",
 ]
 
@@ -343,12 +344,11 @@ def _rate(record: dict[str, Any], key: str) -> str:
     return format_rate(count(record[key], n), n)
 
 
-def _plant_text(plant: dict[str, Any]) -> str:
-    """The plant of a results document in words: its preset and its sideslip limit."""
-    limit = plant.get("sideslip_limit")
-    if limit is None or limit is False:
-        return f"{plant.get('plant', 'realistic')} plant, no sideslip limit"
-    return f"{plant.get('plant', 'realistic')} plant, episodes ended past {math.degrees(limit):g}° of sideslip"
+def plant_text(plant: str, sideslip_limit: float | bool | None) -> str:
+    """A plant preset and its sideslip limit (rad; False or None: none) in words."""
+    if sideslip_limit is None or sideslip_limit is False:
+        return f"{plant} plant, no sideslip limit"
+    return f"{plant} plant, episodes ended past {math.degrees(sideslip_limit):g}° of sideslip"
 
 
 def markdown_table(document: dict[str, Any]) -> str:
@@ -372,9 +372,10 @@ def markdown_table(document: dict[str, Any]) -> str:
             )
     n = document["episodes_per_cell"]
     seeds = document["seeds"]
+    plant = document["conditions"]["plant"]
     note = (
         f"\n{n} episodes per cell and policy (seeds {seeds[0]}…{seeds[-1]}, the same for every policy and cell); "
-        f"{_plant_text(document['conditions'].get('plant', {}))}; "
+        f"{plant_text(plant['plant'], plant.get('sideslip_limit'))}; "
         "crosswind steady from the right; touchdown figures over the episodes that touched down; "
         "success and good per docs/landing.md, with their 95 % Wilson intervals in percent.\n"
     )

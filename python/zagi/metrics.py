@@ -65,6 +65,12 @@ _FIELDS = {f[0]: f for f in _core.OBSERVATION_FIELDS}
 _OBS_INDEX = {name: i for i, name in enumerate(_FIELDS)}
 
 
+def _observed(obs: npt.NDArray[np.float32], name: str) -> npt.NDArray[np.float64]:
+    """One field of a batch of observations in its units (the observation's scaling undone)."""
+    _, offset, scale = _FIELDS[name][:3]
+    return obs[:, _OBS_INDEX[name]].astype(np.float64) * scale + offset
+
+
 class DitherSignature:
     """Commanded elevon rates and p·q of a batch of episodes, step by step: pass it as
     ``zagi.rollout.run_episodes``' ``on_step``, then read ``elevon_rate_p95`` and
@@ -77,10 +83,6 @@ class DitherSignature:
         self.scale = 2.0 * float(_core.Airframe().to_dict()["elevon_limit"])  # the action's full throw, rad
         self.dt = 1.0 / float(_core.TASK_DEFAULTS["control_rate"])
 
-    def _value(self, obs: npt.NDArray[np.float32], live: npt.NDArray[np.bool_], name: str) -> npt.NDArray[np.float64]:
-        _, offset, scale = _FIELDS[name][:3]
-        return obs[live, _OBS_INDEX[name]].astype(np.float64) * scale + offset
-
     def __call__(self, actions: Any, obs: npt.NDArray[np.float32], live: npt.NDArray[np.bool_]) -> None:
         a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
         de, da = a[:, 0] * self.scale, a[:, 1] * self.scale
@@ -89,7 +91,7 @@ class DitherSignature:
             rate = np.abs(elevons - self.previous)[live] / self.dt
             self.rates.append(np.degrees(rate).ravel())
         self.previous = elevons
-        self.pq.append(self._value(obs, live, "p") * self._value(obs, live, "q"))
+        self.pq.append(_observed(obs, "p")[live] * _observed(obs, "q")[live])
 
     @property
     def elevon_rate_p95(self) -> float:
@@ -113,8 +115,7 @@ class SideslipSignature:
         self.steps: list[npt.NDArray[np.float64]] = []
 
     def __call__(self, actions: Any, obs: npt.NDArray[np.float32], live: npt.NDArray[np.bool_]) -> None:
-        _, offset, scale = _FIELDS["beta"][:3]
-        beta = np.abs(obs[:, _OBS_INDEX["beta"]].astype(np.float64) * scale + offset)
+        beta = np.abs(_observed(obs, "beta"))
         if self.largest is None:
             self.largest = np.zeros(len(beta))
         self.largest[live] = np.maximum(self.largest[live], beta[live])

@@ -27,7 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from zagi import _core, evaluate
+from zagi import evaluate
+from zagi.env import make_task_config
 from zagi.metrics import BOOTSTRAP_REPS, bootstrap_interval, format_rate, iqm
 
 __all__ = ["Cells", "cells_from_table", "markdown_cells", "score_cells"]
@@ -118,7 +119,9 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
         "episodes_per_cell": cells.episodes,
         "episode_seeds": [cells.seed, cells.seed + cells.episodes - 1],
         "plant": cells.plant,
-        "sideslip_limit": cells.sideslip_limit,
+        # The limit the cells flew, in rad (False: none), as zagi evaluate records it.
+        "sideslip_limit": make_task_config(**evaluate.plant_keywords(cells.plant, None, sideslip_limit=cells.sideslip_limit))
+        .to_dict()["sideslip_limit"],
         "statistic": ("success rate of each seed's kept model per cell, across seeds: interquartile mean and 95 % "
                       f"percentile-bootstrap interval over the seeds ({BOOTSTRAP_REPS} resamples); the median seed by "
                       "mean success over the cells"),
@@ -130,21 +133,12 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
     return summary
 
 
-def _limit_radians(limit: bool | float) -> float:
-    """A ``sideslip_limit`` other than False in rad (True: the realistic plant's)."""
-    preset = _core.PLANT_PRESETS["realistic"]["sideslip_limit"]
-    assert isinstance(preset, float)
-    return preset if limit is True else float(limit)
-
-
 def markdown_cells(summary: dict[str, Any]) -> str:
     """One row per configuration and cell: IQM (95 % CI) across seeds, then each seed's rate
     with its Wilson interval."""
     n = summary["episodes_per_cell"]
-    limit = summary.get("sideslip_limit")
-    plant = f"{summary['plant']} plant" + ("" if limit is None else
-                                           ", no sideslip limit" if limit is False else
-                                           f", sideslip limit {math.degrees(_limit_radians(limit)):g}°")
+    # Summaries scored before the plant had a sideslip limit record none.
+    plant = evaluate.plant_text(summary["plant"], summary.get("sideslip_limit"))
     lines = [
         f"{n} episodes per cell and seed (episode seeds {summary['episode_seeds'][0]}–{summary['episode_seeds'][1]}), "
         f"{plant}.",
