@@ -712,6 +712,7 @@ use crate::task::observation::{self, OBSERVATION_FIELDS};
 use crate::task::outcome::{Outcome, Reason, END_FIGURES};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite, SIDESLIP_LIMIT};
 use crate::task::randomize::{PlantVariation, Randomization};
+use crate::task::reward::RewardWeights;
 use crate::task::start::WIND_FIGURES;
 use pyo3::types::PyBool;
 
@@ -732,10 +733,21 @@ fn parse_flag_or_fields<T>(
         return Ok(Some(flag.is_true().then(defaults)));
     }
     let expected = format!("expected None, True, False or a dict of {}", names.join(", "));
+    parse_fields(value, keyword, &expected, defaults(), set).map(|fields| Some(Some(fields)))
+}
+
+/// The dict `value` of numbers by field name over `fields`; anything else is an error
+/// naming `keyword` (`keyword.<key>` for a bad entry) and saying what was `expected`.
+fn parse_fields<T>(
+    value: &Bound<'_, PyAny>,
+    keyword: &str,
+    expected: &str,
+    mut fields: T,
+    set: fn(&mut T, &str, f64) -> crate::error::Result<()>,
+) -> PyResult<T> {
     let Ok(dict) = value.cast::<PyDict>() else {
         return Err(Error::invalid(keyword, format!("{expected}, got {}", value.repr()?)).into());
     };
-    let mut fields = defaults();
     for (key, item) in dict.iter() {
         let key: String = key
             .extract()
@@ -751,7 +763,23 @@ fn parse_flag_or_fields<T>(
         })?;
         set(&mut fields, &key, number)?;
     }
-    Ok(Some(Some(fields)))
+    Ok(fields)
+}
+
+/// `reward_weights=`: None (the defaults) or a dict of `RewardWeights::NAMES` over them.
+fn parse_reward_weights(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<RewardWeights>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    let expected = format!("expected None or a dict of {}", RewardWeights::NAMES.join(", "));
+    parse_fields(
+        value,
+        "reward_weights",
+        &expected,
+        RewardWeights::default(),
+        RewardWeights::set,
+    )
+    .map(Some)
 }
 
 /// `actuators=`: None (the plant's), False (instant), True (PyFly's servos) or a dict of
@@ -859,7 +887,7 @@ impl PyLandingTaskConfig {
     #[pyo3(signature = (*, turbulence=None, gust_model=None, wind_speed=None, wind_direction=None, glide_slope=None,
         approach_speed=None, dispersion=None, start_distance=None, control_rate=None, substeps=None, airframe=None,
         plant=None, actuators=None, rotational_gusts=None, deflection_drag=None, sensors=None, action_delay=None,
-        sideslip_limit=None, randomize=None, action_penalty=None))]
+        sideslip_limit=None, randomize=None, action_penalty=None, reward_weights=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         turbulence: Option<&str>,
@@ -882,11 +910,13 @@ impl PyLandingTaskConfig {
         sideslip_limit: Option<Bound<'_, PyAny>>,
         randomize: Option<Bound<'_, PyAny>>,
         action_penalty: Option<f64>,
+        reward_weights: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         guard(|| {
             let actuators = parse_actuators(actuators.as_ref())?;
             let sideslip_limit = parse_sideslip_limit(sideslip_limit.as_ref())?;
             let randomize = parse_randomize(randomize.as_ref())?;
+            let reward_weights = parse_reward_weights(reward_weights.as_ref())?;
             let gust_model = gust_model
                 .map(|g| {
                     g.parse::<GustModel>()
@@ -914,6 +944,7 @@ impl PyLandingTaskConfig {
                 sideslip_limit,
                 randomize,
                 action_penalty,
+                reward_weights,
             }
             .build()?;
             Ok(PyLandingTaskConfig { inner })
@@ -947,9 +978,10 @@ fn task_config_dict<'py>(py: Python<'py>, c: &TaskConfig) -> PyResult<Bound<'py,
             ("dispersion", c.dispersion),
             ("start_distance", c.start_distance),
             ("control_rate", c.control_rate),
-            ("action_penalty", c.action_penalty),
+            ("action_penalty", c.reward_weights.action_change),
         ],
     )?;
+    dict.set_item("reward_weights", to_dict(py, &c.reward_weights.values())?)?;
     dict.set_item("turbulence", c.turbulence.name())?;
     dict.set_item("gust_model", c.gust_model.name())?;
     dict.set_item("wind_speed", c.wind_speed)?;

@@ -68,6 +68,13 @@ def test_the_realistic_plant_is_the_default_and_each_item_overrides_its_preset()
         ({"action_penalty": -0.1}, "action_penalty"),
         ({"action_penalty": math.inf}, "action_penalty"),
         ({"action_penalty": "high"}, "action_penalty"),
+        ({"reward_weights": {"cross_track": -1.0}}, "reward_weights.cross_track"),
+        ({"reward_weights": {"crash": 10.0}}, "reward_weights.crash"),
+        ({"reward_weights": {"success": math.nan}}, "reward_weights.success"),
+        ({"reward_weights": {"sink": "hard"}}, "reward_weights.sink"),
+        ({"reward_weights": {"centreline": 4.0}}, "reward_weights.centreline"),
+        ({"reward_weights": {"action_change": 0.1}}, "reward_weights.action_change"),
+        ({"reward_weights": 4.0}, "reward_weights"),
     ],
 )
 def test_bad_plant_keywords_name_themselves(kwargs, field):
@@ -135,6 +142,32 @@ def test_everything_on_is_deterministic_under_a_seed_single_and_vector():
         obs, *_ = venv.step(actions)
         np.testing.assert_array_equal(obs[0], a_obs[k])
         np.testing.assert_array_equal(obs[1], c_obs[k])
+
+
+def test_the_cross_track_weight_prices_the_centreline_potential_and_nothing_else():
+    """Two envs apart only in ``reward_weights.cross_track`` (1 and 4) fly the same seeded
+    episode, and each step's rewards differ by 3 x the change of min(|y|/10 m, 4); the
+    other weights keep their defaults."""
+    default = ZagiLandingEnv(turbulence="light")
+    dear = ZagiLandingEnv(turbulence="light", reward_weights={"cross_track": 4.0})
+    weights = dear.task_config.to_dict()["reward_weights"]
+    assert weights == {**_core.TASK_DEFAULTS["reward_weights"], "cross_track": 4.0}
+    term = lambda env: min(abs(env.flight()["y"]) / 10.0, 4.0)  # noqa: E731
+    default.reset(seed=5)
+    dear.reset(seed=5)
+    # A held aileron: the flight leaves the centreline, so the term changes every step.
+    action = np.array([default.trim_action[0], 0.05, default.trim_action[2]], dtype=np.float32)
+    before = term(default)
+    for _ in range(200):
+        a = default.step(action)
+        b = dear.step(action)
+        assert np.array_equal(a[0], b[0]) and a[2] == b[2]
+        after = term(default)
+        assert b[1] - a[1] == pytest.approx(3.0 * (before - after), abs=1e-9)
+        before = after
+        if a[2]:
+            break
+    assert before > 0.1, "the flight never left the centreline"
 
 
 def test_typical_sensors_feed_the_observation_and_the_truth_judges():

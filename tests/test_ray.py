@@ -299,7 +299,8 @@ def test_the_realistic_seed_sweeps_load():
     sweeps = (("realistic_ppo", "ppo", False, False), ("realistic_residual", "residual:lqr", False, False),
               ("realistic_rate", "residual:hold", False, False), ("realistic_robust", "residual:hold", True, False),
               ("realistic_envelope", "residual:hold", True, True), ("realistic_envelope_calm", "residual:hold", True, True),
-              ("realistic_envelope_wind6", "residual:hold", True, True))
+              ("realistic_envelope_wind6", "residual:hold", True, True),
+              ("realistic_centreline", "residual:hold", True, True))
     for name, policy, randomized, limited in sweeps:
         loaded = sweep.load_sweep(ROOT / "agents" / f"{name}.toml")
         assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
@@ -308,6 +309,8 @@ def test_the_realistic_seed_sweeps_load():
         assert {t.config.env["sideslip_limit"] for t in loaded.trials} == {limited}, name
         assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")
         assert loaded.cells.sideslip_limit is (True if limited else None), name
+    centreline = sweep.load_sweep(ROOT / "agents" / "realistic_centreline.toml")
+    assert {t.config.env["reward_weights"]["cross_track"] for t in centreline.trials} == {4.0}
 
 
 def test_a_trial_trained_before_a_field_was_added_is_still_finished(tmp_path):

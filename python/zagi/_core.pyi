@@ -313,6 +313,7 @@ class _TaskDefaults(TypedDict):
     sideslip_limit: bool | float | None
     randomize: bool | dict[str, float] | None
     action_penalty: float
+    reward_weights: dict[str, float]
 
 PLANTS: tuple[str, ...]
 """The plant presets: ("ideal", "realistic") (``docs/plant.md``)."""
@@ -393,6 +394,7 @@ class LandingTaskConfig:
         sideslip_limit: bool | float | None = None,
         randomize: bool | Mapping[str, float] | None = None,
         action_penalty: float | None = None,
+        reward_weights: Mapping[str, float] | None = None,
     ) -> Self: ...
     def to_dict(self) -> dict[str, object]:
         """Every setting by name."""

@@ -145,6 +145,7 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
         sideslip_limit=bool(a["sideslip_limit"]) if isinstance(a["sideslip_limit"], np.bool_) else a["sideslip_limit"],
         randomize=bool(a["randomize"]) if isinstance(a["randomize"], np.bool_) else a["randomize"],
         action_penalty=_number("action_penalty", a["action_penalty"]),
+        reward_weights=a["reward_weights"],
     )
 
 
@@ -262,7 +263,8 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     -10 for a crash, leaving the corridor or diverging; for a touchdown
     ``2 + 3 u(1 - sink/1 m/s) + u(1 - |y|/2 m) + u(1 - |x - 10 m|/20 m) + u(1 - |roll|/10 deg)``
     with u clipping to [-1, 1], plus 5 for a success and 5 more for a good landing (from -4
-    for a poor touchdown to 18 for a perfect one).
+    for a poor touchdown to 18 for a perfect one). These are the default weights;
+    ``reward_weights`` sets others.
 
     ## Starting State
     The 6-DoF trim of the straight descent at ``approach_speed`` on ``glide_slope``
@@ -363,6 +365,11 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       configured airframe's; the draw is ``reset``'s ``info["plant_variation"]``.
     - ``action_penalty=0.0025``: the reward's weight on the squared change of the
       normalized action per step (>= 0), the price of dithering the surfaces.
+    - ``reward_weights=None``: the reward's other weights (see Rewards), a dict over the
+      defaults ``zagi.TASK_DEFAULTS["reward_weights"]``: the potential's height,
+      cross_track, airspeed and course (1, 1, 0.5, 0.5), and the terminal crash (-10, <= 0),
+      contact (2), sink (3), lateral, along, roll (1 each), success and good (5 each); each
+      >= 0 but crash.
     Unknown names raise ``TypeError``; bad values raise ``ValueError`` naming the argument.
 
     ## Seeding

@@ -19,6 +19,7 @@ use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::{FlareThrottle, LandingConfig};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::task::randomize::Randomization;
+use crate::task::reward::RewardWeights;
 
 /// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
 /// The time limit is not the task's: the registry's `max_episode_steps` truncates.
@@ -73,9 +74,10 @@ pub struct TaskConfig {
     /// Domain randomization: the plant drawn anew at every reset around `airframe` and
     /// `plant` ([`crate::task::randomize`]); None (the default) flies them as they are.
     pub randomize: Option<Randomization>,
-    /// Weight of the per-step penalty on the squared change of the normalized action
-    /// (the reward's `action_change`, [`ACTION_PENALTY`] by default): the price of dithering.
-    pub action_penalty: f64,
+    /// The reward's weights ([`RewardWeights`]); their `action_change`, the per-step price
+    /// of the squared change of the normalized action (dithering), is the env's
+    /// `action_penalty` keyword ([`ACTION_PENALTY`] by default).
+    pub reward_weights: RewardWeights,
 }
 
 /// Settings over the defaults: the env's keyword arguments, `None` keeping the default
@@ -107,6 +109,8 @@ pub struct TaskOptions {
     /// Domain randomization ([`TaskConfig::randomize`]); None: off, the default.
     pub randomize: Option<Randomization>,
     pub action_penalty: Option<f64>,
+    /// The weights over the defaults but `action_change` (`action_penalty` above).
+    pub reward_weights: Option<RewardWeights>,
 }
 
 impl TaskOptions {
@@ -139,7 +143,10 @@ impl TaskOptions {
             substeps: self.substeps.unwrap_or_else(|| default_substeps(control_rate)),
             plant,
             randomize: self.randomize,
-            action_penalty: self.action_penalty.unwrap_or(d.action_penalty),
+            reward_weights: RewardWeights {
+                action_change: self.action_penalty.unwrap_or(ACTION_PENALTY),
+                ..self.reward_weights.unwrap_or(d.reward_weights)
+            },
         };
         config.validate()?;
         Ok(config)
@@ -147,7 +154,7 @@ impl TaskOptions {
 }
 
 /// The default weight of the reward's penalty on the squared change of the normalized
-/// action per step ([`TaskConfig::action_penalty`]).
+/// action per step (the `action_change` of [`TaskConfig::reward_weights`]).
 pub const ACTION_PENALTY: f64 = 0.0025;
 
 /// The touchdown airspeed the reference policies aim at, in stall speeds: inside
@@ -192,7 +199,7 @@ impl Default for TaskConfig {
             substeps: 2,
             plant: PlantConfig::default(),
             randomize: None,
-            action_penalty: ACTION_PENALTY,
+            reward_weights: RewardWeights::default(),
         }
     }
 }
@@ -214,13 +221,7 @@ impl TaskConfig {
         if let Some(r) = &self.randomize {
             r.validate_for(&self.airframe, self.plant.actuators.as_ref())?;
         }
-        require_finite("action_penalty", self.action_penalty)?;
-        if self.action_penalty < 0.0 {
-            return Err(Error::invalid(
-                "action_penalty",
-                format!("must be >= 0, got {}", self.action_penalty),
-            ));
-        }
+        self.reward_weights.validate()?;
         let (lo, hi) = self.wind_speed;
         require_finite("wind_speed", lo)?;
         require_finite("wind_speed", hi)?;

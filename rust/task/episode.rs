@@ -98,10 +98,7 @@ impl LandingTask {
         config.validate()?;
         let model = SixDof::new(config.airframe.clone());
         let trim = approach_trim(&model, &config)?;
-        let weights = RewardWeights {
-            action_change: config.action_penalty,
-            ..RewardWeights::default()
-        };
+        let weights = config.reward_weights;
         let glide = config.glide_path()?;
         let s = config.dispersion;
         let lowest = glide.height(-config.start_distance + s * DISPERSION.x) - s * DISPERSION.h;
@@ -406,14 +403,15 @@ mod tests {
     /// times the squared action change.
     #[test]
     fn the_action_penalty_prices_the_squared_action_change() {
-        let mut cheap = task(TaskConfig {
-            action_penalty: 0.0,
+        let priced = |action_change| TaskConfig {
+            reward_weights: RewardWeights {
+                action_change,
+                ..RewardWeights::default()
+            },
             ..TaskConfig::default()
-        });
-        let mut dear = task(TaskConfig {
-            action_penalty: 0.5,
-            ..TaskConfig::default()
-        });
+        };
+        let mut cheap = task(priced(0.0));
+        let mut dear = task(priced(0.5));
         let (mut o1, mut o2) = ([0f32; OBSERVATION_SIZE], [0f32; OBSERVATION_SIZE]);
         cheap.reset(3, &mut o1).unwrap();
         dear.reset(3, &mut o2).unwrap();
@@ -434,14 +432,11 @@ mod tests {
                 .sum();
             assert_relative_eq!(r1.reward - r2.reward, 0.5 * change, epsilon = 1e-12);
         }
-        assert!(TaskConfig {
-            action_penalty: -0.1,
-            ..TaskConfig::default()
-        }
-        .validate()
-        .unwrap_err()
-        .to_string()
-        .contains("action_penalty"));
+        assert!(priced(-0.1)
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("action_penalty"));
     }
 
     #[test]

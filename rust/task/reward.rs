@@ -18,6 +18,7 @@
 //! roll, and bonuses for a success and a good landing ([`touchdown_reward`]).
 
 use crate::control::Flight;
+use crate::error::{require_finite, Error, Result};
 use crate::guidance::touchdown::{self, Criteria, Touchdown, Verdict};
 use crate::math::wrap_angle;
 use crate::task::config::GlidePath;
@@ -71,6 +72,96 @@ impl Default for RewardWeights {
             success: 5.0,
             good: 5.0,
         }
+    }
+}
+
+impl RewardWeights {
+    /// The names of the weights the env's `reward_weights` keyword sets, in
+    /// [`RewardWeights::values`] order; `action_change` is the `action_penalty` keyword.
+    pub const NAMES: [&'static str; 12] = [
+        "height",
+        "cross_track",
+        "airspeed",
+        "course",
+        "crash",
+        "contact",
+        "sink",
+        "lateral",
+        "along",
+        "roll",
+        "success",
+        "good",
+    ];
+
+    /// The weights of [`RewardWeights::NAMES`] by name.
+    pub fn values(&self) -> [(&'static str, f64); 12] {
+        let v = [
+            self.height,
+            self.cross_track,
+            self.airspeed,
+            self.course,
+            self.crash,
+            self.contact,
+            self.sink,
+            self.lateral,
+            self.along,
+            self.roll,
+            self.success,
+            self.good,
+        ];
+        std::array::from_fn(|i| (Self::NAMES[i], v[i]))
+    }
+
+    /// Sets the weight `name` (checked by [`RewardWeights::validate`], not here); an
+    /// unknown name is an error naming `reward_weights.<name>`.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        let field = match name {
+            "height" => &mut self.height,
+            "cross_track" => &mut self.cross_track,
+            "airspeed" => &mut self.airspeed,
+            "course" => &mut self.course,
+            "crash" => &mut self.crash,
+            "contact" => &mut self.contact,
+            "sink" => &mut self.sink,
+            "lateral" => &mut self.lateral,
+            "along" => &mut self.along,
+            "roll" => &mut self.roll,
+            "success" => &mut self.success,
+            "good" => &mut self.good,
+            _ => {
+                return Err(Error::invalid(
+                    format!("reward_weights.{name}"),
+                    format!("unknown weight; expected {}", Self::NAMES.join(", ")),
+                ))
+            }
+        };
+        *field = value;
+        Ok(())
+    }
+
+    /// Every weight finite; the crash penalty ≤ 0 and every other weight ≥ 0, so that each
+    /// term keeps the sign the module docs give it. Errors name `reward_weights.<name>`
+    /// (`action_penalty` for `action_change`).
+    pub fn validate(&self) -> Result<()> {
+        let signed = self
+            .values()
+            .into_iter()
+            .map(|(name, v)| (format!("reward_weights.{name}"), v, name == "crash"))
+            .chain(std::iter::once((
+                "action_penalty".to_string(),
+                self.action_change,
+                false,
+            )));
+        for (field, value, penalty) in signed {
+            require_finite(&field, value)?;
+            if penalty && value > 0.0 {
+                return Err(Error::invalid(field, format!("must be <= 0 (a penalty), got {value}")));
+            }
+            if !penalty && value < 0.0 {
+                return Err(Error::invalid(field, format!("must be >= 0, got {value}")));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -165,5 +256,37 @@ mod tests {
         // A NaN error saturates its term.
         let far = Flight { h: f64::NAN, ..on };
         assert_relative_eq!(potential(&far, &glide, 13.0, &w), -4.0);
+    }
+
+    #[test]
+    fn weights_set_by_name_and_validate_their_signs() {
+        let mut w = RewardWeights::default();
+        for (i, name) in RewardWeights::NAMES.iter().enumerate() {
+            w.set(name, -(i as f64) - 1.0).unwrap();
+        }
+        let values = w.values();
+        for (i, (name, value)) in values.iter().enumerate() {
+            assert_eq!((*name, *value), (RewardWeights::NAMES[i], -(i as f64) - 1.0));
+        }
+        let message = |w: RewardWeights| w.validate().unwrap_err().to_string();
+        // The first weight < 0 that is not the crash penalty is named.
+        assert!(message(w).contains("reward_weights.height"));
+        let mut w = RewardWeights::default();
+        w.crash = 1.0;
+        assert!(message(w).contains("reward_weights.crash"));
+        w.crash = 0.0;
+        w.success = f64::INFINITY;
+        assert!(message(w).contains("reward_weights.success"));
+        let w = RewardWeights {
+            action_change: -0.1,
+            ..RewardWeights::default()
+        };
+        assert!(message(w).contains("action_penalty"));
+        assert!(RewardWeights::default()
+            .set("action_change", 1.0)
+            .unwrap_err()
+            .to_string()
+            .contains("reward_weights.action_change"));
+        RewardWeights::default().validate().unwrap();
     }
 }

@@ -699,7 +699,7 @@ pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
         // scenario airframe's.
         plant: config.plant.unwrap_or_else(|| Plant::Ideal.config()),
         randomize: None,
-        action_penalty: crate::task::config::ACTION_PENALTY,
+        reward_weights: crate::task::reward::RewardWeights::default(),
     }
 }
 
