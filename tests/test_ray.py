@@ -300,7 +300,9 @@ def test_the_realistic_seed_sweeps_load():
               ("realistic_rate", "residual:hold", False, False), ("realistic_robust", "residual:hold", True, False),
               ("realistic_envelope", "residual:hold", True, True), ("realistic_envelope_calm", "residual:hold", True, True),
               ("realistic_envelope_wind6", "residual:hold", True, True),
-              ("realistic_centreline", "residual:hold", True, True))
+              ("realistic_centreline", "residual:hold", True, True),
+              ("realistic_centreline_lateral", "residual:hold", True, True),
+              ("realistic_centreline10", "residual:hold", True, True))
     for name, policy, randomized, limited in sweeps:
         loaded = sweep.load_sweep(ROOT / "agents" / f"{name}.toml")
         assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
@@ -309,8 +311,14 @@ def test_the_realistic_seed_sweeps_load():
         assert {t.config.env["sideslip_limit"] for t in loaded.trials} == {limited}, name
         assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")
         assert loaded.cells.sideslip_limit is (True if limited else None), name
-    centreline = sweep.load_sweep(ROOT / "agents" / "realistic_centreline.toml")
-    assert {t.config.env["reward_weights"]["cross_track"] for t in centreline.trials} == {4.0}
+    # The reward weights each sweep trained with: those it names over the base config's (ten
+    # times the cross-track potential); the sweeps before that weight name the default.
+    weighted = {"realistic_centreline": {"cross_track": 4.0}, "realistic_centreline10": {"cross_track": 10.0},
+                "realistic_centreline_lateral": {"cross_track": 4.0, "lateral": 5.0}}
+    for name, *_ in sweeps:
+        trials = sweep.load_sweep(ROOT / "agents" / f"{name}.toml").trials
+        weights = weighted.get(name, {"cross_track": 1.0})
+        assert all(t.config.env["reward_weights"] == weights for t in trials), name
 
 
 def test_a_trial_trained_before_a_field_was_added_is_still_finished(tmp_path):

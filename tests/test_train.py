@@ -197,7 +197,7 @@ def test_train_cli_reports_config_errors(tmp_path, capsys):
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Each shipped learned model and the sweep whose median seed it is.
-SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_envelope"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
+SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_centreline10"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
 
 
 @pytest.mark.parametrize("name", list(SHIPPED_SWEEPS))
@@ -258,23 +258,25 @@ def _fly(name, turbulence, crosswind, episodes, **plant):
 
 def test_the_shipped_ppo_model_lands_on_the_realistic_plant_inside_the_sideslip_limit():
     """docs/evaluation/learned/realistic_seeds.md: the rate-limited PPO trained on randomized
-    servos and delay with the 25 deg sideslip limit lands 11 of these 30 default approaches
-    (light turbulence, 0-4 m/s from any direction) and 10 of 30 light-turbulence landings
-    with 4 m/s crosswind, where the LQR ends 29 and 30 of them past the limit; 20 ms of
-    transport delay leaves 8 of those 30. Its documented failure: calm air with 4 m/s
-    crosswind, 0 of 30 (off the strip or hard), and no good landing anywhere."""
+    servos and delay with the 25 deg sideslip limit and ten times the cross-track potential
+    lands 19 of these 30 default approaches (light turbulence, 0-4 m/s from any direction),
+    18 of 30 light-turbulence landings with 4 m/s crosswind (9 end past the limit, where the
+    LQR ends 29 and 30 of them), 14 of those behind 20 ms of transport delay, and 26 of 30
+    calm ones with 4 m/s crosswind (the weight's gain: 0 of 30 before it); no good landing."""
     import torch
 
     torch.set_num_threads(1)
     default = run_episodes(make_policy("ppo", {}), list(range(30)), {})
-    assert default.success_rate >= 0.2, Counter(str(o) for o in default.end["reason"])
+    assert default.success_rate >= 0.5, Counter(str(o) for o in default.end["reason"])
     light = _fly("ppo", "light", 4.0, 30)
-    assert light.success_rate >= 0.2 and light.good_rate == 0.0, Counter(str(o) for o in light.end["reason"])
-    assert Counter(str(o) for o in light.end["reason"])["sideslip"] <= 5
+    assert light.success_rate >= 0.45 and light.good_rate == 0.0, Counter(str(o) for o in light.end["reason"])
+    assert Counter(str(o) for o in light.end["reason"])["sideslip"] <= 12
     delayed = _fly("ppo", "light", 4.0, 30, action_delay=1)
-    assert delayed.success_rate >= 0.15, Counter(str(o) for o in delayed.end["reason"])
+    assert delayed.success_rate >= 0.35, Counter(str(o) for o in delayed.end["reason"])
     calm = _fly("ppo", "none", 4.0, 30)
-    assert calm.success_rate <= 0.1, Counter(str(o) for o in calm.end["reason"])
+    assert calm.success_rate >= 0.75, Counter(str(o) for o in calm.end["reason"])
+    lateral = np.asarray(calm.end["lateral"])[np.asarray(calm.end["touchdown"], dtype=bool)]
+    assert abs(lateral.mean()) < 1.5
 
 
 def test_the_shipped_residual_model_lands_off_the_centreline_in_a_crosswind():
