@@ -271,11 +271,16 @@ mod tests {
         let message = |w: RewardWeights| w.validate().unwrap_err().to_string();
         // The first weight < 0 that is not the crash penalty is named.
         assert!(message(w).contains("reward_weights.height"));
-        let mut w = RewardWeights::default();
-        w.crash = 1.0;
+        let w = RewardWeights {
+            crash: 1.0,
+            ..RewardWeights::default()
+        };
         assert!(message(w).contains("reward_weights.crash"));
-        w.crash = 0.0;
-        w.success = f64::INFINITY;
+        let w = RewardWeights {
+            crash: 0.0,
+            success: f64::INFINITY,
+            ..RewardWeights::default()
+        };
         assert!(message(w).contains("reward_weights.success"));
         let w = RewardWeights {
             action_change: -0.1,
