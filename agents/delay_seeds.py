@@ -3,7 +3,8 @@
 turbulence with 0, 1 and 2 control steps (0, 20 and 40 ms) of delay from action to servo,
 and each (delay, cell) is summarized across the seeds by the interquartile mean and its
 95 % bootstrap interval, as `zagi sweep` summarizes its cells. Writes delay.json and
-delay.md beside the sweep's summary.
+delay.md beside the sweep's summary; with ``--sensors typical`` the same behind the typical
+sensors (docs/sensors.md), delay_typical_sensors.json and .md.
 
     .venv/bin/python agents/delay_seeds.py out/sweep/realistic_robust   # about a minute on 2 cores
 """
@@ -23,8 +24,8 @@ CELLS = (Cell("none", 4.0), Cell("light", 4.0))
 EPISODES = 100
 
 
-def delay_table(sweep: Path) -> dict[str, object]:
-    """Success per trial, delay and cell, and the IQM across the trials."""
+def delay_table(sweep: Path, sensors: str = "ideal") -> dict[str, object]:
+    """Success per trial, delay and cell behind ``sensors``, and the IQM across the trials."""
     import torch
 
     torch.set_num_threads(1)
@@ -34,17 +35,19 @@ def delay_table(sweep: Path) -> dict[str, object]:
     rows = []
     for delay in DELAYS:
         for cell in CELLS:
-            kwargs = cell_kwargs(cell, {"plant": "realistic", "action_delay": delay})
+            kwargs = cell_kwargs(cell, {"plant": "realistic", "action_delay": delay, "sensors": sensors})
             rates = {t.name: run_episodes(load_learned(t, kwargs), list(range(EPISODES)), kwargs).success_rate
                      for t in trials}
             lo, hi = bootstrap_interval(list(rates.values()))
             rows.append({"action_delay": delay, "cell": cell.label, "per_seed": rates,
                          "iqm": float(iqm(list(rates.values()))), "ci95": [float(lo), float(hi)]})
-    return {"sweep": str(sweep), "episodes": EPISODES, "episode_seeds": [0, EPISODES - 1], "rows": rows}
+    return {"sweep": str(sweep), "sensors": sensors, "episodes": EPISODES, "episode_seeds": [0, EPISODES - 1],
+            "rows": rows}
 
 
 def markdown(table: dict[str, object]) -> str:
-    lines = [f"{table['episodes']} episodes per cell and seed (episode seeds 0–99), realistic plant, "
+    behind = " behind the typical sensors" if table.get("sensors") == "typical" else ""
+    lines = [f"{table['episodes']} episodes per cell and seed (episode seeds 0–99), realistic plant{behind}, "
              "4 m/s crosswind from the right.", "",
              "| delay | cell | success IQM across seeds (95 % CI) | per seed |", "|---|---|---|---|"]
     for r in table["rows"]:  # type: ignore[attr-defined]
@@ -57,10 +60,13 @@ def markdown(table: dict[str, object]) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("sweep", type=Path, help="a sweep's output folder (its trials/ hold the kept models)")
+    parser.add_argument("--sensors", choices=("ideal", "typical"), default="ideal",
+                        help="the sensors behind the observation (default ideal: the true state)")
     args = parser.parse_args()
-    table = delay_table(args.sweep)
-    (args.sweep / "delay.json").write_text(json.dumps(table, indent=1) + "\n")
-    (args.sweep / "delay.md").write_text(markdown(table))
+    table = delay_table(args.sweep, args.sensors)
+    name = "delay" if args.sensors == "ideal" else "delay_typical_sensors"
+    (args.sweep / f"{name}.json").write_text(json.dumps(table, indent=1) + "\n")
+    (args.sweep / f"{name}.md").write_text(markdown(table))
     print(markdown(table))
     return 0
 

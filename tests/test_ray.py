@@ -302,7 +302,8 @@ def test_the_realistic_seed_sweeps_load():
               ("realistic_envelope_wind6", "residual:hold", True, True),
               ("realistic_centreline", "residual:hold", True, True),
               ("realistic_centreline_lateral", "residual:hold", True, True),
-              ("realistic_centreline10", "residual:hold", True, True))
+              ("realistic_centreline10", "residual:hold", True, True),
+              ("realistic_centreline10_sensors", "residual:hold", True, True))
     for name, policy, randomized, limited in sweeps:
         loaded = sweep.load_sweep(ROOT / "agents" / f"{name}.toml")
         assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
@@ -314,6 +315,7 @@ def test_the_realistic_seed_sweeps_load():
     # The reward weights each sweep trained with: those it names over the base config's (ten
     # times the cross-track potential); the sweeps before that weight name the default.
     weighted = {"realistic_centreline": {"cross_track": 4.0}, "realistic_centreline10": {"cross_track": 10.0},
+                "realistic_centreline10_sensors": {"cross_track": 10.0},
                 "realistic_centreline_lateral": {"cross_track": 4.0, "lateral": 5.0}}
     for name, *_ in sweeps:
         trials = sweep.load_sweep(ROOT / "agents" / f"{name}.toml").trials
