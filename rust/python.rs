@@ -712,7 +712,7 @@ use crate::task::observation::{self, OBSERVATION_FIELDS};
 use crate::task::outcome::{Outcome, Reason, END_FIGURES};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite, SIDESLIP_LIMIT};
 use crate::task::randomize::{PlantVariation, Randomization};
-use crate::task::reward::RewardWeights;
+use crate::task::reward_weights::RewardWeights;
 use crate::task::start::WIND_FIGURES;
 use pyo3::types::PyBool;
 

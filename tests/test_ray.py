@@ -312,15 +312,16 @@ def test_the_realistic_seed_sweeps_load():
         assert {t.config.env["sideslip_limit"] for t in loaded.trials} == {limited}, name
         assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")
         assert loaded.cells.sideslip_limit is (True if limited else None), name
-    # The reward weights each sweep trained with: those it names over the base config's (ten
-    # times the cross-track potential); the sweeps before that weight name the default.
-    weighted = {"realistic_centreline": {"cross_track": 4.0}, "realistic_centreline10": {"cross_track": 10.0},
-                "realistic_centreline10_sensors": {"cross_track": 10.0},
-                "realistic_centreline_lateral": {"cross_track": 4.0, "lateral": 5.0}}
-    for name, *_ in sweeps:
-        trials = sweep.load_sweep(ROOT / "agents" / f"{name}.toml").trials
-        weights = weighted.get(name, {"cross_track": 1.0})
-        assert all(t.config.env["reward_weights"] == weights for t in trials), name
+        # The reward weights it trained with: those it names over the base config's (ten times
+        # the cross-track potential); the sweeps before that weight name the default.
+        weights = WEIGHTED.get(name, {"cross_track": 1.0})
+        assert all(t.config.env["reward_weights"] == weights for t in loaded.trials), name
+
+
+#: The reward weights of the sweeps that changed them.
+WEIGHTED = {"realistic_centreline": {"cross_track": 4.0}, "realistic_centreline10": {"cross_track": 10.0},
+            "realistic_centreline10_sensors": {"cross_track": 10.0},
+            "realistic_centreline_lateral": {"cross_track": 4.0, "lateral": 5.0}}
 
 
 def test_a_trial_trained_before_a_field_was_added_is_still_finished(tmp_path):

@@ -19,7 +19,7 @@ use crate::error::{require_finite, require_positive, Error, Result};
 use crate::guidance::landing::{FlareThrottle, LandingConfig};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::task::randomize::Randomization;
-use crate::task::reward::RewardWeights;
+use crate::task::reward_weights::{RewardWeights, ACTION_PENALTY};
 
 /// Control steps of the registered time limit: 60 s at the default 50 Hz control rate.
 /// The time limit is not the task's: the registry's `max_episode_steps` truncates.
@@ -152,10 +152,6 @@ impl TaskOptions {
         Ok(config)
     }
 }
-
-/// The default weight of the reward's penalty on the squared change of the normalized
-/// action per step (the `action_change` of [`TaskConfig::reward_weights`]).
-pub const ACTION_PENALTY: f64 = 0.0025;
 
 /// The touchdown airspeed the reference policies aim at, in stall speeds: inside
 /// the good band V_s … 1.3 V_s (`docs/landing.md`) with room for gusts either way.

@@ -40,7 +40,8 @@ use crate::task::observation::{check_observation_buffer, encode_observation};
 use crate::task::outcome::{in_flight_end, EpisodeEnd, Outcome, Reason, END_FIGURES};
 use crate::task::plant::SensorSuite;
 use crate::task::randomize::{self, PlantVariation};
-use crate::task::reward::{potential, terminal_reward, RewardWeights};
+use crate::task::reward::{potential, terminal_reward};
+use crate::task::reward_weights::RewardWeights;
 use crate::task::start::{self, EpisodeWind, DISPERSION, WIND_FIGURES};
 
 /// What happened inside a control step (a short-lived stack value: its size is no cost).
@@ -74,7 +75,6 @@ pub struct LandingTask {
     trim: SixDofTrim,
     glide: GlidePath,
     criteria: Criteria,
-    weights: RewardWeights,
     runway: Runway,
     sim: Option<Simulator<SixDof>>,
     flight: Flight,
@@ -98,7 +98,6 @@ impl LandingTask {
         config.validate()?;
         let model = SixDof::new(config.airframe.clone());
         let trim = approach_trim(&model, &config)?;
-        let weights = config.reward_weights;
         let glide = config.glide_path()?;
         let s = config.dispersion;
         let lowest = glide.height(-config.start_distance + s * DISPERSION.x) - s * DISPERSION.h;
@@ -117,7 +116,6 @@ impl LandingTask {
             trim,
             glide,
             criteria,
-            weights,
             runway: Runway::ned(),
             sim: None,
             flight: Flight::default(),
@@ -161,7 +159,7 @@ impl LandingTask {
     }
     /// The reward weights.
     pub fn weights(&self) -> &RewardWeights {
-        &self.weights
+        &self.config.reward_weights
     }
     /// Whether [`LandingTask::reset`] has been called.
     pub fn is_ready(&self) -> bool {
@@ -240,7 +238,12 @@ impl LandingTask {
         self.sim = Some(sim);
         self.observe();
         self.last_action = [0.0; ACTION_SIZE];
-        self.potential = potential(&self.flight, &self.glide, self.config.approach_speed, &self.weights);
+        self.potential = potential(
+            &self.flight,
+            &self.glide,
+            self.config.approach_speed,
+            &self.config.reward_weights,
+        );
         self.end = None;
         encode_observation(&self.observed, &self.last_action, &self.glide, obs);
         Ok(())
@@ -286,18 +289,23 @@ impl LandingTask {
                 in_flight_end(&self.flight, &self.glide, &self.config)
             }
         };
-        let new_potential = potential(&self.flight, &self.glide, self.config.approach_speed, &self.weights);
-        let mut reward = new_potential - self.potential - self.weights.action_change * change;
+        let new_potential = potential(
+            &self.flight,
+            &self.glide,
+            self.config.approach_speed,
+            &self.config.reward_weights,
+        );
+        let mut reward = new_potential - self.potential - self.config.reward_weights.action_change * change;
         self.potential = new_potential;
         self.last_action = clipped;
         if let Some(e) = end {
-            reward += terminal_reward(&e, &self.criteria, &self.weights);
+            reward += terminal_reward(&e, &self.criteria, &self.config.reward_weights);
             self.end = Some(e);
         }
         self.observe();
         encode_observation(&self.observed, &self.last_action, &self.glide, obs);
         if !reward.is_finite() {
-            reward = self.weights.crash;
+            reward = self.config.reward_weights.crash;
         }
         Ok(StepOutcome {
             reward,

@@ -6,6 +6,7 @@
 //! - [`action`]: the normalized action and its physical controls.
 //! - [`observation`]: the normalized observation vector.
 //! - [`reward`]: shaping potential, action-change penalty and terminal score.
+//! - [`reward_weights`]: the reward's weights, set by name and validated.
 //! - [`outcome`]: how an episode ends, and why.
 //! - [`plant`]: actuators, rotational gusts, deflection drag, sensors and delay: the two presets.
 //! - [`randomize`]: domain randomization, the plant drawn anew at every reset.
@@ -25,5 +26,6 @@ pub mod plant;
 pub mod policy;
 pub mod randomize;
 pub mod reward;
+pub mod reward_weights;
 pub mod scenario;
 pub mod start;

@@ -699,7 +699,7 @@ pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
         // scenario airframe's.
         plant: config.plant.unwrap_or_else(|| Plant::Ideal.config()),
         randomize: None,
-        reward_weights: crate::task::reward::RewardWeights::default(),
+        reward_weights: crate::task::reward_weights::RewardWeights::default(),
     }
 }
 
