@@ -71,34 +71,66 @@ fn to_dict<'py>(py: Python<'py>, pairs: &[(&str, f64)]) -> PyResult<Bound<'py, P
     Ok(dict)
 }
 
-/// Airframe parameters (SI units, radians); the Zagi by default.
+/// Airframe parameters (SI units, radians): a shipped airframe by name, the Zagi by default.
 #[pyclass(name = "Airframe", module = "zagi._core", frozen)]
 #[derive(Clone)]
 pub struct PyAirframe {
     inner: Airframe,
 }
 
+/// A Python value as a TOML value: str, bool, dict (a table) or a number.
+fn toml_value(name: &str, value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if let Ok(text) = value.extract::<String>() {
+        return Ok(toml::Value::String(text));
+    }
+    if let Ok(flag) = value.cast::<pyo3::types::PyBool>() {
+        return Ok(toml::Value::Boolean(flag.is_true()));
+    }
+    if let Ok(dict) = value.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (k, v) in dict {
+            let key: String = k.extract()?;
+            table.insert(key.clone(), toml_value(&format!("{name}.{key}"), &v)?);
+        }
+        return Ok(toml::Value::Table(table));
+    }
+    let number: f64 = value
+        .extract()
+        .map_err(|_| Error::invalid(format!("airframe.{name}"), "must be a number"))?;
+    Ok(toml::Value::Float(number))
+}
+
+/// A TOML value as a Python object (tables as dicts).
+fn py_value<'py>(py: Python<'py>, value: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match value {
+        toml::Value::Table(table) => {
+            let dict = PyDict::new(py);
+            for (k, v) in table {
+                dict.set_item(k, py_value(py, v)?)?;
+            }
+            dict.into_any()
+        }
+        toml::Value::String(s) => s.into_pyobject(py)?.into_any(),
+        toml::Value::Float(f) => f.into_pyobject(py)?.into_any(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        toml::Value::Boolean(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        other => other.to_string().into_pyobject(py)?.into_any(),
+    })
+}
+
 #[pymethods]
 impl PyAirframe {
     #[new]
-    #[pyo3(signature = (**fields))]
-    fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    #[pyo3(signature = (name="zagi", **fields))]
+    fn new(name: &str, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         guard(|| {
             let mut overrides = Vec::new();
             for (key, value) in fields.into_iter().flatten() {
-                let name: String = key.extract()?;
-                let value = if let Ok(text) = value.extract::<String>() {
-                    toml::Value::String(text)
-                } else {
-                    let number: f64 = value
-                        .extract()
-                        .map_err(|_| Error::invalid(format!("airframe.{name}"), "must be a number"))?;
-                    toml::Value::Float(number)
-                };
-                overrides.push((name, value));
+                let field: String = key.extract()?;
+                overrides.push((field.clone(), toml_value(&field, &value)?));
             }
             Ok(PyAirframe {
-                inner: Airframe::zagi().with_overrides(overrides)?,
+                inner: Airframe::named(name)?.with_overrides(overrides)?,
             })
         })
     }
@@ -111,12 +143,26 @@ impl PyAirframe {
     }
 
     #[staticmethod]
+    fn named(name: &str) -> PyResult<Self> {
+        guard(|| {
+            Ok(PyAirframe {
+                inner: Airframe::named(name)?,
+            })
+        })
+    }
+
+    #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Self> {
         guard(|| {
             Ok(PyAirframe {
                 inner: Airframe::from_toml_file(&path)?,
             })
         })
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
     }
 
     fn to_toml(&self, path: PathBuf) -> PyResult<()> {
@@ -129,15 +175,18 @@ impl PyAirframe {
     }
 
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let dict = to_dict(py, &self.inner.numeric_fields())?;
-        dict.set_item("deflection_drag", self.inner.deflection_drag.name())?;
-        Ok(dict)
+        let table = toml::Value::try_from(&self.inner).map_err(|e| Error::Numerical(e.to_string()))?;
+        Ok(py_value(py, &table)?.cast_into::<PyDict>()?)
     }
 
     fn __repr__(&self) -> String {
         format!(
-            "Airframe(mass={}, wing_area={}, span={}, deflection_drag={:?})",
-            self.inner.mass, self.inner.wing_area, self.inner.span, self.inner.deflection_drag
+            "Airframe(name={:?}, mass={}, wing_area={}, span={}, deflection_drag={:?})",
+            self.inner.name,
+            self.inner.mass,
+            self.inner.wing_area,
+            self.inner.span,
+            self.inner.deflection_drag.name()
         )
     }
 
@@ -616,7 +665,7 @@ fn run_scenario<'py>(
                 items.sensors = s.parse()?;
             }
             config.plant = Some(items);
-            config.airframe.deflection_drag = kind.deflection_drag();
+            config.airframe.deflection_drag = kind.deflection_drag(config.airframe.deflection_drag);
         }
         let run = py.detach(|| scenario::run(&config))?;
         let values: Vec<f64> = run.samples.iter().flat_map(|s| s.values()).collect();
@@ -668,6 +717,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ZagiError", m.py().get_type::<ZagiError>())?;
     m.add("ResetNeeded", m.py().get_type::<ResetNeeded>())?;
     m.add_class::<PyAirframe>()?;
+    m.add(
+        "AIRFRAMES",
+        pyo3::types::PyTuple::new(m.py(), crate::dynamics::params::airframe_names())?,
+    )?;
     m.add_class::<PyWind>()?;
     m.add_class::<PySimulator>()?;
     m.add_function(wrap_pyfunction!(dryden_gusts, m)?)?;
@@ -1005,6 +1058,7 @@ fn task_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let dict = task_config_dict(py, &TaskConfig::default())?;
     dict.set_item("substeps", py.None())?;
     dict.set_item("airframe", py.None())?;
+    dict.set_item("approach_speed", py.None())?;
     dict.set_item("plant", Plant::Realistic.name())?;
     for item in [
         "actuators",
@@ -1331,7 +1385,7 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let presets = PyDict::new(m.py());
     for p in Plant::ALL {
         let items = PyDict::new(m.py());
-        plant_dict(m.py(), &p.config(), p.deflection_drag(), &items)?;
+        plant_dict(m.py(), &p.config(), p.deflection_drag(Airframe::zagi().deflection_drag), &items)?;
         presets.set_item(p.name(), items)?;
     }
     m.add("PLANT_PRESETS", presets)?;

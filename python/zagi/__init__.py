@@ -19,6 +19,7 @@ from zagi._core import (
     TASK_DEFAULTS,
     TOUCHDOWN_CRITERIA,
     TURBULENCE_LEVELS,
+    AIRFRAMES,
     Airframe,
     Linearization,
     Simulator,
@@ -39,6 +40,8 @@ from zagi._core import (
 )
 
 __all__ = [
+    "AIRFRAMES",
+    "ENV_IDS",
     "Airframe",
     "Linearization",
     "Simulator",
@@ -73,15 +76,19 @@ __all__ = [
 ]
 __version__ = "0.1.0"
 
-# ---- landing environment: ZagiLanding-v0 (zagi.env, zagi.vector) ----
-if "ZagiLanding-v0" not in _gymnasium.registry:
-    # The core's time limit: 3000 steps, 60 s at the default 50 Hz.
-    _gymnasium.register(
-        id="ZagiLanding-v0",
-        entry_point="zagi.env:ZagiLandingEnv",
-        vector_entry_point="zagi.vector:ZagiLandingVectorEnv",
-        max_episode_steps=MAX_EPISODE_STEPS,
-    )
+# ---- landing environments: ZagiLanding-v0 and one per further airframe (zagi.env, zagi.vector) ----
+# One id per shipped airframe: the same env with ``airframe=<name>`` (ENV_IDS).
+ENV_IDS = {name: ("ZagiLanding-v0" if name == "zagi" else f"{name.upper()}Landing-v0") for name in AIRFRAMES}
+for _airframe, _env_id in ENV_IDS.items():
+    if _env_id not in _gymnasium.registry:
+        # The core's time limit: 3000 steps, 60 s at the default 50 Hz.
+        _gymnasium.register(
+            id=_env_id,
+            entry_point="zagi.env:ZagiLandingEnv",
+            vector_entry_point="zagi.vector:ZagiLandingVectorEnv",
+            max_episode_steps=MAX_EPISODE_STEPS,
+            kwargs={} if _airframe == "zagi" else {"airframe": _airframe},
+        )
 
 # The policies (zagi.policies.PidPolicy, LqrPolicy and PpoPolicy).
 from zagi import policies  # noqa: E402

@@ -15,6 +15,7 @@ __all__ = [
     "PLANT_PRESETS",
     "RANDOMIZATION_DEFAULTS",
     "SENSOR_SUITES",
+    "AIRFRAMES",
     "Airframe",
     "Linearization",
     "Simulator",
@@ -68,28 +69,40 @@ SCENARIOS: tuple[str, ...]
 #: The autopilot families, by name.
 CONTROLLERS: tuple[str, ...]
 
+#: The shipped airframes, by name (one TOML file each, every value with its source).
+AIRFRAMES: tuple[str, ...]
+
 @final
 class Airframe:
-    """Airframe parameters; ``Airframe()`` is the Zagi (Beard & McLain Table E.1).
+    """Airframe parameters: a shipped airframe by ``name`` (``AIRFRAMES``; the Zagi of
+    Beard & McLain Table E.1 by default, the Skywalker X8 of Gryte et al. 2018).
 
     Keyword arguments override single fields, e.g. ``Airframe(mass=2.0,
-    deflection_drag="absolute")``; unknown names or invalid values raise ``ValueError``
-    naming the field.
+    deflection_drag="absolute")`` or ``Airframe("x8", jxz=0.09343)``; the drag and
+    pitch-stall forms take dicts (``drag={"form": "polar", ...}``). An unknown name, field
+    or invalid value raises ``ValueError`` naming it.
     """
     def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]:
         """Pickle and copy support: the constructor's arguments."""
 
-    def __new__(cls, **fields: float | str) -> Self: ...
+    def __new__(cls, name: str = "zagi", **fields: Any) -> Self: ...
     @staticmethod
     def zagi() -> Airframe:
         """The Zagi flying wing."""
     @staticmethod
+    def named(name: str) -> Airframe:
+        """A shipped airframe by name; an unknown name raises ``ValueError`` listing them."""
+    @staticmethod
     def from_toml(path: str | PathLike[str]) -> Airframe:
-        """Reads a TOML file; missing fields take the Zagi's values."""
+        """Reads a TOML file in which every field is given; a missing, unknown or
+        non-finite field raises ``ValueError`` naming it."""
+    @property
+    def name(self) -> str:
+        """The airframe's name."""
     def to_toml(self, path: str | PathLike[str]) -> None:
         """Writes every field as TOML."""
-    def to_dict(self) -> dict[str, float | str]:
-        """Every field by name (SI units, radians)."""
+    def to_dict(self) -> dict[str, Any]:
+        """Every field by name (SI units, radians; the forms as dicts)."""
     def __eq__(self, other: object, /) -> bool: ...
 
 @final

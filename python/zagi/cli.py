@@ -96,8 +96,10 @@ def writable_folder(path: str | Path, option: str) -> Path:
 
 def _trim_report(args: argparse.Namespace) -> dict:
     radius = math.inf if args.radius is None else args.radius
-    trim = zagi.trim(args.va, gamma=math.radians(args.gamma), radius=radius, model=args.model)
+    airframe = zagi.Airframe.named(args.airframe)
+    trim = zagi.trim(args.va, gamma=math.radians(args.gamma), radius=radius, model=args.model, airframe=airframe)
     report = {
+        "airframe": args.airframe,
         "model": args.model,
         "va": args.va,
         "gamma_deg": args.gamma,
@@ -119,7 +121,7 @@ def _trim_report(args: argparse.Namespace) -> dict:
 
 def _print_trim(report: dict) -> None:
     radius = "straight" if report["radius"] is None else f"R = {report['radius']:g} m"
-    print(f"trim of {report['model']}: Va = {report['va']:g} m/s, gamma = {report['gamma_deg']:g} deg, {radius}")
+    print(f"trim of the {report['airframe']} {report['model']}: Va = {report['va']:g} m/s, gamma = {report['gamma_deg']:g} deg, {radius}")
     for key in ("alpha", "beta", "phi", "theta"):
         if report[key] is not None:
             print(f"  {key:<8} {report[key]:+.6f} rad  ({math.degrees(report[key]):+8.3f} deg)")
@@ -211,7 +213,7 @@ def _list(text: str, convert: Callable[[str], T], name: str) -> list[T]:
 def cmd_evaluate(args: argparse.Namespace) -> int:
     """``zagi evaluate``, and ``zagi demo`` (the same with the demo's defaults)."""
     grid = {
-        "policies": _list(args.policies, str, "policies"),
+        "policies": _list(_default_policies(args) if args.policies is None else args.policies, str, "policies"),
         "turbulence": _list(args.turbulence, str, "turbulence"),
         "crosswinds": _list(args.crosswind, float, "crosswind"),
         "episodes": args.episodes,
@@ -221,7 +223,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         "residual_model": None if args.residual_model is None else Path(args.residual_model),
     }
     plant = {"plant": args.plant, "sensors": args.sensors, "randomize": _randomize(args.randomize),
-             "action_delay": args.action_delay, "sideslip_limit": _sideslip_limit(args.sideslip_limit)}
+             "action_delay": args.action_delay, "sideslip_limit": _sideslip_limit(args.sideslip_limit),
+             "airframe": args.airframe}
     evaluate.plant_keywords(**plant)
     # The grid's arguments are checked before the folder is made, the folder before any flying.
     evaluate.check_grid(**grid)
@@ -231,6 +234,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     print(evaluate.markdown_table(document))
     print(f"wrote results.json, results.md, episodes.csv and the plots to {out}")
     return 0
+
+
+def _default_policies(args: argparse.Namespace) -> str:
+    """Every policy on the Zagi, whose learned models ship; on another airframe the
+    autopilots (designed for any airframe), and a learned one only when its model is given."""
+    if args.airframe == "zagi":
+        return ",".join(evaluate.POLICIES)
+    learned = [name for name, given in (("ppo", args.model), ("residual", args.residual_model)) if given is not None]
+    return ",".join(["pid", "lqr", *learned])
 
 
 def _sideslip_limit(degrees: float | None) -> bool | float | None:
@@ -255,7 +267,9 @@ def _randomize(text: str | None) -> Any:
 
 def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str) -> None:
     """The options of ``zagi evaluate`` (and ``zagi demo``, with its own defaults)."""
-    ev.add_argument("--policies", default=",".join(evaluate.POLICIES), help=f"comma-separated: {', '.join(evaluate.POLICIES)}")
+    ev.add_argument("--policies", default=None,
+                    help=f"comma-separated: {', '.join(evaluate.POLICIES)} (default: all on the Zagi, whose learned models "
+                         "ship; pid,lqr and any learned policy whose model is given on another airframe)")
     ev.add_argument("--episodes", type=int, default=episodes, help=f"episodes per cell and policy (default {episodes})")
     ev.add_argument("--turbulence", default=",".join(evaluate.TURBULENCE),
                     help=f"level(s), comma-separated: {', '.join(zagi.TURBULENCE_LEVELS)}")
@@ -269,6 +283,7 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
     ev.add_argument("--out", default=out, help=f"folder for results.json, results.md, episodes.csv and plots (default {out})")
     ev.add_argument("--plant", default="realistic", choices=zagi.PLANTS,
                     help="the plant preset (docs/plant.md; default realistic)")
+    _add_airframe_argument(ev)
     ev.add_argument("--sensors", default=None, choices=zagi.SENSOR_SUITES,
                     help="the sensors behind the observation (default: the plant's, ideal)")
     ev.add_argument("--randomize", default=None, metavar="JSON",
@@ -284,6 +299,11 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
     ev.add_argument("--block", type=int, default=None,
                     help="episodes per Ray task with --ray (default 25): smaller blocks spread a small grid wider")
     ev.set_defaults(func=cmd_evaluate)
+
+
+def _add_airframe_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--airframe", default="zagi", choices=zagi.AIRFRAMES,
+                        help="the airframe flown (docs/airframes.md; default zagi)")
 
 
 def _add_ray_argument(parser: argparse.ArgumentParser, what: str) -> None:
@@ -315,6 +335,7 @@ def _add_trim(sub: argparse._SubParsersAction) -> None:
                       help="turn radius, m (+ right, - left; omit for straight)")
     trim.add_argument("--model", default="six_dof", choices=["six_dof", "point_mass_3d", "coordinated_2d", "point_mass_2d"])
     trim.add_argument("--modes", action="store_true", help="also print the flight modes (six_dof)")
+    _add_airframe_argument(trim)
     trim.add_argument("--json", action="store_true", help="print JSON for scripts")
     trim.set_defaults(func=cmd_trim)
 

@@ -121,8 +121,12 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
     if substeps is not None and (isinstance(substeps, (bool, np.bool_)) or not isinstance(substeps, (int, np.integer)) or substeps < 1):
         raise ValueError(f"substeps must be a positive integer or None, got {substeps!r}")
     airframe = a["airframe"]
-    if airframe is not None and not isinstance(airframe, _core.Airframe):
-        raise ValueError(f"airframe must be a zagi.Airframe or None, got {type(airframe).__name__}")
+    if isinstance(airframe, str):
+        airframe = _core.Airframe.named(airframe)
+    elif airframe is not None and not isinstance(airframe, _core.Airframe):
+        raise ValueError(
+            f"airframe must be a name ({', '.join(_core.AIRFRAMES)}), a zagi.Airframe or None, got {type(airframe).__name__}"
+        )
     _check_plant(a)
     return _core.LandingTaskConfig(
         turbulence=a["turbulence"],
@@ -130,7 +134,7 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
         wind_speed=_range("wind_speed", a["wind_speed"]),
         wind_direction=_range("wind_direction", a["wind_direction"], _core.TASK_DEFAULTS["wind_direction"]),
         glide_slope=_number("glide_slope", a["glide_slope"]),
-        approach_speed=_number("approach_speed", a["approach_speed"]),
+        approach_speed=None if a["approach_speed"] is None else _number("approach_speed", a["approach_speed"]),
         dispersion=_number("dispersion", a["dispersion"]),
         start_distance=_number("start_distance", a["start_distance"]),
         control_rate=_number("control_rate", a["control_rate"]),
@@ -327,7 +331,10 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       that the airframe can fly in a steady descent at the approach speed (the Zagi's
       steepest is about 3.2 deg at 12 m/s, 4.8 at 13, 6.8 at 14); otherwise ``ValueError``
       naming glide_slope and the steepest feasible value.
-    - ``approach_speed=13.0``: m/s, 5 to 30, above the stall.
+    - ``approach_speed=None``: m/s, 5 to 30, above the stall; None derives it from the
+      airframe (``docs/airframes.md``): the least multiple of 0.5 m/s at or above 1.3 V_s
+      at which the glide slope trims with throttle to steepen it by 0.5 deg (13 m/s for
+      the Zagi).
     - ``dispersion=1.0``: scale of the start dispersion, 0 to 3 (0: on the trim, on the path).
     - ``start_distance=300.0``: m before the aim point, 100 to 1000; with the full
       dispersion the lowest start must stay above the ground, which needs about 140 m on
@@ -335,7 +342,9 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     - ``control_rate=50.0``: Hz, 5 to 500.
     - ``substeps=None``: RK4 sub-steps per action; None picks the fewest that integrate
       at 100 Hz or finer (finer than 100 Hz is required).
-    - ``airframe=None``: a ``zagi.Airframe`` (default: the Zagi).
+    - ``airframe=None``: a shipped airframe's name (``zagi.AIRFRAMES``: "zagi", "x8") or a
+      ``zagi.Airframe`` (``zagi.Airframe.from_toml(path)`` reads a user's file); None is
+      the Zagi. ``X8Landing-v0`` is this env with ``airframe="x8"``.
     - ``plant="realistic"``: the plant preset (``docs/plant.md``), "realistic" (servos,
       rotational gusts, drag that never helps, ideal sensors) or "ideal" (the thesis'
       plant: instant surfaces, no rotational gusts, the linear deflection drag). The steepest

@@ -151,16 +151,21 @@ def check_ray(ray: str | None, block: int | None) -> None:
 
 
 def plant_keywords(plant: str, sensors: str | None, randomize: Any = None,
-                   action_delay: int | None = None, sideslip_limit: bool | float | None = None) -> dict[str, Any]:
+                   action_delay: int | None = None, sideslip_limit: bool | float | None = None,
+                   airframe: str = "zagi") -> dict[str, Any]:
     """The env keywords of a plant preset, sensor suite, domain randomization (the env's
     ``randomize``: None, a bool or a dict of widths), transport delay (whole control
-    steps; None: the preset's) and sideslip limit (the env's ``sideslip_limit``: None, a
-    bool or rad); ValueError naming a bad one."""
+    steps; None: the preset's), sideslip limit (the env's ``sideslip_limit``: None, a
+    bool or rad) and airframe (a name of ``zagi.AIRFRAMES``); ValueError naming a bad one."""
+    if airframe not in _core.AIRFRAMES:
+        raise ValueError(f"airframe: expected {_either(_core.AIRFRAMES)}, got {airframe!r}")
     if plant not in _core.PLANTS:
         raise ValueError(f"plant: expected {_either(_core.PLANTS)}, got {plant!r}")
     if sensors is not None and sensors not in _core.SENSOR_SUITES:
         raise ValueError(f"sensors: expected {_either(_core.SENSOR_SUITES)}, got {sensors!r}")
     keywords: dict[str, Any] = {"plant": plant}
+    if airframe != "zagi":
+        keywords["airframe"] = airframe
     if sensors is not None:
         keywords["sensors"] = sensors
     if randomize is not None:
@@ -222,6 +227,7 @@ def evaluate(
     randomize: Any = None,
     action_delay: int | None = None,
     sideslip_limit: bool | float | None = None,
+    airframe: str = "zagi",
 ) -> dict[str, Any]:
     """Runs the grid, writes the JSON, Markdown table, CSV and plots to ``out`` and returns
     the JSON document. The arguments are checked (``check_grid``, ``check_ray``) and the
@@ -239,12 +245,13 @@ def evaluate(
     ``randomize`` (the env's keyword: None, True or a dict of widths) flies every episode on
     a plant drawn from its seed, for scoring on plant variations (``docs/plant.md``);
     ``action_delay`` (None: the preset's, 0) adds that many control steps of transport delay;
-    ``sideslip_limit`` (None: the preset's) is the env's: True, False or rad.
+    ``sideslip_limit`` (None: the preset's) is the env's: True, False or rad; ``airframe``
+    (a name of ``zagi.AIRFRAMES``) is every env's airframe.
     """
     policies = list(policies)
     check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model, residual_model)
     folders = model_folders(model, residual_model)
-    plant_kwargs = plant_keywords(plant, sensors, randomize, action_delay, sideslip_limit)
+    plant_kwargs = plant_keywords(plant, sensors, randomize, action_delay, sideslip_limit, airframe)
     check_ray(ray, block)
     out.mkdir(parents=True, exist_ok=True)
     cells = [Cell(t, float(w)) for t in turbulence for w in crosswinds]
@@ -258,9 +265,13 @@ def evaluate(
                                        distributed.DEFAULT_BLOCK if block is None else block, plant_kwargs)
 
     document = _document(results, cells, seeds, policies, folders)
+    flown = make_task_config(**plant_kwargs).to_dict()
+    document["conditions"]["airframe"] = airframe
     document["conditions"]["plant"] = {**_core.PLANT_PRESETS[plant], **plant_kwargs}
-    # True names the preset's limit: record the angle it stands for.
-    document["conditions"]["plant"]["sideslip_limit"] = make_task_config(**plant_kwargs).to_dict()["sideslip_limit"]
+    document["conditions"]["plant"].pop("airframe", None)
+    # The airframe's own deflection drag under the preset, and the angle True stands for.
+    for item in ("deflection_drag", "sideslip_limit"):
+        document["conditions"]["plant"][item] = flown[item]
     (out / "results.json").write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")
     (out / "results.md").write_text(markdown_table(document))
     _write_episodes_csv(out / "episodes.csv", results, cells)

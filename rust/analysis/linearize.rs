@@ -237,7 +237,7 @@ pub fn transfer_functions(af: &Airframe, trim: &SixDofTrim) -> TransferFunctions
     let dt_dva = (aero::thrust(af, va + h_v, delta_t) - aero::thrust(af, va - h_v, delta_t)) / (2.0 * h_v);
     let h_t = 1e-3;
     let dt_ddt = (aero::thrust(af, va, delta_t + h_t) - aero::thrust(af, va, delta_t - h_t)) / (2.0 * h_t);
-    let c_d = af.c_d_0 + af.c_d_alpha * alpha + aero::deflection_drag(af, delta_e);
+    let c_d = aero::transfer_function_drag(af, alpha) + aero::deflection_drag(af, delta_e);
     TransferFunctions {
         a_phi1: -qbar * af.wing_area * af.span * c_p_p * af.span / (2.0 * va),
         a_phi2: qbar * af.wing_area * af.span * c_p_delta_a,

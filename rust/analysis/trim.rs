@@ -27,7 +27,8 @@
 //!   6-DoF trim and a guidance law use) the extra cos γ appears; both agree when γ = 0.
 //!
 //! ## 6-DoF (book §5.3, solved numerically)
-//! Unknowns z = (α, β, φ, θ, δe, δa, σ) with σ = δt² (see below). The state is built from
+//! Unknowns z = (α, β, φ, θ, δe, δa, σ) with σ the thrust fraction (see below). The state is
+//! built from
 //! them (book §5.3):
 //!
 //! ```text
@@ -41,12 +42,15 @@
 //! rudder, so the book's 2×2 aileron/rudder inverse does not exist: β and δa both come out
 //! of the solve (roll and yaw balance together), as autopilot.md describes.
 //!
-//! Thrust and propeller torque depend on the throttle only through δt² (thesis eq. 2.60,
-//! book eq. 4.19), so the derivative is *affine* in σ = δt². Solving for σ instead of δt
-//! removes the fold at δt = 0 (where ∂T/∂δt = 0) and lets the solve run on through σ < 0,
-//! where the model is extended exactly by that affine form: a converged σ < 0 means the
-//! trim needs more braking than a windmilling propeller gives, and is reported as an
-//! infeasible `delta_t` with the signed value −√|σ|.
+//! At the target's airspeed the thrust is affine in the thrust fraction
+//! σ = (T(δt) − T(0)) / (T(1) − T(0)) ([`aero::thrust_fraction`]): σ = δt² for the book's
+//! law (thesis eq. 2.60, book eq. 4.19, whose propeller torque is also a function of δt²),
+//! and (Va δt + (k_motor − Va) δt²)/k_motor for the ducted fan. Solving for σ instead of δt
+//! removes the book law's fold at δt = 0 (where ∂T/∂δt = 0) and lets the solve run on
+//! through σ < 0, where the model is extended exactly by that affine form: a converged
+//! σ < 0 means the trim needs more braking than a windmilling propeller gives, and is
+//! reported as an infeasible `delta_t` with the signed value −√|σ| (the ducted fan's
+//! mirror image likewise).
 //!
 //! The solver is Newton's method with a central-difference Jacobian, a capped step and a
 //! backtracking line search, falling back to Levenberg–Marquardt steps when the Newton
@@ -221,31 +225,33 @@ fn six_dof_residual(model: &SixDof, target: &TrimTarget, x: &EulerState, u: &Con
         .sqrt()
 }
 
-/// The throttle square σ = δt² that produces thrust `thrust` at airspeed `va`. Thrust is
-/// affine in δt² (thesis eq. 2.60), so two evaluations of the model's thrust fix the line.
+/// The thrust fraction σ ([`aero::thrust_fraction`]; δt² for the book's law) that produces
+/// thrust `thrust` at airspeed `va`. Thrust is affine in σ at a given airspeed, so two
+/// evaluations of the model's thrust fix the line.
 fn throttle_square_for_thrust(af: &Airframe, va: f64, thrust: f64) -> f64 {
     let t0 = aero::thrust(af, va, 0.0);
     let t1 = aero::thrust(af, va, 1.0);
     (thrust - t0) / (t1 - t0)
 }
 
-/// The throttle a throttle square implies, signed: −√|σ| when σ < 0 (no real throttle).
-fn signed_throttle(sigma: f64) -> f64 {
-    sigma.signum() * sigma.abs().sqrt()
+/// The throttle a thrust fraction implies at airspeed `va`, signed: the mirror image
+/// (−√|σ| for the book's law) when σ < 0 (no real throttle).
+fn signed_throttle(af: &Airframe, va: f64, sigma: f64) -> f64 {
+    sigma.signum() * aero::throttle_for_fraction(af, va, sigma.abs())
 }
 
-/// Error when the throttle square is outside [0, 1].
-fn throttle_envelope(sigma: f64) -> Result<()> {
+/// Error when the thrust fraction is outside [0, 1] (δt outside [0, 1]).
+fn throttle_envelope(af: &Airframe, va: f64, sigma: f64) -> Result<()> {
     if sigma < 0.0 {
         Err(Error::TrimInfeasible {
             limit: "delta_t".into(),
-            required: signed_throttle(sigma),
+            required: signed_throttle(af, va, sigma),
             bound: 0.0,
         })
     } else if sigma > 1.0 {
         Err(Error::TrimInfeasible {
             limit: "delta_t".into(),
-            required: sigma.sqrt(),
+            required: aero::throttle_for_fraction(af, va, sigma),
             bound: 1.0,
         })
     } else {
@@ -322,7 +328,7 @@ fn closed_form_3d(af: &Airframe, target: &TrimTarget) -> (f64, f64, f64) {
     let phi = (v * v * cg / (target.radius * g)).atan();
     let qs = 0.5 * af.rho * v * v * af.wing_area;
     let c_l = m * g * cg / (qs * phi.cos());
-    let thrust = qs * (af.c_d_0 + af.k_induced() * c_l * c_l) + m * g * sg;
+    let thrust = qs * aero::drag_of_lift(af, c_l) + m * g * sg;
     (phi, c_l, thrust)
 }
 
@@ -350,7 +356,7 @@ fn envelope_3d(af: &Airframe, va: f64, c_l: f64, thrust: f64) -> Result<()> {
             bound: c_l_max,
         });
     }
-    throttle_envelope(throttle_square_for_thrust(af, va, thrust))
+    throttle_envelope(af, va, throttle_square_for_thrust(af, va, thrust))
 }
 
 /// Closed-form trim of the 3D point mass (thesis §3.2 A–C, with the ground-track radius; see
@@ -443,7 +449,7 @@ pub fn trim_point_mass_3d_numeric(
     let z0 = Unknowns3d {
         phi: 0.0,
         c_l: c_l0,
-        thrust: qs * (af.c_d_0 + af.k_induced() * c_l0 * c_l0),
+        thrust: qs * aero::drag_of_lift(af, c_l0),
         roll_rate: 0.0,
     };
     let max_step = Unknowns3d {
@@ -465,7 +471,8 @@ pub fn trim_point_mass_3d_numeric(
 // 6-DoF
 // ---------------------------------------------------------------------------------------
 
-/// The unknowns of the 6-DoF solve; `throttle_square` is σ = δt².
+/// The unknowns of the 6-DoF solve; `throttle_square` is the thrust fraction σ (δt² for
+/// the book's thrust law).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Unknowns6 {
     alpha: f64,
@@ -509,9 +516,16 @@ fn six_dof_state(target: &TrimTarget, z: &Unknowns6) -> EulerState {
     }
 }
 
-/// The model's derivative at throttle square σ: the model itself for σ ≥ 0, its exact affine
-/// extension in δt² below (see the module docs).
-fn derivative_at_throttle_square(model: &SixDof, x: &EulerState, delta_e: f64, delta_a: f64, sigma: f64) -> EulerState {
+/// The model's derivative at thrust fraction σ and airspeed `va`: the model itself for
+/// σ ≥ 0, its exact affine extension in σ below (see the module docs).
+fn derivative_at_throttle_square(
+    model: &SixDof,
+    x: &EulerState,
+    va: f64,
+    delta_e: f64,
+    delta_a: f64,
+    sigma: f64,
+) -> EulerState {
     let air = AirMass::default();
     if sigma >= 0.0 {
         return model.euler_derivative(
@@ -519,7 +533,7 @@ fn derivative_at_throttle_square(model: &SixDof, x: &EulerState, delta_e: f64, d
             &Controls {
                 delta_e,
                 delta_a,
-                delta_t: sigma.sqrt(),
+                delta_t: aero::throttle_for_fraction(&model.airframe, va, sigma),
             },
             &air,
         );
@@ -605,7 +619,7 @@ pub fn trim_six_dof(model: &SixDof, target: &TrimTarget) -> Result<SixDofTrim> {
     let residual = |z: &[f64]| {
         let z = Unknowns6::from_slice(z);
         let x = six_dof_state(target, &z);
-        let d = derivative_at_throttle_square(model, &x, z.delta_e, z.delta_a, z.throttle_square);
+        let d = derivative_at_throttle_square(model, &x, va, z.delta_e, z.delta_a, z.throttle_square);
         vec![
             d.u / g,
             d.v / g,
@@ -659,7 +673,7 @@ pub fn trim_six_dof(model: &SixDof, target: &TrimTarget) -> Result<SixDofTrim> {
     let unsaturated = Controls {
         delta_e,
         delta_a,
-        delta_t: signed_throttle(sigma),
+        delta_t: signed_throttle(af, va, sigma),
     };
     let (right, left) = unsaturated.elevons();
     if right.abs() > lim || left.abs() > lim {
@@ -674,11 +688,11 @@ pub fn trim_six_dof(model: &SixDof, target: &TrimTarget) -> Result<SixDofTrim> {
             bound: lim.copysign(required),
         });
     }
-    throttle_envelope(sigma)?;
+    throttle_envelope(af, va, sigma)?;
     let controls = Controls {
         delta_e,
         delta_a,
-        delta_t: sigma.sqrt(),
+        delta_t: aero::throttle_for_fraction(af, va, sigma),
     };
     let residual = six_dof_residual(model, target, &state, &controls);
     Ok(SixDofTrim {
@@ -1253,7 +1267,7 @@ mod tests {
             },
         )
         .unwrap();
-        let at = |sigma: f64| derivative_at_throttle_square(&model, &t.state, -0.2, 0.03, sigma).to_vec();
+        let at = |sigma: f64| derivative_at_throttle_square(&model, &t.state, 15.0, -0.2, 0.03, sigma).to_vec();
         let (f_a, f_b, f_neg) = (at(0.25), at(0.64), at(-0.3));
         for ((a, b), n) in f_a.iter().zip(&f_b).zip(&f_neg) {
             // Extrapolate the line through σ = 0.25 and 0.64 to σ = −0.3.

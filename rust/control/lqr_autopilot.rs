@@ -554,7 +554,7 @@ impl Autopilot for LqrAutopilot {
                 - row.altitude_integral * self.int_h
                 - row.airspeed_integral * self.int_v;
             let sigma = sigma_unsat.clamp(0.0, 1.0);
-            (sigma.sqrt(), sigma == sigma_unsat)
+            (s.throttle(sigma, va), sigma == sigma_unsat)
         };
         let elev_free = !d.anti_windup || (theta_dem == theta_dem_raw && delta_e == de_unsat);
         if (!d.anti_windup || e_h.abs() < d.h_integrate) && elev_free {

@@ -226,14 +226,14 @@ impl PidGainSet {
                 format!("the trim throttle {dt:.3} leaves no throttle authority (a_V2 ≈ 0)"),
             ));
         }
-        let a_v_sigma = tf.a_v2 / (2.0 * dt);
+        let a_v_sigma = tf.a_v2 / crate::dynamics::aero::thrust_fraction_slope(af, va, dt);
         let ki_v = d.omega_v * d.omega_v / a_v_sigma;
         let kp_v = (2.0 * d.zeta_v * d.omega_v - tf.a_v1) / a_v_sigma;
         // Airspeed with pitch.
         let omega_v2 = omega_h / d.w_v2;
         let ki_v2 = -omega_v2 * omega_v2 / (k_theta_dc * g);
         let kp_v2 = (tf.a_v1 - 2.0 * d.zeta_v2 * omega_v2) / (k_theta_dc * g);
-        let sigma = dt * dt;
+        let sigma = crate::dynamics::aero::thrust_fraction(af, va, dt);
         let set = PidGainSet {
             roll: PidGains {
                 kp: kp_phi,
@@ -465,7 +465,7 @@ impl Autopilot for PidAutopilot {
             self.airspeed.gains.u_max = 1.0 - sigma_ff;
             let e_v = c.airspeed - f.va;
             let sigma = sigma_ff + self.airspeed.update(e_v, 0.0, gate || e_v.abs() < 5.0);
-            sigma.clamp(0.0, 1.0).sqrt()
+            s.throttle(sigma.clamp(0.0, 1.0), va)
         };
         Controls {
             delta_e,

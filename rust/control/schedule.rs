@@ -19,7 +19,7 @@
 
 use crate::analysis::trim::SixDofTrim;
 use crate::dynamics::models::six_dof::Controls;
-use crate::dynamics::params::Airframe;
+use crate::dynamics::params::{Airframe, ThrustModel};
 
 /// Limits on the virtual surfaces that keep both elevons inside their throw: with
 /// |δa| ≤ δa_max, |δe| ≤ 2·limit − δa_max never saturates an elevon (δer,l = (δe ∓ δa)/2).
@@ -56,8 +56,12 @@ pub struct TrimSchedule {
     pub phi: f64,
     /// Trim controls (δe*, δa*, δt*).
     pub controls: Controls,
-    /// Trim throttle square σ* = δt*².
+    /// Trim thrust fraction σ* ([`crate::dynamics::aero::thrust_fraction`]; δt*² for the
+    /// book's thrust law).
     pub sigma: f64,
+    /// The airframe's thrust law and k_motor, to turn a thrust fraction into a throttle.
+    thrust_model: ThrustModel,
+    k_motor: f64,
     /// ∂T/∂σ / m at V* (thrust per unit throttle square per unit mass), m/s².
     pub thrust_per_sigma: f64,
     alpha_offset: f64,
@@ -81,7 +85,9 @@ impl TrimSchedule {
             gamma: trim.target.gamma,
             phi: trim.phi,
             controls: trim.controls,
-            sigma: trim.controls.delta_t * trim.controls.delta_t,
+            sigma: crate::dynamics::aero::thrust_fraction(af, va, trim.controls.delta_t),
+            thrust_model: af.thrust_model,
+            k_motor: af.k_motor,
             thrust_per_sigma,
             alpha_offset: 0.0,
             delta_e_offset: 0.0,
@@ -120,7 +126,13 @@ impl TrimSchedule {
         (a + self.alpha_offset, d + self.delta_e_offset)
     }
 
-    /// Throttle-square feed-forward for climb rate `climb_rate` at airspeed `va`.
+    /// The throttle of thrust fraction `sigma` at airspeed `va` (√σ for the book's law).
+    #[inline]
+    pub fn throttle(&self, sigma: f64, va: f64) -> f64 {
+        self.thrust_model.throttle_for_fraction(self.k_motor, va, sigma)
+    }
+
+    /// Thrust-fraction feed-forward for climb rate `climb_rate` at airspeed `va`.
     #[inline]
     pub fn sigma_for_climb(&self, climb_rate: f64, va: f64) -> f64 {
         let sin_gamma = (climb_rate / va.max(1.0)).clamp(-0.5, 0.5);

@@ -1,9 +1,12 @@
-//! Aerodynamic coefficients and propeller thrust (thesis eqs. 2.60–2.72, book ch. 4).
+//! Aerodynamic coefficients and propeller thrust (thesis eqs. 2.60–2.72, book ch. 4), in
+//! the forms the airframe's data selects (the Zagi's thesis forms, the X8's measured ones).
 //!
 //! Longitudinal coefficients act in the stability frame (lift ⟂ to the air-relative
 //! velocity in the body x–z plane, drag opposite to it); lateral ones in body axes.
 
-use crate::dynamics::params::{Airframe, DeflectionDrag};
+use std::f64::consts::PI;
+
+use crate::dynamics::params::{Airframe, DeflectionDrag, DragModel, PitchStall, ThrustModel};
 
 /// Stall blending function σ(α) (thesis eq. 2.67): ≈ 0 in attached flow, ≈ 1 past ±α0.
 #[inline]
@@ -32,12 +35,55 @@ pub fn lift_coefficient_trig(af: &Airframe, alpha: f64, sin_alpha: f64, cos_alph
     (1.0 - sigma) * (af.c_l_0 + af.c_l_alpha * alpha) + sigma * flat_plate
 }
 
-/// Static drag coefficient of the thesis' polar, C_D0 + k_D/L (C_L0 + C_Lα α)²
-/// (thesis eq. 2.69).
+/// Static drag coefficient of the clean wing at zero sideslip: the airframe's drag law
+/// ([`DragModel`]) at (α, β = 0).
 #[inline]
 pub fn drag_coefficient(af: &Airframe, alpha: f64) -> f64 {
-    let cl_linear = af.c_l_0 + af.c_l_alpha * alpha;
-    af.c_d_0 + af.k_induced() * cl_linear * cl_linear
+    drag_coefficient_beta(af, alpha, 0.0)
+}
+
+/// Static drag coefficient of the clean wing at (α, β): the thesis' polar
+/// C_D0 + (C_L0 + C_Lα α)²/(π e AR) (eq. 2.69; no β term), or the polynomial
+/// C_D0 + C_Dα1 α + C_Dα2 α² + C_Dβ1 β + C_Dβ2 β².
+#[inline]
+pub fn drag_coefficient_beta(af: &Airframe, alpha: f64, beta: f64) -> f64 {
+    match af.drag {
+        DragModel::Polar { oswald, .. } => {
+            let cl_linear = af.c_l_0 + af.c_l_alpha * alpha;
+            af.c_d_0 + induced_drag_factor(af, oswald) * cl_linear * cl_linear
+        }
+        DragModel::Polynomial {
+            c_d_alpha1,
+            c_d_alpha2,
+            c_d_beta1,
+            c_d_beta2,
+        } => af.c_d_0 + (c_d_alpha1 + c_d_alpha2 * alpha) * alpha + (c_d_beta1 + c_d_beta2 * beta) * beta,
+    }
+}
+
+/// Induced-drag factor k_D/L = 1/(π e AR) of the polar (thesis eq. 2.70).
+#[inline]
+pub fn induced_drag_factor(af: &Airframe, oswald: f64) -> f64 {
+    1.0 / (PI * oswald * af.aspect_ratio())
+}
+
+/// The clean wing's drag coefficient at lift coefficient `c_l` on the attached-flow lift
+/// line (the point-mass models' polar): C_D0 + k C_L² for the polar, the polynomial at
+/// α = (C_L − C_L0)/C_Lα and β = 0 otherwise.
+pub fn drag_of_lift(af: &Airframe, c_l: f64) -> f64 {
+    match af.drag {
+        DragModel::Polar { oswald, .. } => af.c_d_0 + induced_drag_factor(af, oswald) * c_l * c_l,
+        DragModel::Polynomial { .. } => drag_coefficient(af, (c_l - af.c_l_0) / af.c_l_alpha),
+    }
+}
+
+/// The linear drag C_D0 + C_Dα α of the book's airspeed transfer function (§5.4) at the
+/// trim α: the polar's published slope C_D_alpha, or the polynomial itself.
+pub fn transfer_function_drag(af: &Airframe, alpha: f64) -> f64 {
+    match af.drag {
+        DragModel::Polar { c_d_alpha, .. } => af.c_d_0 + c_d_alpha * alpha,
+        DragModel::Polynomial { .. } => drag_coefficient(af, alpha),
+    }
 }
 
 /// The elevator drag increment in the form the airframe selects.
@@ -46,15 +92,60 @@ pub fn deflection_drag(af: &Airframe, delta_e: f64) -> f64 {
     match af.deflection_drag {
         DeflectionDrag::Linear => af.c_d_delta_e * delta_e,
         DeflectionDrag::Absolute => af.c_d_delta_e * delta_e.abs(),
+        DeflectionDrag::Quadratic => af.c_d_delta_e * delta_e * delta_e,
     }
 }
 
-/// Propeller thrust along body x, N (thesis eq. 2.60):
-/// T = ½ ρ S_prop C_prop [(k_motor δt)² − Va²]; negative (braking) when Va > k_motor δt.
+/// Static pitching-moment coefficient C_m(α) without the rate and elevator terms: linear,
+/// or blended to a flat plate past the stall with the lift's σ(α) (PyFly).
+#[inline]
+pub fn pitching_moment_coefficient(af: &Airframe, alpha: f64, sin_alpha: f64) -> f64 {
+    match af.pitch_stall {
+        PitchStall::None => af.c_m_0 + af.c_m_alpha * alpha,
+        PitchStall::FlatPlate { c_m_flat_plate } => {
+            let sigma = stall_blend(af, alpha);
+            (1.0 - sigma) * (af.c_m_0 + af.c_m_alpha * alpha)
+                + sigma * c_m_flat_plate * alpha.signum() * sin_alpha * sin_alpha
+        }
+    }
+}
+
+/// Propeller thrust along body x, N, in the airframe's thrust law: the book's
+/// T = ½ ρ S_prop C_prop [(k_motor δt)² − Va²] (thesis eq. 2.60; negative, braking, when
+/// Va > k_motor δt), or the ducted fan's V_d = Va + δt (k_motor − Va),
+/// T = ½ ρ S_prop C_prop V_d (V_d − Va).
 #[inline]
 pub fn thrust(af: &Airframe, va: f64, delta_t: f64) -> f64 {
-    let exit = af.k_motor * delta_t;
-    0.5 * af.rho * af.s_prop * af.c_prop * (exit * exit - va * va)
+    let k = 0.5 * af.rho * af.s_prop * af.c_prop;
+    match af.thrust_model {
+        ThrustModel::BeardMclain => {
+            let exit = af.k_motor * delta_t;
+            k * (exit * exit - va * va)
+        }
+        ThrustModel::DuctedFan => {
+            let v_d = va + delta_t * (af.k_motor - va);
+            k * v_d * (v_d - va)
+        }
+    }
+}
+
+/// The thrust fraction s = (T(δt) − T(0)) / (T(1) − T(0)) at airspeed `va`
+/// ([`ThrustModel::fraction`]).
+#[inline]
+pub fn thrust_fraction(af: &Airframe, va: f64, delta_t: f64) -> f64 {
+    af.thrust_model.fraction(af.k_motor, va, delta_t)
+}
+
+/// ds/dδt of [`thrust_fraction`] at (va, δt).
+#[inline]
+pub fn thrust_fraction_slope(af: &Airframe, va: f64, delta_t: f64) -> f64 {
+    af.thrust_model.fraction_slope(af.k_motor, va, delta_t)
+}
+
+/// The throttle δt ≥ 0 of a thrust fraction s at airspeed `va` (s < 0 maps to 0).
+#[inline]
+pub fn throttle_for_fraction(af: &Airframe, va: f64, s: f64) -> f64 {
+    af.thrust_model.throttle_for_fraction(af.k_motor, va, s)
 }
 
 /// Angle of attack at which the static lift curve peaks: the model's stall angle.

@@ -1,4 +1,6 @@
-//! Airframe parameters: the Zagi flying wing of Beard & McLain, Table E.1, by default.
+//! Airframe parameters, read from data: one TOML file per airframe in `airframes/` (the
+//! Zagi of Beard & McLain Table E.1, the default, and the Skywalker X8 of Gryte et al.
+//! 2018), every field required and every value with its source.
 //!
 //! Units are SI (kg, m, kg m², rad). Aerodynamic derivatives are per radian; rate
 //! derivatives are with respect to the non-dimensional rates `p b / 2Va`, `q c / 2Va`,
@@ -19,21 +21,23 @@ use crate::error::{Error, Result};
 /// term negative: at the approach trim (13 m/s, 4° descent) the total C_D is −0.073, the
 /// propeller brakes at about −3.1 N, and a flare that raises the elevons lowers the drag.
 /// The thesis' scenarios and trims keep the published form (level flight at 15–20 m/s
-/// needs it); a plant meant to be real (the landing task's `realistic` plant) uses
-/// [`DeflectionDrag::Absolute`], with which the approach at 11–15 m/s still trims on 3–5°
-/// descents (tests in `aero` and `trim`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+/// needs it); a plant meant to be real (the landing task's `realistic` plant) replaces a
+/// form that can lower the drag with [`DeflectionDrag::Absolute`], with which the Zagi's
+/// approach at 11–15 m/s still trims on 3–5° descents (tests in `aero` and `trim`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DeflectionDrag {
-    /// `C_D_delta_e δe`, as printed in the thesis (eq. 2.69) and the book (eq. 4.11).
-    /// The default: it is the published model, and it leaves level trims up to 20 m/s and
-    /// beyond, at the price of a drag that falls below C_D0 when δe < 0, so the level trim
-    /// needs a braking (windmilling) propeller.
-    #[default]
+    /// `C_D_delta_e δe`, as printed in the thesis (eq. 2.69) and the book (eq. 4.11): the
+    /// Zagi's published form, which leaves level trims up to 20 m/s and beyond, at the
+    /// price of a drag that falls below C_D0 when δe < 0, so the level trim needs a braking
+    /// (windmilling) propeller.
     Linear,
-    /// `C_D_delta_e |δe|`: deflection always adds drag, but with k_motor = 20 no level trim
-    /// exists above about 14 m/s.
+    /// `C_D_delta_e |δe|`: deflection always adds drag, but with the Zagi's k_motor = 20 no
+    /// level trim exists above about 14 m/s.
     Absolute,
+    /// `C_D_delta_e δe²`: the X8's measured form (Gryte et al. 2018); it never lowers the
+    /// drag either.
+    Quadratic,
 }
 
 impl std::str::FromStr for DeflectionDrag {
@@ -44,22 +48,144 @@ impl std::str::FromStr for DeflectionDrag {
 }
 
 impl DeflectionDrag {
-    /// Both forms.
-    pub const ALL: [DeflectionDrag; 2] = [DeflectionDrag::Linear, DeflectionDrag::Absolute];
+    /// Every form.
+    pub const ALL: [DeflectionDrag; 3] = [DeflectionDrag::Linear, DeflectionDrag::Absolute, DeflectionDrag::Quadratic];
 
     /// The name used in TOML files and by the bindings.
     pub fn name(&self) -> &'static str {
         match self {
             DeflectionDrag::Linear => "linear",
             DeflectionDrag::Absolute => "absolute",
+            DeflectionDrag::Quadratic => "quadratic",
+        }
+    }
+
+    /// Whether deflecting a surface can never lower the drag (what a real wing does).
+    pub fn never_lowers_drag(&self) -> bool {
+        !matches!(self, DeflectionDrag::Linear)
+    }
+}
+
+/// The propeller's thrust law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThrustModel {
+    /// T = ½ ρ S_prop C_prop [(k_motor δt)² − Va²] (thesis eq. 2.60, book eq. 4.19): thrust
+    /// is affine in δt².
+    BeardMclain,
+    /// Fossen's ducted-fan form (the X8's forces.m): V_d = Va + δt (k_motor − Va),
+    /// T = ½ ρ S_prop C_prop V_d (V_d − Va).
+    DuctedFan,
+}
+
+impl ThrustModel {
+    /// The thrust fraction s = (T(δt) − T(0)) / (T(1) − T(0)) at airspeed `va`: the variable
+    /// in which thrust is affine at a given airspeed, the trim's and the autopilots'
+    /// throttle unknown. It is δt² for the book's law (at any airspeed) and
+    /// (Va δt + (k_motor − Va) δt²) / k_motor for the ducted fan.
+    #[inline]
+    pub fn fraction(&self, k_motor: f64, va: f64, delta_t: f64) -> f64 {
+        match self {
+            ThrustModel::BeardMclain => delta_t * delta_t,
+            ThrustModel::DuctedFan => (va * delta_t + (k_motor - va) * delta_t * delta_t) / k_motor,
+        }
+    }
+
+    /// ds/dδt of [`ThrustModel::fraction`] at (va, δt).
+    #[inline]
+    pub fn fraction_slope(&self, k_motor: f64, va: f64, delta_t: f64) -> f64 {
+        match self {
+            ThrustModel::BeardMclain => 2.0 * delta_t,
+            ThrustModel::DuctedFan => (va + 2.0 * (k_motor - va) * delta_t) / k_motor,
+        }
+    }
+
+    /// The throttle δt ≥ 0 of a thrust fraction s at airspeed `va` (the inverse of
+    /// [`ThrustModel::fraction`]); s < 0, which no throttle gives, maps to 0.
+    #[inline]
+    pub fn throttle_for_fraction(&self, k_motor: f64, va: f64, s: f64) -> f64 {
+        match self {
+            ThrustModel::BeardMclain => s.max(0.0).sqrt(),
+            ThrustModel::DuctedFan => {
+                // (k − Va) δt² + Va δt − k s = 0, in the form that stays exact as k → Va.
+                let s = s.max(0.0);
+                2.0 * k_motor * s / (va + (va * va + 4.0 * (k_motor - va) * k_motor * s).max(0.0).sqrt())
+            }
         }
     }
 }
 
+/// The frame the lift, drag and side force act in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AeroFrame {
+    /// Lift and drag rotated by α only, side force along body y (thesis eq. 2.72).
+    Stability,
+    /// Lift, drag and side force in the wind frame, rotated to the body by R(α, β)ᵀ
+    /// (Gryte et al. 2018, forces.m).
+    Wind,
+}
+
+/// The static drag law of the clean wing (the rate and deflection terms come on top).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "form", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DragModel {
+    /// The thesis' polar C_D0 + (C_L0 + C_Lα α)² / (π e AR) (eq. 2.69).
+    Polar {
+        /// Oswald efficiency factor e.
+        oswald: f64,
+        /// Linearized drag slope C_D_alpha, 1/rad: the airspeed transfer function's (book
+        /// §5.4); the model flies the polar.
+        c_d_alpha: f64,
+        /// Parasitic drag C_D_p of the book's eq. 4.11, kept for the record (unused).
+        c_d_p: f64,
+    },
+    /// A polynomial in α and β: C_D0 + C_Dα1 α + C_Dα2 α² + C_Dβ1 β + C_Dβ2 β².
+    Polynomial {
+        /// C_D_alpha1, 1/rad.
+        c_d_alpha1: f64,
+        /// C_D_alpha2, 1/rad².
+        c_d_alpha2: f64,
+        /// C_D_beta1, 1/rad.
+        c_d_beta1: f64,
+        /// C_D_beta2, 1/rad².
+        c_d_beta2: f64,
+    },
+}
+
+/// What the pitching moment does past the stall angle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "form", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PitchStall {
+    /// C_m0 + C_mα α at every α (the thesis blends the lift only).
+    None,
+    /// (1 − σ)(C_m0 + C_mα α) + σ C_m_fp sign(α) sin²α, with the lift's σ(α) (PyFly).
+    FlatPlate {
+        /// The flat plate's pitching-moment coefficient C_m_fp.
+        c_m_flat_plate: f64,
+    },
+}
+
+/// The airframes shipped with the package, by name: one TOML file each in
+/// `rust/dynamics/airframes/`, every field required, every value with its source.
+pub const AIRFRAMES: [(&str, &str); 2] = [
+    ("zagi", include_str!("airframes/zagi.toml")),
+    ("x8", include_str!("airframes/x8.toml")),
+];
+
+/// The names of [`AIRFRAMES`].
+pub fn airframe_names() -> Vec<&'static str> {
+    AIRFRAMES.iter().map(|(name, _)| *name).collect()
+}
+
 /// Rigid-body, aerodynamic, propulsion and control-limit parameters of one airframe.
+/// Every field is required in a file; the forms (`thrust_model`, `aero_frame`, `drag`,
+/// `deflection_drag`, `pitch_stall`) select the force model, never the name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct Airframe {
+    /// The airframe's name (shown in outputs; nothing in the model reads it).
+    pub name: String,
     /// Mass m, kg.
     pub mass: f64,
     /// Moment of inertia about the body x axis, kg m².
@@ -76,22 +202,24 @@ pub struct Airframe {
     pub span: f64,
     /// Mean aerodynamic chord c, m.
     pub chord: f64,
-    /// Propeller disc area S_prop, m².
-    pub s_prop: f64,
     /// Air density ρ, kg/m³.
     pub rho: f64,
     /// Gravitational acceleration g, m/s².
     pub gravity: f64,
+    /// The thrust law.
+    pub thrust_model: ThrustModel,
+    /// Propeller disc area S_prop, m².
+    pub s_prop: f64,
     /// Motor constant k_motor: the exit speed at full throttle, m/s.
     pub k_motor: f64,
-    /// Propeller torque constant k_T_p (zero for the Zagi; kept for completeness).
-    pub k_t_p: f64,
-    /// Propeller speed constant k_Ω (zero for the Zagi).
-    pub k_omega: f64,
     /// Propeller efficiency coefficient C_prop.
     pub c_prop: f64,
-    /// Oswald efficiency factor e.
-    pub oswald: f64,
+    /// Propeller torque constant k_T_p (torque −k_T_p (k_Ω δt)² about body x).
+    pub k_t_p: f64,
+    /// Propeller speed constant k_Ω.
+    pub k_omega: f64,
+    /// The frame of lift, drag and side force.
+    pub aero_frame: AeroFrame,
     /// Lift coefficient at α = 0.
     pub c_l_0: f64,
     /// Lift-curve slope, 1/rad.
@@ -100,17 +228,17 @@ pub struct Airframe {
     pub c_l_q: f64,
     /// Lift due to elevator, 1/rad.
     pub c_l_delta_e: f64,
-    /// Zero-lift drag coefficient C_D0 (used in the thesis' polar, eq. 2.69).
+    /// Stall blending rate M of the sigmoid σ(α).
+    pub stall_blend_rate: f64,
+    /// Stall blending angle α0, rad.
+    pub alpha0: f64,
+    /// Zero-lift drag coefficient C_D0 (both drag forms).
     pub c_d_0: f64,
-    /// Linearized drag slope C_D_alpha, 1/rad (used in the airspeed transfer function only;
-    /// the model's drag is the quadratic polar).
-    pub c_d_alpha: f64,
-    /// Parasitic drag C_D_p (the book's eq. 4.11 uses it in place of C_D0; unused by the
-    /// thesis' polar, kept so the file round-trips Table E.1).
-    pub c_d_p: f64,
     /// Drag due to pitch rate.
     pub c_d_q: f64,
-    /// Drag due to elevator, 1/rad; its form is chosen by `deflection_drag`.
+    /// The clean wing's drag law.
+    pub drag: DragModel,
+    /// Drag due to elevator; its form is chosen by `deflection_drag`.
     pub c_d_delta_e: f64,
     /// Form of the elevator drag term.
     pub deflection_drag: DeflectionDrag,
@@ -122,12 +250,8 @@ pub struct Airframe {
     pub c_m_q: f64,
     /// Pitch control power, 1/rad (negative: +δe pitches nose down).
     pub c_m_delta_e: f64,
-    /// Stall blending rate M of the sigmoid σ(α).
-    pub stall_blend_rate: f64,
-    /// Stall blending angle α0, rad.
-    pub alpha0: f64,
-    /// Zero-lift angle ε of Table E.1, rad (unused by the thesis' model).
-    pub epsilon: f64,
+    /// The pitching moment past the stall.
+    pub pitch_stall: PitchStall,
     /// Side force at β = 0.
     pub c_y_0: f64,
     /// Side force due to sideslip, 1/rad.
@@ -168,65 +292,42 @@ impl Default for Airframe {
     }
 }
 
+/// The shipped airframes, parsed once.
+fn shipped() -> &'static [Airframe] {
+    static SHIPPED: std::sync::OnceLock<Vec<Airframe>> = std::sync::OnceLock::new();
+    SHIPPED.get_or_init(|| {
+        AIRFRAMES
+            .iter()
+            .map(|(name, text)| {
+                Airframe::from_toml_str(text).unwrap_or_else(|e| panic!("the shipped airframe {name} is invalid: {e}"))
+            })
+            .collect()
+    })
+}
+
 impl Airframe {
-    /// The Zagi flying wing, Beard & McLain Table E.1 (C_n_beta = −0.00040 and
-    /// C_D_delta_e = 0.3045 as in the book), g = 9.81 m/s².
-    ///
-    /// Elevon limit: ±25° per elevon. The 10 m/s level trim needs about −16° on both
-    /// elevons, so ±25° keeps about ±9° of differential (aileron) authority at the slowest
-    /// trim and far more on approach; hobby Zagi builds are set up with similar throws.
+    /// The Zagi flying wing, Beard & McLain Table E.1 (`airframes/zagi.toml`).
     pub fn zagi() -> Self {
-        Airframe {
-            mass: 1.56,
-            jx: 0.1147,
-            jy: 0.0576,
-            jz: 0.1712,
-            jxz: 0.0015,
-            wing_area: 0.2589,
-            span: 1.4224,
-            chord: 0.3302,
-            s_prop: 0.0314,
-            rho: 1.2682,
-            gravity: 9.81,
-            k_motor: 20.0,
-            k_t_p: 0.0,
-            k_omega: 0.0,
-            c_prop: 1.0,
-            oswald: 0.9,
-            c_l_0: 0.09167,
-            c_l_alpha: 3.5016,
-            c_l_q: 2.8932,
-            c_l_delta_e: 0.2724,
-            c_d_0: 0.01631,
-            c_d_alpha: 0.2108,
-            c_d_p: 0.0254,
-            c_d_q: 0.0,
-            c_d_delta_e: 0.3045,
-            deflection_drag: DeflectionDrag::Linear,
-            c_m_0: -0.02338,
-            c_m_alpha: -0.5675,
-            c_m_q: -1.3990,
-            c_m_delta_e: -0.3254,
-            stall_blend_rate: 50.0,
-            alpha0: 0.4712,
-            epsilon: 0.1592,
-            c_y_0: 0.0,
-            c_y_beta: -0.07359,
-            c_y_p: 0.0,
-            c_y_r: 0.0,
-            c_y_delta_a: 0.0,
-            c_ell_0: 0.0,
-            c_ell_beta: -0.02854,
-            c_ell_p: -0.3209,
-            c_ell_r: 0.03066,
-            c_ell_delta_a: 0.1682,
-            c_n_0: 0.0,
-            c_n_beta: -0.00040,
-            c_n_p: -0.01297,
-            c_n_r: -0.00434,
-            c_n_delta_a: -0.00328,
-            elevon_limit: 25f64.to_radians(),
-        }
+        shipped()[0].clone()
+    }
+
+    /// The Skywalker X8, Gryte et al. 2018 (`airframes/x8.toml`).
+    pub fn x8() -> Self {
+        shipped()[1].clone()
+    }
+
+    /// A shipped airframe by name; an unknown name is an error listing the known ones.
+    pub fn named(name: &str) -> Result<Self> {
+        AIRFRAMES
+            .iter()
+            .position(|(n, _)| *n == name)
+            .map(|i| shipped()[i].clone())
+            .ok_or_else(|| {
+                Error::invalid(
+                    "airframe",
+                    format!("unknown airframe '{name}'; expected one of {}", airframe_names().join(", ")),
+                )
+            })
     }
 
     /// Aspect ratio b²/S.
@@ -234,63 +335,25 @@ impl Airframe {
         self.span * self.span / self.wing_area
     }
 
-    /// Induced-drag factor k_D/L = 1/(π e AR) (thesis eq. 2.70).
-    pub fn k_induced(&self) -> f64 {
-        1.0 / (PI * self.oswald * self.aspect_ratio())
-    }
-
-    /// Every numeric field with its name, in declaration order.
-    pub fn numeric_fields(&self) -> Vec<(&'static str, f64)> {
-        vec![
-            ("mass", self.mass),
-            ("jx", self.jx),
-            ("jy", self.jy),
-            ("jz", self.jz),
-            ("jxz", self.jxz),
-            ("wing_area", self.wing_area),
-            ("span", self.span),
-            ("chord", self.chord),
-            ("s_prop", self.s_prop),
-            ("rho", self.rho),
-            ("gravity", self.gravity),
-            ("k_motor", self.k_motor),
-            ("k_t_p", self.k_t_p),
-            ("k_omega", self.k_omega),
-            ("c_prop", self.c_prop),
-            ("oswald", self.oswald),
-            ("c_l_0", self.c_l_0),
-            ("c_l_alpha", self.c_l_alpha),
-            ("c_l_q", self.c_l_q),
-            ("c_l_delta_e", self.c_l_delta_e),
-            ("c_d_0", self.c_d_0),
-            ("c_d_alpha", self.c_d_alpha),
-            ("c_d_p", self.c_d_p),
-            ("c_d_q", self.c_d_q),
-            ("c_d_delta_e", self.c_d_delta_e),
-            ("c_m_0", self.c_m_0),
-            ("c_m_alpha", self.c_m_alpha),
-            ("c_m_q", self.c_m_q),
-            ("c_m_delta_e", self.c_m_delta_e),
-            ("stall_blend_rate", self.stall_blend_rate),
-            ("alpha0", self.alpha0),
-            ("epsilon", self.epsilon),
-            ("c_y_0", self.c_y_0),
-            ("c_y_beta", self.c_y_beta),
-            ("c_y_p", self.c_y_p),
-            ("c_y_r", self.c_y_r),
-            ("c_y_delta_a", self.c_y_delta_a),
-            ("c_ell_0", self.c_ell_0),
-            ("c_ell_beta", self.c_ell_beta),
-            ("c_ell_p", self.c_ell_p),
-            ("c_ell_r", self.c_ell_r),
-            ("c_ell_delta_a", self.c_ell_delta_a),
-            ("c_n_0", self.c_n_0),
-            ("c_n_beta", self.c_n_beta),
-            ("c_n_p", self.c_n_p),
-            ("c_n_r", self.c_n_r),
-            ("c_n_delta_a", self.c_n_delta_a),
-            ("elevon_limit", self.elevon_limit),
-        ]
+    /// Every numeric field with its name (`drag.*` and `pitch_stall.*` for the forms'
+    /// coefficients), in declaration order.
+    pub fn numeric_fields(&self) -> Vec<(String, f64)> {
+        let table = toml::Table::try_from(self).expect("an Airframe always converts to a table");
+        let mut out = Vec::new();
+        for (key, value) in &table {
+            match value {
+                toml::Value::Float(v) => out.push((key.clone(), *v)),
+                toml::Value::Table(inner) => {
+                    for (k, v) in inner {
+                        if let toml::Value::Float(v) = v {
+                            out.push((format!("{key}.{k}"), *v));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        out
     }
 
     /// Checks every field; the error names the first bad one as `airframe.<field>`.
@@ -303,7 +366,7 @@ impl Airframe {
                 ));
             }
         }
-        let positive = [
+        let mut positive = vec![
             ("mass", self.mass),
             ("jx", self.jx),
             ("jy", self.jy),
@@ -315,11 +378,13 @@ impl Airframe {
             ("rho", self.rho),
             ("gravity", self.gravity),
             ("k_motor", self.k_motor),
-            ("oswald", self.oswald),
             ("stall_blend_rate", self.stall_blend_rate),
             ("alpha0", self.alpha0),
             ("elevon_limit", self.elevon_limit),
         ];
+        if let DragModel::Polar { oswald, .. } = self.drag {
+            positive.push(("drag.oswald", oswald));
+        }
         for (name, value) in positive {
             if value <= 0.0 {
                 return Err(Error::invalid(
@@ -353,10 +418,11 @@ impl Airframe {
         Ok(())
     }
 
-    /// Parses TOML text; missing fields take the Zagi's values, unknown fields are errors.
+    /// Parses TOML text: every field is required, unknown fields are errors, and the
+    /// error names the field (with a "did you mean" for a misspelling) or the line and
+    /// column of a syntax error.
     pub fn from_toml_str(text: &str) -> Result<Self> {
-        let airframe: Airframe =
-            toml::from_str(text).map_err(|e| Error::invalid("airframe", e.message().to_string()))?;
+        let airframe: Airframe = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
         airframe.validate()?;
         Ok(airframe)
     }
@@ -366,21 +432,23 @@ impl Airframe {
         toml::to_string(self).expect("an Airframe of plain numbers always serializes")
     }
 
-    /// The airframe with some fields replaced (`name → value`), validated; unknown names
-    /// and values of the wrong type are errors naming the field.
+    /// The airframe with some fields replaced (`name → value`; `drag` and `pitch_stall`
+    /// take tables), validated; unknown names and values of the wrong type are errors
+    /// naming the field.
     pub fn with_overrides(&self, overrides: Vec<(String, toml::Value)>) -> Result<Self> {
         let mut table = toml::Table::try_from(self).expect("an Airframe always converts to a table");
         for (name, value) in overrides {
             if !table.contains_key(&name) {
-                return Err(Error::invalid(format!("airframe.{name}"), "unknown airframe field"));
+                let known: Vec<&str> = table.keys().map(String::as_str).collect();
+                return Err(Error::invalid(
+                    format!("airframe.{name}"),
+                    format!("unknown airframe field{}", did_you_mean(&name, &known)),
+                ));
             }
             table.insert(name, value);
         }
-        let airframe: Airframe = table
-            .try_into()
-            .map_err(|e: toml::de::Error| Error::invalid("airframe", e.message().to_string()))?;
-        airframe.validate()?;
-        Ok(airframe)
+        let text = toml::to_string(&table).expect("a table always serializes");
+        Self::from_toml_str(&text)
     }
 
     /// Reads and validates a TOML file.
@@ -407,24 +475,135 @@ impl Airframe {
     }
 }
 
+/// A TOML parse error as an [`Error::InvalidInput`] naming the field: a missing or
+/// unknown field by name (with the nearest known name), anything else by line and column.
+fn toml_error(text: &str, e: &toml::de::Error) -> Error {
+    let message = e.message();
+    let quoted = message.split('`').nth(1).unwrap_or("").to_string();
+    if message.starts_with("missing field") {
+        return Error::invalid(format!("airframe.{quoted}"), "missing field (every field is required)");
+    }
+    if message.starts_with("unknown field") {
+        let expected: Vec<&str> = message.split('`').skip(3).step_by(2).collect();
+        return Error::invalid(
+            format!("airframe.{quoted}"),
+            format!("unknown field{}", did_you_mean(&quoted, &expected)),
+        );
+    }
+    let at = e
+        .span()
+        .map(|span| {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!(" at line {line}, column {column}")
+        })
+        .unwrap_or_default();
+    Error::invalid("airframe", format!("{}{at}", message.trim_end()))
+}
+
+/// "; did you mean `x`?" for the known name nearest `name` (edit distance ≤ 3), else "".
+fn did_you_mean(name: &str, known: &[&str]) -> String {
+    known
+        .iter()
+        .map(|k| (edit_distance(name, k), *k))
+        .filter(|(d, _)| *d <= 3)
+        .min()
+        .map(|(_, k)| format!("; did you mean `{k}`?"))
+        .unwrap_or_default()
+}
+
+/// Levenshtein distance between two strings.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut previous = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let substitute = previous + usize::from(ca != *cb);
+            previous = row[j + 1];
+            row[j + 1] = substitute.min(row[j] + 1).min(previous + 1);
+        }
+    }
+    row[b.len()]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::field_of;
 
     #[test]
-    fn zagi_is_valid_and_round_trips_through_toml() {
+    fn shipped_airframes_are_valid_and_round_trip_through_toml() {
+        for name in airframe_names() {
+            let af = Airframe::named(name).unwrap();
+            assert_eq!(af.name, name);
+            af.validate().unwrap();
+            assert_eq!(Airframe::from_toml_str(&af.to_toml_string()).unwrap(), af);
+        }
+    }
+
+    /// The files hold what the sources print (spot checks of each block), and the forms
+    /// select the force model.
+    #[test]
+    fn files_hold_the_published_values() {
         let zagi = Airframe::zagi();
-        zagi.validate().unwrap();
-        let back = Airframe::from_toml_str(&zagi.to_toml_string()).unwrap();
-        assert_eq!(back, zagi);
+        assert_eq!((zagi.mass, zagi.c_n_beta, zagi.c_d_delta_e), (1.56, -0.00040, 0.3045));
+        assert_eq!(zagi.elevon_limit, 25f64.to_radians());
+        assert_eq!(zagi.thrust_model, ThrustModel::BeardMclain);
+        assert_eq!(zagi.aero_frame, AeroFrame::Stability);
+        assert_eq!(zagi.deflection_drag, DeflectionDrag::Linear);
+        assert_eq!(zagi.pitch_stall, PitchStall::None);
+        assert!(matches!(zagi.drag, DragModel::Polar { oswald, .. } if oswald == 0.9));
+        let x8 = Airframe::x8();
+        assert_eq!((x8.mass, x8.jxz, x8.c_n_beta, x8.c_n_r), (3.364, 0.9343, 0.0283, -0.072));
+        assert_eq!(x8.elevon_limit, 30f64.to_radians());
+        assert_eq!(x8.thrust_model, ThrustModel::DuctedFan);
+        assert_eq!(x8.aero_frame, AeroFrame::Wind);
+        assert_eq!(x8.deflection_drag, DeflectionDrag::Quadratic);
+        assert!(matches!(x8.drag, DragModel::Polynomial { c_d_alpha2, .. } if c_d_alpha2 == 1.055470));
+        assert!(matches!(x8.pitch_stall, PitchStall::FlatPlate { c_m_flat_plate } if c_m_flat_plate == -0.2168));
     }
 
     #[test]
-    fn partial_toml_overrides_the_zagi() {
-        let af = Airframe::from_toml_str("mass = 2.0\ndeflection_drag = \"absolute\"\n").unwrap();
-        assert_eq!(af.mass, 2.0);
-        assert_eq!(af.deflection_drag, DeflectionDrag::Absolute);
-        assert_eq!(af.jx, Airframe::zagi().jx);
+    fn unknown_name_lists_the_known_ones() {
+        let err = Airframe::named("cessna").unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("zagi") && text.contains("x8"), "{text}");
+        assert_eq!(field_of(err), "airframe");
+    }
+
+    /// Every field is required: a file without one names it.
+    #[test]
+    fn a_missing_field_is_named() {
+        let table = toml::Table::try_from(Airframe::x8()).unwrap();
+        for dropped in ["mass", "c_n_r", "drag", "thrust_model", "elevon_limit"] {
+            let mut partial = table.clone();
+            partial.remove(dropped);
+            let err = Airframe::from_toml_str(&toml::to_string(&partial).unwrap()).unwrap_err();
+            assert_eq!(field_of(err), format!("airframe.{dropped}"));
+        }
+        let mut partial = table.clone();
+        partial["drag"].as_table_mut().unwrap().remove("c_d_beta2");
+        let err = Airframe::from_toml_str(&toml::to_string(&partial).unwrap()).unwrap_err();
+        assert_eq!(field_of(err), "airframe.c_d_beta2");
+    }
+
+    #[test]
+    fn a_misspelled_field_is_named_with_the_nearest_one() {
+        let text = Airframe::zagi().to_toml_string().replace("mass =", "masss =");
+        let err = Airframe::from_toml_str(&text).unwrap_err();
+        let message = err.to_string();
+        assert!(message.contains("did you mean `mass`"), "{message}");
+        assert_eq!(field_of(err), "airframe.masss");
+    }
+
+    #[test]
+    fn a_syntax_error_gives_line_and_column() {
+        let text = "name = \"x\"\nmass = = 2\n";
+        let message = Airframe::from_toml_str(text).unwrap_err().to_string();
+        assert!(message.contains("line 2, column"), "{message}");
     }
 
     #[test]
@@ -441,18 +620,11 @@ mod tests {
             .with_overrides(vec![("wingspan".into(), toml::Value::Float(1.0))])
             .unwrap_err();
         assert_eq!(field_of(err), "airframe.wingspan");
+        let err = Airframe::x8()
+            .with_overrides(vec![("jxz".into(), toml::Value::Float(f64::NAN))])
+            .unwrap_err();
+        assert_eq!(field_of(err), "airframe.jxz");
     }
-
-    #[test]
-    fn unknown_toml_field_is_rejected() {
-        let err = Airframe::from_toml_str("masss = 2.0").unwrap_err();
-        assert!(
-            matches!(err, Error::InvalidInput { ref reason, .. } if reason.contains("masss")),
-            "{err}"
-        );
-    }
-
-    use crate::error::field_of;
 
     #[test]
     fn invalid_values_name_the_field() {
@@ -481,11 +653,36 @@ mod tests {
             ..Airframe::zagi()
         };
         assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.jx/jz/jxz");
+        let bad = Airframe {
+            pitch_stall: PitchStall::FlatPlate {
+                c_m_flat_plate: f64::NAN,
+            },
+            ..Airframe::x8()
+        };
+        assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.pitch_stall.c_m_flat_plate");
+    }
+
+    #[test]
+    fn thrust_fraction_inverts_for_both_laws() {
+        for model in [ThrustModel::BeardMclain, ThrustModel::DuctedFan] {
+            for va in [8.0, 15.0, 25.0] {
+                assert_eq!(model.fraction(30.0, va, 0.0), 0.0);
+                approx::assert_relative_eq!(model.fraction(30.0, va, 1.0), 1.0, max_relative = 1e-14);
+                for dt in [0.05, 0.3, 0.8] {
+                    let s = model.fraction(30.0, va, dt);
+                    approx::assert_relative_eq!(model.throttle_for_fraction(30.0, va, s), dt, max_relative = 1e-12);
+                    let h = 1e-6;
+                    let slope = (model.fraction(30.0, va, dt + h) - model.fraction(30.0, va, dt - h)) / (2.0 * h);
+                    approx::assert_relative_eq!(model.fraction_slope(30.0, va, dt), slope, max_relative = 1e-7);
+                }
+            }
+        }
     }
 
     #[test]
     fn induced_drag_factor_matches_hand_value() {
         // AR = 1.4224² / 0.2589 = 7.8147, k = 1 / (π 0.9 AR) = 0.045258.
-        approx::assert_relative_eq!(Airframe::zagi().k_induced(), 0.045258, max_relative = 1e-4);
+        let k = crate::dynamics::aero::induced_drag_factor(&Airframe::zagi(), 0.9);
+        approx::assert_relative_eq!(k, 0.045258, max_relative = 1e-4);
     }
 }

@@ -127,16 +127,26 @@ impl TaskOptions {
             action_delay: self.action_delay.unwrap_or(preset.action_delay),
             sideslip_limit: self.sideslip_limit.unwrap_or(preset.sideslip_limit),
         };
-        let mut airframe = self.airframe.unwrap_or(d.airframe);
-        airframe.deflection_drag = self.deflection_drag.unwrap_or(kind.deflection_drag());
+        let mut airframe = self.airframe.unwrap_or_else(Airframe::zagi);
+        let glide_slope = self.glide_slope.unwrap_or(d.glide_slope);
+        // Derived on the airframe as published (before the plant's deflection drag).
+        let approach_speed = match self.approach_speed {
+            Some(v) => v,
+            // A glide slope out of its range is left for `validate` to name.
+            None if (1f64.to_radians()..=10f64.to_radians()).contains(&glide_slope) => {
+                derived_approach_speed(&airframe, glide_slope)?
+            }
+            None => d.approach_speed,
+        };
+        airframe.deflection_drag = self.deflection_drag.unwrap_or(kind.deflection_drag(airframe.deflection_drag));
         let config = TaskConfig {
             airframe,
             turbulence: self.turbulence.unwrap_or(d.turbulence),
             gust_model: self.gust_model.unwrap_or(d.gust_model),
             wind_speed: self.wind_speed.unwrap_or(d.wind_speed),
             wind_direction: self.wind_direction.unwrap_or(d.wind_direction),
-            glide_slope: self.glide_slope.unwrap_or(d.glide_slope),
-            approach_speed: self.approach_speed.unwrap_or(d.approach_speed),
+            glide_slope,
+            approach_speed,
             dispersion: self.dispersion.unwrap_or(d.dispersion),
             start_distance: self.start_distance.unwrap_or(d.start_distance),
             control_rate,
@@ -151,6 +161,56 @@ impl TaskOptions {
         config.validate()?;
         Ok(config)
     }
+}
+
+/// The default glide slope, deg: a small UAV's usual 3–6° approach path, at the steep end
+/// the Zagi's published model trims at its approach speed (its steepest steady descent at
+/// 13 m/s is about 4.8°).
+pub const GLIDE_SLOPE_DEG: f64 = 4.0;
+
+/// The least approach speed, in stall speeds (V_ref = 1.3 V_s, the usual reference speed of
+/// a landing approach).
+pub const APPROACH_SPEED_RATIO: f64 = 1.3;
+
+/// The descent-angle margin, deg, that the approach trim's throttle must be able to take
+/// away: throttle to idle steepens the path by at least this much, so the energy loop can
+/// still slow and steepen in a gust.
+pub const THROTTLE_MARGIN_DEG: f64 = 0.5;
+
+/// The step on which the derived approach speed is rounded up, m/s.
+pub const APPROACH_SPEED_STEP: f64 = 0.5;
+
+/// The airframe's approach speed on `glide_slope` (rad): the least multiple of
+/// [`APPROACH_SPEED_STEP`] at or above [`APPROACH_SPEED_RATIO`] × V_s at which the airframe
+/// (as published) trims the descent with the throttle able to steepen it by
+/// [`THROTTLE_MARGIN_DEG`], i.e. T(δt*) − T(0) ≥ m g sin(margin). The Zagi gets 13 m/s
+/// (1.3 V_s = 11.2 m/s; at 12.5 m/s its 4° descent needs δt* = 0.02, nearly idle), the X8
+/// its own (docs/airframes.md). An error names `approach_speed` when no speed up to 30 m/s
+/// qualifies.
+pub fn derived_approach_speed(airframe: &Airframe, glide_slope: f64) -> Result<f64> {
+    let model = SixDof::new(airframe.clone());
+    let least = APPROACH_SPEED_RATIO * stall_speed(airframe);
+    let margin = airframe.mass * airframe.gravity * THROTTLE_MARGIN_DEG.to_radians().sin();
+    let first = (least / APPROACH_SPEED_STEP).ceil() as usize;
+    let last = (30.0 / APPROACH_SPEED_STEP).floor() as usize;
+    for i in first..=last {
+        let va = i as f64 * APPROACH_SPEED_STEP;
+        if let Ok(trim) = trim_six_dof(&model, &TrimTarget::straight(va, -glide_slope)) {
+            let braking = crate::dynamics::aero::thrust(airframe, va, trim.controls.delta_t)
+                - crate::dynamics::aero::thrust(airframe, va, 0.0);
+            if braking >= margin {
+                return Ok(va);
+            }
+        }
+    }
+    Err(Error::invalid(
+        "approach_speed",
+        format!(
+            "the airframe '{}' trims no {:.2} deg descent between {least:.1} and 30 m/s with the throttle margin: give approach_speed or glide_slope",
+            airframe.name,
+            glide_slope.to_degrees()
+        ),
+    ))
 }
 
 /// The touchdown airspeed the reference policies aim at, in stall speeds: inside
@@ -179,16 +239,14 @@ impl Default for TaskConfig {
     /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant, no randomization.
     fn default() -> Self {
         TaskConfig {
-            airframe: Airframe {
-                deflection_drag: Plant::Realistic.deflection_drag(),
-                ..Airframe::zagi()
-            },
+            airframe: realistic_airframe(Airframe::zagi()),
             turbulence: Turbulence::Light,
             gust_model: GustModel::MilF8785c,
             wind_speed: (0.0, 4.0),
             wind_direction: (-std::f64::consts::PI, std::f64::consts::PI),
-            glide_slope: 4f64.to_radians(),
-            approach_speed: 13.0,
+            glide_slope: GLIDE_SLOPE_DEG.to_radians(),
+            approach_speed: derived_approach_speed(&Airframe::zagi(), GLIDE_SLOPE_DEG.to_radians())
+                .expect("the Zagi trims its approach"),
             dispersion: 1.0,
             start_distance: 300.0,
             control_rate: 50.0,
@@ -197,6 +255,14 @@ impl Default for TaskConfig {
             randomize: None,
             reward_weights: RewardWeights::default(),
         }
+    }
+}
+
+/// `airframe` with the deflection drag the realistic plant gives it.
+pub fn realistic_airframe(airframe: Airframe) -> Airframe {
+    Airframe {
+        deflection_drag: Plant::Realistic.deflection_drag(airframe.deflection_drag),
+        ..airframe
     }
 }
 
@@ -305,14 +371,6 @@ impl TaskConfig {
         Ok(())
     }
 
-    /// The same task on the thesis' ideal plant (instant surfaces, no rotational gusts,
-    /// linear deflection drag, true state observed).
-    pub fn on_ideal_plant(mut self) -> TaskConfig {
-        self.plant = Plant::Ideal.config();
-        self.airframe.deflection_drag = Plant::Ideal.deflection_drag();
-        self
-    }
-
     /// The RK4 step, s.
     pub fn integration_step(&self) -> f64 {
         1.0 / (self.control_rate * self.substeps as f64)
@@ -348,11 +406,11 @@ impl TaskConfig {
     /// into the ground or sank (0 of 30; 30 of 30 with it).
     pub fn lqr_design(&self) -> LqrDesign {
         let mut design = LqrDesign::default();
-        if self.airframe.deflection_drag == DeflectionDrag::Absolute && self.plant.sensors == SensorSuite::Ideal {
+        if self.airframe.deflection_drag.never_lowers_drag() && self.plant.sensors == SensorSuite::Ideal {
             design.path_max.p = LANDING_PATH_ROLL_RATE;
             design.path_max.course_error = LANDING_PATH_COURSE_ERROR.to_radians();
         }
-        if self.airframe.deflection_drag == DeflectionDrag::Absolute {
+        if self.airframe.deflection_drag.never_lowers_drag() {
             design.path_rate_course = true;
         }
         design
@@ -366,9 +424,9 @@ impl TaskConfig {
     /// ([`LandingConfig::flare_ground_speed`]), so a head- or tailwind does not move the
     /// touchdown.
     pub fn guidance(&self) -> LandingConfig {
-        let flare_throttle = match self.airframe.deflection_drag {
-            DeflectionDrag::Linear => FlareThrottle::Cut,
-            DeflectionDrag::Absolute => FlareThrottle::Bleed {
+        let flare_throttle = match self.airframe.deflection_drag.never_lowers_drag() {
+            false => FlareThrottle::Cut,
+            true => FlareThrottle::Bleed {
                 touchdown_speed: (TOUCHDOWN_SPEED_RATIO * stall_speed(&self.airframe)).min(self.approach_speed),
                 pre_flare_height: PRE_FLARE_HEIGHT,
                 slowed_height: SLOWED_HEIGHT,

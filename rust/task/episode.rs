@@ -690,12 +690,16 @@ mod tests {
     fn infeasible_glide_slope_names_the_needed_value() {
         // 12 m/s on the thesis' plant: no steady descent steeper than about 3.2 deg exists
         // (with the linear deflection drag the wing is slippery).
-        let config = TaskConfig {
-            approach_speed: 12.0,
-            glide_slope: 5f64.to_radians(),
-            ..TaskConfig::default()
+        use crate::task::config::TaskOptions;
+        use crate::task::plant::Plant;
+        let config = TaskOptions {
+            approach_speed: Some(12.0),
+            glide_slope: Some(5f64.to_radians()),
+            plant: Some(Plant::Ideal),
+            ..TaskOptions::default()
         }
-        .on_ideal_plant();
+        .build()
+        .unwrap();
         let e = LandingTask::new(config).unwrap_err();
         let text = e.to_string();
         assert!(text.contains("glide_slope"), "{text}");

@@ -37,7 +37,7 @@ pub const SIDESLIP_LIMIT: f64 = 25.0 * std::f64::consts::PI / 180.0;
 /// The plant presets, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Plant {
-    /// The thesis' plant: instant surfaces, no rotational gusts, linear deflection drag.
+    /// The thesis' plant: instant surfaces, no rotational gusts, the published deflection drag.
     Ideal,
     /// Servos, rotational gusts and drag that never helps, with ideal sensors.
     Realistic,
@@ -75,10 +75,14 @@ impl Plant {
         }
     }
 
-    /// The preset's deflection-drag form, which the task's airframe takes.
-    pub fn deflection_drag(&self) -> DeflectionDrag {
+    /// The deflection-drag form the task's airframe takes under this preset, given the
+    /// airframe's published form: the thesis' plant flies the published form; the
+    /// realistic plant keeps it where it never lowers the drag (the X8's δe²) and
+    /// replaces one that can (the Zagi's linear term) with the absolute value.
+    pub fn deflection_drag(&self, published: DeflectionDrag) -> DeflectionDrag {
         match self {
-            Plant::Ideal => DeflectionDrag::Linear,
+            Plant::Ideal => published,
+            Plant::Realistic if published.never_lowers_drag() => published,
             Plant::Realistic => DeflectionDrag::Absolute,
         }
     }
@@ -200,8 +204,14 @@ mod tests {
         assert_eq!(PlantConfig::default(), real);
         assert!(ideal.actuators.is_none() && real.actuators.is_some());
         assert!(!ideal.rotational_gusts && real.rotational_gusts);
-        assert_eq!(Plant::Ideal.deflection_drag(), DeflectionDrag::Linear);
-        assert_eq!(Plant::Realistic.deflection_drag(), DeflectionDrag::Absolute);
+        use DeflectionDrag::*;
+        assert_eq!(Plant::Ideal.deflection_drag(Linear), Linear);
+        assert_eq!(Plant::Realistic.deflection_drag(Linear), Absolute);
+        // A published form that never lowers the drag is what both plants fly.
+        for form in [Absolute, Quadratic] {
+            assert_eq!(Plant::Ideal.deflection_drag(form), form);
+            assert_eq!(Plant::Realistic.deflection_drag(form), form);
+        }
         assert_eq!((ideal.sensors, real.sensors), (SensorSuite::Ideal, SensorSuite::Ideal));
         assert_eq!(
             (ideal.sideslip_limit, real.sideslip_limit),

@@ -16,7 +16,8 @@
 //! adds 0 … that many control steps of transport delay, uniformly. The aerodynamic
 //! coefficients are the C_* fields that enter the forces and moments (lift, drag, pitch, side force, roll, yaw: their
 //! values at zero and their α, β, rate and control derivatives), the propeller's C_prop and
-//! the Oswald factor e (the induced part of the drag polar, k = 1/(π e AR)); C_Dα and C_Dp
+//! the Oswald factor e (the induced part of the drag polar, k = 1/(π e AR); for a
+//! polynomial drag law its α² term, by the inverse factor); C_Dα and C_Dp
 //! are left out because the model's forces do not use them (the quadratic polar replaces
 //! them), as are the geometry, ρ, g, the motor constants, the stall blending and the elevon
 //! limit. A coefficient that is zero stays zero, and since every multiplier is positive
@@ -44,7 +45,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::models::six_dof::SixDof;
-use crate::dynamics::params::Airframe;
+use crate::dynamics::params::{Airframe, DragModel};
 use crate::error::{require_finite, Error, Result};
 use crate::task::plant::{PlantConfig, SensorSuite};
 
@@ -305,8 +306,16 @@ impl PlantVariation {
     /// `nominal` with every drawn field multiplied.
     pub fn airframe(&self, nominal: &Airframe) -> Airframe {
         let mut af = nominal.clone();
-        for (field, k) in coefficients_mut(&mut af).into_iter().zip(self.aerodynamics) {
+        let others = self.aerodynamics.iter().take(1).chain(self.aerodynamics.iter().skip(2));
+        for (field, k) in coefficients_mut(&mut af).into_iter().zip(others) {
             *field *= k;
+        }
+        // The `oswald` draw scales the induced drag by 1/k: the polar's e by k, or the
+        // polynomial's α² term (its induced-drag part) by 1/k.
+        let k_induced = self.aerodynamics[1];
+        match &mut af.drag {
+            DragModel::Polar { oswald, .. } => *oswald *= k_induced,
+            DragModel::Polynomial { c_d_alpha2, .. } => *c_d_alpha2 /= k_induced,
         }
         let inertia = [&mut af.mass, &mut af.jx, &mut af.jy, &mut af.jz, &mut af.jxz];
         for (field, k) in inertia.into_iter().zip(self.mass_inertia) {
@@ -337,11 +346,11 @@ impl PlantVariation {
     }
 }
 
-/// The airframe's [`AERODYNAMIC_COEFFICIENTS`], in order, to multiply in place.
-fn coefficients_mut(af: &mut Airframe) -> [&mut f64; AERODYNAMIC_COEFFICIENTS.len()] {
+/// The airframe's [`AERODYNAMIC_COEFFICIENTS`] but `oswald` (the drag form's, applied in
+/// [`PlantVariation::airframe`]), in order, to multiply in place.
+fn coefficients_mut(af: &mut Airframe) -> [&mut f64; AERODYNAMIC_COEFFICIENTS.len() - 1] {
     [
         &mut af.c_prop,
-        &mut af.oswald,
         &mut af.c_l_0,
         &mut af.c_l_alpha,
         &mut af.c_l_q,
@@ -652,12 +661,22 @@ mod tests {
         let (before, after) = (nominal.numeric_fields(), varied.numeric_fields());
         let multipliers: Vec<(&str, f64)> = v.multipliers().collect();
         for ((name, x0), (_, x1)) in before.into_iter().zip(after) {
-            match multipliers.iter().find(|(n, _)| *n == name) {
+            // The polar's e is the `oswald` draw.
+            let drawn = name.strip_prefix("drag.").unwrap_or(&name);
+            match multipliers.iter().find(|(n, _)| *n == drawn) {
                 Some((_, k)) => assert_eq!(x1, x0 * k, "{name}"),
                 None => assert_eq!(x1, x0, "{name} is not drawn"),
             }
         }
         assert_eq!(varied.deflection_drag, nominal.deflection_drag);
+        // On a polynomial drag law the `oswald` draw divides the α² term.
+        let x8 = v.airframe(&Airframe::x8());
+        let (DragModel::Polynomial { c_d_alpha2: a0, .. }, DragModel::Polynomial { c_d_alpha2: a1, .. }) =
+            (Airframe::x8().drag, x8.drag)
+        else {
+            panic!("the X8's drag is a polynomial")
+        };
+        assert_eq!(a1, a0 / v.aerodynamics[1]);
         let a = v.actuators(&ActuatorConfig::pyfly());
         assert_eq!(a.damping, ActuatorConfig::pyfly().damping);
         assert_eq!(a.rate_limit, ActuatorConfig::pyfly().rate_limit * v.actuators[1]);
@@ -678,10 +697,7 @@ mod tests {
     fn a_draw_that_does_not_trim_is_redrawn() {
         let r = Randomization::default();
         let approach = TrimTarget::straight(13.0, -4f64.to_radians());
-        let nominal = Airframe {
-            deflection_drag: Plant::Realistic.deflection_drag(),
-            ..Airframe::zagi()
-        };
+        let nominal = crate::task::config::realistic_airframe(Airframe::zagi());
         let plant = realistic();
         for seed in 0..100 {
             let p = vary(&r, seed, &nominal, &plant, &approach).unwrap();

@@ -59,7 +59,7 @@ impl PointMass3d {
     pub fn lift_drag(&self, v: f64, c_l: f64) -> (f64, f64) {
         let af = &self.airframe;
         let qs = 0.5 * af.rho * v * v * af.wing_area;
-        (qs * c_l, qs * (af.c_d_0 + af.k_induced() * c_l * c_l))
+        (qs * c_l, qs * crate::dynamics::aero::drag_of_lift(af, c_l))
     }
 }
 

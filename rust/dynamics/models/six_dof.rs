@@ -23,7 +23,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::{AirMass, Model, Surfaces};
 use crate::dynamics::actuators::Channels;
 use crate::dynamics::aero;
-use crate::dynamics::params::Airframe;
+use crate::dynamics::params::{AeroFrame, Airframe};
 use crate::named_vector;
 
 /// Quaternion-attitude state of the rigid body.
@@ -388,14 +388,24 @@ impl SixDof {
             * (va2 * (aero::lift_coefficient_trig(af, ad.alpha, sa, ca) + af.c_l_delta_e * u.delta_e)
                 + ad.va * half_c * af.c_l_q * q);
         let drag = half_rho_s
-            * (va2 * (aero::drag_coefficient(af, ad.alpha) + aero::deflection_drag(af, u.delta_e))
+            * (va2 * (aero::drag_coefficient_beta(af, ad.alpha, ad.beta) + aero::deflection_drag(af, u.delta_e))
                 + ad.va * half_c * af.c_d_q * q);
         let side = half_rho_s
             * (va2 * (af.c_y_0 + af.c_y_beta * ad.beta + af.c_y_delta_a * u.delta_a)
                 + ad.va * half_b * (af.c_y_p * p + af.c_y_r * r));
         let thrust = aero::thrust(af, ad.va, u.delta_t);
         let gravity_body = rotation.tr_mul(&Vector3::new(0.0, 0.0, af.mass * af.gravity));
-        let force = gravity_body + Vector3::new(-drag * ca + lift * sa + thrust, side, -drag * sa - lift * ca);
+        // Aerodynamic force plus thrust along body x.
+        let aero_force = match af.aero_frame {
+            AeroFrame::Stability => Vector3::new(-drag * ca + lift * sa + thrust, side, -drag * sa - lift * ca),
+            AeroFrame::Wind => {
+                // R(α, β)ᵀ [−D, Y, −L]: the wind frame's axes in the body.
+                let (sb, cb) = ad.beta.sin_cos();
+                let along = -drag * cb - side * sb;
+                Vector3::new(along * ca + lift * sa + thrust, -drag * sb + side * cb, along * sa - lift * ca)
+            }
+        };
+        let force = gravity_body + aero_force;
 
         let prop_torque = -af.k_t_p * (af.k_omega * u.delta_t).powi(2);
         let roll = half_rho_s
@@ -405,7 +415,7 @@ impl SixDof {
             + prop_torque;
         let pitch = half_rho_s
             * af.chord
-            * (va2 * (af.c_m_0 + af.c_m_alpha * ad.alpha + af.c_m_delta_e * u.delta_e) + ad.va * half_c * af.c_m_q * q);
+            * (va2 * (aero::pitching_moment_coefficient(af, ad.alpha, sa) + af.c_m_delta_e * u.delta_e) + ad.va * half_c * af.c_m_q * q);
         let yaw = half_rho_s
             * af.span
             * (va2 * (af.c_n_0 + af.c_n_beta * ad.beta + af.c_n_delta_a * u.delta_a)
