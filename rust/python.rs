@@ -633,7 +633,7 @@ fn solve_dare<'py>(
 /// per step, columns `Sample.NAMES`), their names, the flight modes, and the summary
 /// (metrics, landing, end) as JSON.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller, turbulence="none", crosswind=0.0, seed=1, plant=None, sensors=None))]
+#[pyo3(signature = (scenario, controller, turbulence="none", crosswind=0.0, seed=1, plant=None, sensors=None, airframe=None))]
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn run_scenario<'py>(
     py: Python<'py>,
@@ -644,9 +644,13 @@ fn run_scenario<'py>(
     seed: u64,
     plant: Option<&str>,
     sensors: Option<&str>,
+    airframe: Option<&str>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<&'static str>, Vec<&'static str>, String)> {
     guard(|| {
         let mut config = ScenarioConfig::new(scenario.parse()?, controller.parse()?);
+        if let Some(name) = airframe {
+            config = config.with_airframe(Airframe::named(name)?)?;
+        }
         config.turbulence = turbulence.parse()?;
         config.crosswind = crosswind;
         config.seed = seed;
@@ -1385,7 +1389,12 @@ fn register_landing(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let presets = PyDict::new(m.py());
     for p in Plant::ALL {
         let items = PyDict::new(m.py());
-        plant_dict(m.py(), &p.config(), p.deflection_drag(Airframe::zagi().deflection_drag), &items)?;
+        plant_dict(
+            m.py(),
+            &p.config(),
+            p.deflection_drag(Airframe::zagi().deflection_drag),
+            &items,
+        )?;
         presets.set_item(p.name(), items)?;
     }
     m.add("PLANT_PRESETS", presets)?;

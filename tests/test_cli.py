@@ -194,19 +194,26 @@ def test_demo_is_the_main_evaluation_and_fly_the_flight(tmp_path, monkeypatch, c
     import zagi.evaluate
 
     monkeypatch.chdir(tmp_path)
-    seen = {}
+    seen: dict[str, dict] = {}
 
     def fake_evaluate(out, **kwargs):
-        seen.update(out=out, **kwargs)
+        seen[kwargs["airframe"]] = dict(out=out, **kwargs)
         return {}
 
     monkeypatch.setattr(zagi.evaluate, "evaluate", fake_evaluate)
     monkeypatch.setattr(zagi.evaluate, "markdown_table", lambda doc: "table")
     assert cli.main(["demo", "--no-progress"]) == 0
-    # As `zagi evaluate --episodes 20 --out out/demo/evaluate`, the Makefile's `make demo`.
-    assert seen["out"] == Path("out/demo/evaluate") and seen["episodes"] == 20
-    assert seen["policies"] == ["pid", "lqr", "ppo", "residual"] and seen["seed"] == 0
-    assert (tmp_path / "out" / "demo" / "evaluate").is_dir()
+    # As `zagi evaluate --episodes 20 --out out/demo/evaluate/<airframe>` for each airframe,
+    # the Makefile's `make demo`: every policy on the Zagi, the autopilots on the X8.
+    assert set(seen) == set(zagi.AIRFRAMES)
+    for name, call in seen.items():
+        assert call["out"] == Path("out/demo/evaluate") / name and call["episodes"] == 20 and call["seed"] == 0
+        assert (tmp_path / "out" / "demo" / "evaluate" / name).is_dir()
+    assert seen["zagi"]["policies"] == ["pid", "lqr", "ppo", "residual"]
+    assert seen["x8"]["policies"] == ["pid", "lqr"]
+    seen.clear()
+    assert cli.main(["evaluate", "--no-progress", "--episodes", "2"]) == 0
+    assert list(seen) == ["zagi"] and seen["zagi"]["out"] == Path("out/evaluate")
 
     parser = cli.build_parser()
     top = parser.format_help()

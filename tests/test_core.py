@@ -28,8 +28,10 @@ def test_airframe_toml_round_trip(tmp_path):
     path = tmp_path / "zagi.toml"
     af.to_toml(path)
     assert zagi.Airframe.from_toml(path) == af
+    # Every field is required: a file with one field names the first one it lacks.
     path.write_text("jz = 0.2\n")
-    assert zagi.Airframe.from_toml(path).to_dict()["jz"] == 0.2
+    with pytest.raises(ValueError, match="airframe.name: missing field"):
+        zagi.Airframe.from_toml(path)
 
 
 @pytest.mark.parametrize(
@@ -52,7 +54,8 @@ def test_invalid_airframe_names_the_field(fields, name):
 
 def test_bad_toml_file_names_the_field(tmp_path):
     path = tmp_path / "bad.toml"
-    path.write_text("mass = -2.0\n")
+    zagi.Airframe(mass=1.0).to_toml(path)
+    path.write_text(path.read_text().replace("mass = 1.0", "mass = -2.0"))
     with pytest.raises(ValueError, match="airframe.mass"):
         zagi.Airframe.from_toml(path)
     with pytest.raises(OSError):

@@ -187,7 +187,8 @@ def test_step_before_reset_and_after_the_end_raise():
         ({"control_rate": 0.0}, "control_rate"),
         ({"control_rate": 50.0, "substeps": 1}, "substeps"),
         ({"substeps": 0}, "substeps"),
-        ({"airframe": "zagi"}, "airframe"),
+        ({"airframe": "cessna"}, "airframe"),
+        ({"airframe": 3}, "airframe"),
         ({"render_mode": "video"}, "render_mode"),
     ],
 )

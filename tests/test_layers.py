@@ -18,7 +18,7 @@ LAYERS = [
     {"__init__", "rollout", "residual"},
     {"plots", "distributed"},
     {"simulate", "evaluate", "ablation", "train", "demo"},
-    {"sweep_cells"},
+    {"sweep_cells", "airframe_report"},
     {"sweep"},
     {"cli"},
 ]

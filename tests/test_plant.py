@@ -55,7 +55,7 @@ def test_the_realistic_plant_is_the_default_and_each_item_overrides_its_preset()
         ({"actuators": {"speed": 1.0}}, "actuators.speed"),
         ({"actuators": {"natural_frequency": math.nan}}, "actuators.natural_frequency"),
         ({"rotational_gusts": "yes"}, "rotational_gusts"),
-        ({"deflection_drag": "quadratic"}, "deflection_drag"),
+        ({"deflection_drag": "cubic"}, "deflection_drag"),
         ({"deflection_drag": 1}, "deflection_drag"),
         ({"sensors": "noisy"}, "sensors"),
         ({"action_delay": -1}, "action_delay"),

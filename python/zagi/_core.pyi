@@ -522,8 +522,10 @@ def run_scenario(
     seed: int = 1,
     plant: str | None = None,
     sensors: str | None = None,
+    airframe: str | None = None,
 ) -> tuple[npt.NDArray[np.float64], list[str], list[str], str]:
-    """Runs one of ``SCENARIOS`` with one of ``CONTROLLERS``. Returns the samples (one row
+    """Runs one of ``SCENARIOS`` with one of ``CONTROLLERS`` (``airframe``: a name of
+    ``AIRFRAMES``, None the Zagi; the landing flies at its derived approach speed). Returns the samples (one row
     per step; SI, radians, runway frame), their column names, the flight mode per sample
     and a JSON summary: ``metrics`` (RMS tracking errors), ``landing`` (None, or
     ``touchdown`` figures and ``verdict``) and ``end`` (None, or the landing episode's

@@ -171,8 +171,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             # The plant options are the landing's; the other scenarios are the thesis' own.
             plant = {"plant": args.plant, "sensors": args.sensors} if scenario == "landing" else {}
             report = simulate.simulate_to(out, scenario, controller, turbulence=args.turbulence,
-                                          crosswind=args.crosswind, seed=args.seed, **plant)
-            print(_simulation_line(scenario, controller, report))
+                                          crosswind=args.crosswind, seed=args.seed, airframe=args.airframe, **plant)
+            print(f"{args.airframe:<5} " + _simulation_line(scenario, controller, report))
     print(f"wrote CSV, PNG and JSON files to {out}")
     return 0
 
@@ -187,7 +187,8 @@ def cmd_fly(args: argparse.Namespace) -> int:
 def cmd_train(args: argparse.Namespace) -> int:
     from zagi import train
 
-    config = train.load_config(train.DEFAULT_CONFIG if args.config is None else Path(args.config), args.set)
+    config = train.load_config(train.DEFAULT_CONFIG if args.config is None else Path(args.config),
+                               [*args.set, *_airframe_override(args)])
     out = writable_folder(args.out, "--out")
     logs = writable_folder(train.default_logs(out) if args.logs is None else args.logs, "--logs")
     command = "zagi " + " ".join(shlex.quote(a) for a in (args.argv or []))
@@ -211,35 +212,45 @@ def _list(text: str, convert: Callable[[str], T], name: str) -> list[T]:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    """``zagi evaluate``, and ``zagi demo`` (the same with the demo's defaults)."""
-    grid = {
-        "policies": _list(_default_policies(args) if args.policies is None else args.policies, str, "policies"),
-        "turbulence": _list(args.turbulence, str, "turbulence"),
-        "crosswinds": _list(args.crosswind, float, "crosswind"),
-        "episodes": args.episodes,
-        "seed": args.seed,
-        "tracks": args.trajectories,
-        "model": None if args.model is None else Path(args.model),
-        "residual_model": None if args.residual_model is None else Path(args.residual_model),
-    }
-    plant = {"plant": args.plant, "sensors": args.sensors, "randomize": _randomize(args.randomize),
-             "action_delay": args.action_delay, "sideslip_limit": _sideslip_limit(args.sideslip_limit),
-             "airframe": args.airframe}
-    evaluate.plant_keywords(**plant)
-    # The grid's arguments are checked before the folder is made, the folder before any flying.
-    evaluate.check_grid(**grid)
+    """``zagi evaluate``, and ``zagi demo`` (the same with the demo's defaults; without
+    ``--airframe`` it flies every airframe, each into a folder of its name)."""
+    airframes = zagi.AIRFRAMES if args.airframe is None else (args.airframe,)
+    runs = []
+    for airframe in airframes:
+        grid = {
+            "policies": _list(_default_policies(args, airframe) if args.policies is None else args.policies, str,
+                              "policies"),
+            "turbulence": _list(args.turbulence, str, "turbulence"),
+            "crosswinds": _list(args.crosswind, float, "crosswind"),
+            "episodes": args.episodes,
+            "seed": args.seed,
+            "tracks": args.trajectories,
+            "model": None if args.model is None else Path(args.model),
+            "residual_model": None if args.residual_model is None else Path(args.residual_model),
+        }
+        plant = {"plant": args.plant, "sensors": args.sensors, "randomize": _randomize(args.randomize),
+                 "action_delay": args.action_delay, "sideslip_limit": _sideslip_limit(args.sideslip_limit),
+                 "airframe": airframe}
+        evaluate.plant_keywords(**plant)
+        # The grid's arguments are checked before the folder is made, the folder before any flying.
+        evaluate.check_grid(**grid)
+        runs.append((airframe, grid, plant))
     evaluate.check_ray(args.ray, args.block)
     out = writable_folder(args.out, "--out")
-    document = evaluate.evaluate(out, **grid, **plant, progress=not args.no_progress, ray=args.ray, block=args.block)
-    print(evaluate.markdown_table(document))
-    print(f"wrote results.json, results.md, episodes.csv and the plots to {out}")
+    for airframe, grid, plant in runs:
+        folder = out if len(runs) == 1 else writable_folder(str(out / airframe), "--out")
+        document = evaluate.evaluate(folder, **grid, **plant, progress=not args.no_progress, ray=args.ray,
+                                     block=args.block)
+        print(f"\n## {airframe}\n")
+        print(evaluate.markdown_table(document))
+        print(f"wrote results.json, results.md, episodes.csv and the plots to {folder}")
     return 0
 
 
-def _default_policies(args: argparse.Namespace) -> str:
+def _default_policies(args: argparse.Namespace, airframe: str) -> str:
     """Every policy on the Zagi, whose learned models ship; on another airframe the
     autopilots (designed for any airframe), and a learned one only when its model is given."""
-    if args.airframe == "zagi":
+    if airframe == "zagi":
         return ",".join(evaluate.POLICIES)
     learned = [name for name, given in (("ppo", args.model), ("residual", args.residual_model)) if given is not None]
     return ",".join(["pid", "lqr", *learned])
@@ -265,7 +276,7 @@ def _randomize(text: str | None) -> Any:
     return value
 
 
-def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str) -> None:
+def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str, airframe: str | None) -> None:
     """The options of ``zagi evaluate`` (and ``zagi demo``, with its own defaults)."""
     ev.add_argument("--policies", default=None,
                     help=f"comma-separated: {', '.join(evaluate.POLICIES)} (default: all on the Zagi, whose learned models "
@@ -283,7 +294,8 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
     ev.add_argument("--out", default=out, help=f"folder for results.json, results.md, episodes.csv and plots (default {out})")
     ev.add_argument("--plant", default="realistic", choices=zagi.PLANTS,
                     help="the plant preset (docs/plant.md; default realistic)")
-    _add_airframe_argument(ev)
+    ev.add_argument("--airframe", default=airframe, choices=zagi.AIRFRAMES,
+                    help=f"the airframe flown (docs/airframes.md; default {airframe or 'each in turn'})")
     ev.add_argument("--sensors", default=None, choices=zagi.SENSOR_SUITES,
                     help="the sensors behind the observation (default: the plant's, ideal)")
     ev.add_argument("--randomize", default=None, metavar="JSON",
@@ -301,9 +313,15 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
     ev.set_defaults(func=cmd_evaluate)
 
 
-def _add_airframe_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--airframe", default="zagi", choices=zagi.AIRFRAMES,
-                        help="the airframe flown (docs/airframes.md; default zagi)")
+def _add_airframe_argument(parser: argparse.ArgumentParser, default: str | None = "zagi") -> None:
+    what = "default zagi" if default else "default: the config's, else zagi"
+    parser.add_argument("--airframe", default=default, choices=zagi.AIRFRAMES,
+                        help=f"the airframe flown (docs/airframes.md; {what})")
+
+
+def _airframe_override(args: argparse.Namespace) -> list[str]:
+    """``--airframe`` of train and sweep as the config override ``env.airframe``."""
+    return [] if args.airframe is None else [f'env.airframe="{args.airframe}"']
 
 
 def _add_ray_argument(parser: argparse.ArgumentParser, what: str) -> None:
@@ -323,6 +341,7 @@ def _add_simulate(sub: argparse._SubParsersAction) -> None:
                      help="the landing's plant (docs/plant.md; default: the thesis' plant); the other scenarios fly the thesis'")
     sim.add_argument("--sensors", default=None, choices=zagi.SENSOR_SUITES,
                      help="the landing's sensors (with --plant realistic by default)")
+    _add_airframe_argument(sim)
     sim.add_argument("--out", required=True, help="folder for the CSV, PNG and JSON files")
     sim.set_defaults(func=cmd_simulate)
 
@@ -349,6 +368,7 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     tr.add_argument("--logs", default=None, help="folder for TensorBoard logs and checkpoints (default out/train/<out name>)")
     tr.add_argument("--init", default=None, metavar="MODEL_DIR",
                     help="start from a trained model folder (weights, optimizer and normalization statistics)")
+    _add_airframe_argument(tr, default=None)
     tr.add_argument("--no-progress", action="store_true", help="no progress bar")
     tr.add_argument("--quiet", action="store_true", help="no line per evaluation")
     tr.set_defaults(func=cmd_train)
@@ -357,7 +377,8 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
 def cmd_sweep(args: argparse.Namespace) -> int:
     from zagi import sweep
 
-    config = sweep.load_sweep(Path(args.config), out=None if args.out is None else Path(args.out), overrides=args.set)
+    config = sweep.load_sweep(Path(args.config), out=None if args.out is None else Path(args.out),
+                              overrides=[*args.set, *_airframe_override(args)])
     if any(not config.finished(t) for t in config.trials):
         from zagi import distributed
 
@@ -385,6 +406,7 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
     sw.add_argument("--out", default=None, help="output folder (default: the sweep file's sweep.out)")
     sw.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="override one training config entry in every trial (TOML value), e.g. --set run.total_timesteps=100_000")
+    _add_airframe_argument(sw, default=None)
     _add_ray_argument(sw, "the Ray cluster the trials run on")
     sw.add_argument("--no-progress", action="store_true", help="no Tune progress output")
     sw.set_defaults(func=cmd_sweep)
@@ -397,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help=f"the main job: PID, LQR, PPO and residual PPO on identical seeded landings "
                                        f"(zagi evaluate, {DEMO_EPISODES} episodes per cell, into {DEMO_OUT})")
-    _add_evaluate_arguments(demo, DEMO_EPISODES, DEMO_OUT)
+    _add_evaluate_arguments(demo, DEMO_EPISODES, DEMO_OUT, None)
 
     fly = sub.add_parser("fly", help="a 6-DoF flight from trim in light turbulence, then PID and LQR autolands")
     fly.add_argument("--out", default="out/fly", help="folder for the plot and CSV (default out/fly)")
@@ -410,7 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_train(sub)
     _add_sweep(sub)
     ev = sub.add_parser("evaluate", help="PID, LQR, PPO and residual PPO on identical seeded landings over a condition grid")
-    _add_evaluate_arguments(ev, 100, "out/evaluate")
+    _add_evaluate_arguments(ev, 100, "out/evaluate", "zagi")
     return parser
 
 

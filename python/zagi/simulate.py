@@ -30,13 +30,14 @@ CONTROLLERS: tuple[str, ...] = _core.CONTROLLERS
 
 
 def run(scenario: str, controller: str, *, turbulence: str = "none", crosswind: float = 0.0,
-        seed: int = 1, plant: str | None = None, sensors: str | None = None) -> dict[str, Any]:
-    """Runs one scenario; returns ``columns`` (name -> array), ``modes``, ``metrics`` and,
+        seed: int = 1, plant: str | None = None, sensors: str | None = None, airframe: str = "zagi") -> dict[str, Any]:
+    """Runs one scenario (``airframe``: a name of ``zagi.AIRFRAMES``; the landing flies at the
+    airframe's derived approach speed); returns ``columns`` (name -> array), ``modes``, ``metrics`` and,
     for landings, ``landing`` (``touchdown`` figures and ``verdict``, None without a
     touchdown) and ``end`` (the episode's ``outcome`` and ``reason``)."""
     samples, names, modes, summary = _core.run_scenario(
         scenario.replace("-", "_"), controller, turbulence=turbulence, crosswind=crosswind, seed=seed,
-        plant=plant, sensors=sensors)
+        plant=plant, sensors=sensors, airframe=airframe)
     result: dict[str, Any] = json.loads(summary)
     result["columns"] = {name: samples[:, i] for i, name in enumerate(names)}
     result["modes"] = modes
@@ -74,7 +75,7 @@ def metrics_report(result: dict[str, Any], scenario: str, controller: str, turbu
 
 def simulate_to(out: Path, scenario: str, controller: str, *, turbulence: str = "none",
                 crosswind: float = 0.0, seed: int = 1, plant: str | None = None,
-                sensors: str | None = None) -> dict[str, Any]:
+                sensors: str | None = None, airframe: str = "zagi") -> dict[str, Any]:
     """Runs a scenario and writes ``<scenario>_<controller>.{csv,png,json}`` under ``out``."""
     if scenario not in SCENARIOS:
         raise ValueError(f"scenario: unknown '{scenario}'; expected one of {', '.join(SCENARIOS)}")
@@ -84,11 +85,12 @@ def simulate_to(out: Path, scenario: str, controller: str, *, turbulence: str = 
         raise ValueError("crosswind: must be finite")
     out.mkdir(parents=True, exist_ok=True)
     result = run(scenario, controller, turbulence=turbulence, crosswind=crosswind, seed=seed, plant=plant,
-                 sensors=sensors)
-    stem = out / f"{scenario}_{controller}"
+                 sensors=sensors, airframe=airframe)
+    stem = out / f"{scenario}_{controller}" if airframe == "zagi" else out / f"{airframe}_{scenario}_{controller}"
     write_csv(result, stem.with_suffix(".csv"))
-    report = metrics_report(result, scenario, controller, turbulence, crosswind, seed)
+    report = {"airframe": airframe, **metrics_report(result, scenario, controller, turbulence, crosswind, seed)}
     stem.with_suffix(".json").write_text(json.dumps(report, indent=2, allow_nan=False))
-    title = f"{scenario} with {controller.upper()}, turbulence {turbulence}, crosswind {crosswind:g} m/s, seed {seed}"
+    title = (f"{airframe}: {scenario} with {controller.upper()}, turbulence {turbulence}, crosswind {crosswind:g} m/s, "
+             f"seed {seed}")
     plot_scenario(result, title, stem.with_suffix(".png"))
     return report

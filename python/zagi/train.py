@@ -308,11 +308,11 @@ def _check_env(env: dict[str, Any]) -> None:
     """ValueError naming the first bad ``[env]`` entry (ZagiLanding-v0's keyword arguments)."""
     if "render_mode" in env:
         raise ValueError("env.render_mode: render_mode is not a training env setting (training envs are never rendered)")
-    if "airframe" in env:
-        raise ValueError("env.airframe: a config file cannot give an airframe (only the default Zagi)")
+    if "airframe" in env and env["airframe"] not in _core.AIRFRAMES:
+        raise ValueError(f"env.airframe: a shipped airframe's name ({', '.join(_core.AIRFRAMES)}), got {env['airframe']!r}")
     unknown = sorted(set(env) - set(ENV_DEFAULTS))
     if unknown:
-        known = ", ".join(sorted(set(ENV_DEFAULTS) - {"airframe"}))
+        known = ", ".join(sorted(ENV_DEFAULTS))
         raise ValueError(f"env.{unknown[0]}: unknown field; [env] has {known}")
     try:
         make_task_config(**env)

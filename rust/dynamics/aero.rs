@@ -30,7 +30,12 @@ pub fn lift_coefficient(af: &Airframe, alpha: f64) -> f64 {
 /// [`lift_coefficient`] with sin α and cos α supplied by the caller.
 #[inline]
 pub fn lift_coefficient_trig(af: &Airframe, alpha: f64, sin_alpha: f64, cos_alpha: f64) -> f64 {
-    let sigma = stall_blend(af, alpha);
+    lift_coefficient_blended(af, alpha, stall_blend(af, alpha), sin_alpha, cos_alpha)
+}
+
+/// [`lift_coefficient`] with σ(α), sin α and cos α supplied by the caller.
+#[inline]
+pub fn lift_coefficient_blended(af: &Airframe, alpha: f64, sigma: f64, sin_alpha: f64, cos_alpha: f64) -> f64 {
     let flat_plate = 2.0 * alpha.signum() * sin_alpha * sin_alpha * cos_alpha;
     (1.0 - sigma) * (af.c_l_0 + af.c_l_alpha * alpha) + sigma * flat_plate
 }
@@ -97,13 +102,12 @@ pub fn deflection_drag(af: &Airframe, delta_e: f64) -> f64 {
 }
 
 /// Static pitching-moment coefficient C_m(α) without the rate and elevator terms: linear,
-/// or blended to a flat plate past the stall with the lift's σ(α) (PyFly).
+/// or blended to a flat plate past the stall with the lift's σ(α) (`sigma`, PyFly).
 #[inline]
-pub fn pitching_moment_coefficient(af: &Airframe, alpha: f64, sin_alpha: f64) -> f64 {
+pub fn pitching_moment_coefficient(af: &Airframe, alpha: f64, sigma: f64, sin_alpha: f64) -> f64 {
     match af.pitch_stall {
         PitchStall::None => af.c_m_0 + af.c_m_alpha * alpha,
         PitchStall::FlatPlate { c_m_flat_plate } => {
-            let sigma = stall_blend(af, alpha);
             (1.0 - sigma) * (af.c_m_0 + af.c_m_alpha * alpha)
                 + sigma * c_m_flat_plate * alpha.signum() * sin_alpha * sin_alpha
         }

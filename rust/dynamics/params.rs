@@ -49,7 +49,11 @@ impl std::str::FromStr for DeflectionDrag {
 
 impl DeflectionDrag {
     /// Every form.
-    pub const ALL: [DeflectionDrag; 3] = [DeflectionDrag::Linear, DeflectionDrag::Absolute, DeflectionDrag::Quadratic];
+    pub const ALL: [DeflectionDrag; 3] = [
+        DeflectionDrag::Linear,
+        DeflectionDrag::Absolute,
+        DeflectionDrag::Quadratic,
+    ];
 
     /// The name used in TOML files and by the bindings.
     pub fn name(&self) -> &'static str {
@@ -325,7 +329,10 @@ impl Airframe {
             .ok_or_else(|| {
                 Error::invalid(
                     "airframe",
-                    format!("unknown airframe '{name}'; expected one of {}", airframe_names().join(", ")),
+                    format!(
+                        "unknown airframe '{name}'; expected one of {}",
+                        airframe_names().join(", ")
+                    ),
                 )
             })
     }
@@ -557,7 +564,10 @@ mod tests {
         assert_eq!(zagi.pitch_stall, PitchStall::None);
         assert!(matches!(zagi.drag, DragModel::Polar { oswald, .. } if oswald == 0.9));
         let x8 = Airframe::x8();
-        assert_eq!((x8.mass, x8.jxz, x8.c_n_beta, x8.c_n_r), (3.364, 0.9343, 0.0283, -0.072));
+        assert_eq!(
+            (x8.mass, x8.jxz, x8.c_n_beta, x8.c_n_r),
+            (3.364, 0.9343, 0.0283, -0.072)
+        );
         assert_eq!(x8.elevon_limit, 30f64.to_radians());
         assert_eq!(x8.thrust_model, ThrustModel::DuctedFan);
         assert_eq!(x8.aero_frame, AeroFrame::Wind);
@@ -659,7 +669,10 @@ mod tests {
             },
             ..Airframe::x8()
         };
-        assert_eq!(field_of(bad.validate().unwrap_err()), "airframe.pitch_stall.c_m_flat_plate");
+        assert_eq!(
+            field_of(bad.validate().unwrap_err()),
+            "airframe.pitch_stall.c_m_flat_plate"
+        );
     }
 
     #[test]

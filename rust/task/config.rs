@@ -138,7 +138,9 @@ impl TaskOptions {
             }
             None => d.approach_speed,
         };
-        airframe.deflection_drag = self.deflection_drag.unwrap_or(kind.deflection_drag(airframe.deflection_drag));
+        airframe.deflection_drag = self
+            .deflection_drag
+            .unwrap_or(kind.deflection_drag(airframe.deflection_drag));
         let config = TaskConfig {
             airframe,
             turbulence: self.turbulence.unwrap_or(d.turbulence),

@@ -177,6 +177,15 @@ impl ScenarioConfig {
         }
     }
 
+    /// The scenario flown by another airframe: the landing at the airframe's derived
+    /// approach speed ([`crate::task::config::derived_approach_speed`]); the thesis'
+    /// cruise scenarios at their own speeds.
+    pub fn with_airframe(mut self, airframe: Airframe) -> Result<ScenarioConfig> {
+        self.landing.approach_speed = crate::task::config::derived_approach_speed(&airframe, self.landing.glide_slope)?;
+        self.airframe = airframe;
+        Ok(self)
+    }
+
     /// Checks the fields.
     pub fn validate(&self) -> Result<()> {
         require_positive("dt", self.dt)?;

@@ -164,10 +164,19 @@ pub fn air_data(rotation: &Matrix3<f64>, velocity_body: &Vector3<f64>, air: &Air
     air_data_with_trig(rotation, velocity_body, air).0
 }
 
-/// Air data plus (sin α, cos α), taken from the velocity components rather than by
-/// trigonometry: the derivative is the simulator's hot path.
+/// sin α, cos α, sin β and cos β of the air-relative velocity.
+#[derive(Debug, Clone, Copy)]
+struct AirTrig {
+    sin_alpha: f64,
+    cos_alpha: f64,
+    sin_beta: f64,
+    cos_beta: f64,
+}
+
+/// Air data plus its angles' sines and cosines, taken from the velocity components rather
+/// than by trigonometry: the derivative is the simulator's hot path.
 #[inline]
-fn air_data_with_trig(rotation: &Matrix3<f64>, velocity_body: &Vector3<f64>, air: &AirMass) -> (AirData, f64, f64) {
+fn air_data_with_trig(rotation: &Matrix3<f64>, velocity_body: &Vector3<f64>, air: &AirMass) -> (AirData, AirTrig) {
     let rel = velocity_body - rotation.tr_mul(&air.steady_ned) - air.gust_body;
     let va = rel.norm();
     let alpha = crate::math::atan2(rel.z, rel.x);
@@ -179,7 +188,18 @@ fn air_data_with_trig(rotation: &Matrix3<f64>, velocity_body: &Vector3<f64>, air
     // Plain sqrt, not hypot: components are O(10) m/s, far from overflow, and hypot is slow.
     let xz = (rel.x * rel.x + rel.z * rel.z).sqrt();
     let (sin_alpha, cos_alpha) = if xz > 0.0 { (rel.z / xz, rel.x / xz) } else { (0.0, 1.0) };
-    (AirData { va, alpha, beta }, sin_alpha, cos_alpha)
+    let (sin_beta, cos_beta) = if va > 0.0 {
+        ((rel.y / va).clamp(-1.0, 1.0), xz / va)
+    } else {
+        (0.0, 1.0)
+    };
+    let trig = AirTrig {
+        sin_alpha,
+        cos_alpha,
+        sin_beta,
+        cos_beta,
+    };
+    (AirData { va, alpha, beta }, trig)
 }
 
 /// Body-to-NED rotation of a unit quaternion (Beard & McLain, Appendix B; the thesis' R_bI).
@@ -372,7 +392,8 @@ impl SixDof {
         air: &AirMass,
     ) -> Wrench {
         let af = &self.airframe;
-        let (ad, sa, ca) = air_data_with_trig(rotation, velocity_body, air);
+        let (ad, trig) = air_data_with_trig(rotation, velocity_body, air);
+        let (sa, ca) = (trig.sin_alpha, trig.cos_alpha);
         // The aerodynamic rate terms see the rates relative to the air (rotational gusts).
         let (p, q, r) = (
             rates.x - air.gust_rates.x,
@@ -384,8 +405,9 @@ impl SixDof {
         let half_c = 0.5 * af.chord;
         let half_b = 0.5 * af.span;
 
+        let sigma = aero::stall_blend(af, ad.alpha);
         let lift = half_rho_s
-            * (va2 * (aero::lift_coefficient_trig(af, ad.alpha, sa, ca) + af.c_l_delta_e * u.delta_e)
+            * (va2 * (aero::lift_coefficient_blended(af, ad.alpha, sigma, sa, ca) + af.c_l_delta_e * u.delta_e)
                 + ad.va * half_c * af.c_l_q * q);
         let drag = half_rho_s
             * (va2 * (aero::drag_coefficient_beta(af, ad.alpha, ad.beta) + aero::deflection_drag(af, u.delta_e))
@@ -400,9 +422,13 @@ impl SixDof {
             AeroFrame::Stability => Vector3::new(-drag * ca + lift * sa + thrust, side, -drag * sa - lift * ca),
             AeroFrame::Wind => {
                 // R(α, β)ᵀ [−D, Y, −L]: the wind frame's axes in the body.
-                let (sb, cb) = ad.beta.sin_cos();
+                let (sb, cb) = (trig.sin_beta, trig.cos_beta);
                 let along = -drag * cb - side * sb;
-                Vector3::new(along * ca + lift * sa + thrust, -drag * sb + side * cb, along * sa - lift * ca)
+                Vector3::new(
+                    along * ca + lift * sa + thrust,
+                    -drag * sb + side * cb,
+                    along * sa - lift * ca,
+                )
             }
         };
         let force = gravity_body + aero_force;
@@ -415,7 +441,8 @@ impl SixDof {
             + prop_torque;
         let pitch = half_rho_s
             * af.chord
-            * (va2 * (aero::pitching_moment_coefficient(af, ad.alpha, sa) + af.c_m_delta_e * u.delta_e) + ad.va * half_c * af.c_m_q * q);
+            * (va2 * (aero::pitching_moment_coefficient(af, ad.alpha, sigma, sa) + af.c_m_delta_e * u.delta_e)
+                + ad.va * half_c * af.c_m_q * q);
         let yaw = half_rho_s
             * af.span
             * (va2 * (af.c_n_0 + af.c_n_beta * ad.beta + af.c_n_delta_a * u.delta_a)
@@ -575,6 +602,51 @@ mod tests {
     use nalgebra::Matrix3;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// The X8's aerodynamic force is R(α, β)ᵀ [−D, Y, −L] (wind frame), built here from the
+    /// two elementary rotations and the coefficients written out; the Zagi's, in the
+    /// stability frame, is the same at β = 0.
+    #[test]
+    fn wind_frame_force_matches_the_rotated_wind_axes() {
+        let af = Airframe::x8();
+        let model = SixDof::new(af.clone());
+        let (alpha, beta, va) = (0.08_f64, 0.15_f64, 14.0_f64);
+        let velocity = Vector3::new(
+            va * alpha.cos() * beta.cos(),
+            va * beta.sin(),
+            va * alpha.sin() * beta.cos(),
+        );
+        let rotation = Matrix3::identity();
+        let u = Controls {
+            delta_e: -0.1,
+            delta_a: 0.05,
+            delta_t: 0.0,
+        };
+        let w = model.wrench(&rotation, &velocity, &Vector3::zeros(), &u, &AirMass::default());
+        let qs = 0.5 * af.rho * va * va * af.wing_area;
+        let lift = qs * (aero::lift_coefficient(&af, alpha) + af.c_l_delta_e * u.delta_e);
+        let drag = qs * (aero::drag_coefficient_beta(&af, alpha, beta) + af.c_d_delta_e * u.delta_e * u.delta_e);
+        let side = qs * (af.c_y_beta * beta + af.c_y_delta_a * u.delta_a);
+        let (sa, ca, sb, cb) = (alpha.sin(), alpha.cos(), beta.sin(), beta.cos());
+        let body_from_stability = Matrix3::new(ca, 0.0, -sa, 0.0, 1.0, 0.0, sa, 0.0, ca);
+        let stability_from_wind = Matrix3::new(cb, -sb, 0.0, sb, cb, 0.0, 0.0, 0.0, 1.0);
+        let thrust = aero::thrust(&af, va, 0.0);
+        let expected = body_from_stability * stability_from_wind * Vector3::new(-drag, side, -lift)
+            + Vector3::new(thrust, 0.0, af.mass * af.gravity);
+        for i in 0..3 {
+            assert_relative_eq!(w.force[i], expected[i], max_relative = 1e-12, epsilon = 1e-12);
+        }
+        let stability = SixDof::new(Airframe {
+            aero_frame: crate::dynamics::params::AeroFrame::Stability,
+            ..af
+        });
+        let level = Vector3::new(va * alpha.cos(), 0.0, va * alpha.sin());
+        let (a, b) = (
+            model.wrench(&rotation, &level, &Vector3::zeros(), &u, &AirMass::default()),
+            stability.wrench(&rotation, &level, &Vector3::zeros(), &u, &AirMass::default()),
+        );
+        assert_relative_eq!(a.force, b.force, max_relative = 1e-12);
+    }
 
     fn random_euler_state(rng: &mut ChaCha8Rng) -> EulerState {
         EulerState {
