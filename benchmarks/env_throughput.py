@@ -11,9 +11,10 @@ and every rate is also given as a multiple of Pendulum-v1's. Every figure is mea
 this run; none is compared with a fixed goal.
 
 The indented rows compare the plants (``docs/plant.md``): the ideal one, the realistic one
-(servos inside the RK4 step, rotational gusts) and the realistic one with typical sensors;
-the last lines give each one's cost per env step over the ideal plant's, as the median over
-the rounds of the ratio in each round.
+(servos inside the RK4 step, rotational gusts) and the realistic one with typical sensors,
+and the airframes on the realistic plant (``docs/airframes.md``); the last lines give each
+plant's cost per env step over the ideal plant's and each airframe's over the Zagi's, as the
+median over the rounds of the ratio in each round.
 
 Per row: env steps per second, its multiple of Pendulum-v1, the threads that step it (one
 for a single env; the native batch's stepping threads) and the cost of one env step per
@@ -144,6 +145,12 @@ def _rows(steps: int) -> list[Row]:
         rows.append((f"  {plant}, gym.make (one env)", single_env("ZagiLanding-v0", **kwargs), steps, 1, ""))
         vec, used = vector_env(256, threads=1, **kwargs)
         rows.append((f"  {plant}, native N = 256 (1 thread)", vec, 4 * steps, used, ""))
+    # The other airframes on the realistic plant (docs/airframes.md), against its Zagi rows.
+    for airframe in zagi.AIRFRAMES[1:]:
+        kwargs = {"plant": "realistic", "airframe": airframe}
+        rows.append((f"  realistic {airframe}, gym.make (one env)", single_env("ZagiLanding-v0", **kwargs), steps, 1, ""))
+        vec, used = vector_env(256, threads=1, **kwargs)
+        rows.append((f"  realistic {airframe}, native N = 256 (1 thread)", vec, 4 * steps, used, ""))
     # With threads=1 beside the default: what the other cores add at N = 256.
     for n, threads in ((1, 0), (16, 0), (256, 0), (256, 1), (1024, 0)):
         vec, used = vector_env(n, threads=threads)
@@ -196,6 +203,11 @@ def throughput(steps: int, rounds: int) -> None:
             other = rates[names.index(f"  {plant}, {kind}")]
             ratio = statistics.median(i / o for i, o in zip(ideal, other))
             print(f"cost per env step, {plant} / ideal, {kind}: {ratio:.2f}")
+        zagi_rows = rates[names.index(f"  realistic, {kind}")]
+        for airframe in zagi.AIRFRAMES[1:]:
+            other = rates[names.index(f"  realistic {airframe}, {kind}")]
+            ratio = statistics.median(z / o for z, o in zip(zagi_rows, other))
+            print(f"cost per env step, realistic {airframe} / realistic zagi, {kind}: {ratio:.2f}")
 
 
 def soak(total_steps: int, num_envs: int) -> None:

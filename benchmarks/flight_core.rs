@@ -1,4 +1,5 @@
-//! Cost of the flight core's hot path: the 6-DoF derivative, one RK4 step, one simulator
+//! Cost of the flight core's hot path: the 6-DoF derivative (the Zagi's and the X8's force
+//! model), one RK4 step, one simulator
 //! step with Dryden turbulence (gust update + RK4 + normalization), and one step of the
 //! native batch of 256 landings (random actions, resets included) on one and two threads:
 //! their ratio is the batch's thread scaling. Figures only; nothing here passes or fails on
@@ -52,6 +53,12 @@ fn bench(c: &mut Criterion) {
 
     c.bench_function("six_dof_derivative", |b| {
         b.iter(|| model.derivative(black_box(&x), black_box(&u), black_box(&air)))
+    });
+    // The X8's force model (wind-frame forces, polynomial drag, pitch stall blending,
+    // ducted fan) at the same state: its cost against the Zagi's.
+    let x8 = SixDof::new(Airframe::x8());
+    c.bench_function("six_dof_derivative_x8", |b| {
+        b.iter(|| x8.derivative(black_box(&x), black_box(&u), black_box(&air)))
     });
     c.bench_function("six_dof_rk4_step", |b| {
         b.iter(|| rk4_step(black_box(&x), 0.01, |s| model.derivative(s, &u, &air)))

@@ -142,3 +142,21 @@ def test_the_sideslip_signature_keeps_each_episodes_largest_beta_over_its_live_s
     np.testing.assert_allclose(s.max_deg, [20.0, 30.0], rtol=1e-5)
     assert s.share_past(25.0) == pytest.approx(1 / 3)
     assert s.share_past(5.0) == 1.0
+
+
+def test_dither_signature_reads_the_episodes_airframe():
+    """A full-throw elevator step is twice the elevon limit: 50 deg on the Zagi, 60 on the X8,
+    over one 20 ms control step."""
+    import numpy as np
+
+    from zagi.env import make_task_config
+    from zagi.metrics import DitherSignature
+
+    obs = np.zeros((1, len(zagi.OBSERVATION_FIELDS)), dtype=np.float32)
+    live = np.ones(1, dtype=bool)
+    for airframe, limit in (("zagi", 25.0), ("x8", 30.0)):
+        d = DitherSignature(make_task_config(airframe=airframe).to_dict())
+        d(np.array([[0.0, 0.0, 0.0]]), obs, live)
+        d(np.array([[0.5, 0.0, 0.0]]), obs, live)
+        # delta_e = 0.5 * 2 * limit moves each elevon by limit / 2 in 0.02 s.
+        assert d.elevon_rate_p95 == pytest.approx(limit / 2 / 0.02)

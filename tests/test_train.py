@@ -352,7 +352,7 @@ def test_render_mode_is_not_a_training_env_setting():
     assert str(e.value).startswith("env.render_mode: render_mode is not a training env setting"), e.value
     with pytest.raises(ValueError) as e:
         load_config(DEFAULT_CONFIG, ["env.glideslope=0.05"])
-    assert "env.glideslope" in str(e.value) and "render_mode" not in str(e.value) and "airframe" not in str(e.value)
+    assert "env.glideslope" in str(e.value) and "render_mode" not in str(e.value)
 
 
 def test_a_bare_word_override_is_a_string():

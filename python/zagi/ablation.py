@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from zagi.env import make_task_config
 from zagi.evaluate import model_record
 from zagi.metrics import DitherSignature, SideslipSignature, format_rate
 from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, load_learned, make_policy
@@ -69,7 +70,7 @@ AUTOPILOTS = ("pid", "lqr")
 
 def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], learned: dict[str, Path]) -> dict[str, Any]:
     pilot = load_learned(learned[policy], kwargs) if policy in learned else make_policy(policy, kwargs)
-    signature, sideslip = DitherSignature(), SideslipSignature()
+    signature, sideslip = DitherSignature(make_task_config(**kwargs).to_dict()), SideslipSignature()
 
     def on_step(actions: Any, obs: Any, live: Any) -> None:
         signature(actions, obs, live)

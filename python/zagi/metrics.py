@@ -76,12 +76,14 @@ class DitherSignature:
     ``zagi.rollout.run_episodes``' ``on_step``, then read ``elevon_rate_p95`` and
     ``mean_pq``."""
 
-    def __init__(self) -> None:
+    def __init__(self, task: dict[str, Any]) -> None:
+        """``task``: the episodes' task settings (``LandingTaskConfig.to_dict()``), whose
+        airframe's elevon limit and control rate turn actions into elevon rates."""
         self.previous: npt.NDArray[np.float64] | None = None
         self.rates: list[npt.NDArray[np.float64]] = []
         self.pq: list[npt.NDArray[np.float64]] = []
-        self.scale = 2.0 * float(_core.Airframe().to_dict()["elevon_limit"])  # the action's full throw, rad
-        self.dt = 1.0 / float(_core.TASK_DEFAULTS["control_rate"])
+        self.scale = 2.0 * float(task["airframe"].to_dict()["elevon_limit"])  # the action's full throw, rad
+        self.dt = 1.0 / float(task["control_rate"])
 
     def __call__(self, actions: Any, obs: npt.NDArray[np.float32], live: npt.NDArray[np.bool_]) -> None:
         a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)

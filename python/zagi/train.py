@@ -460,7 +460,7 @@ def _evaluation_row(config: TrainConfig, model: Any, timesteps: int, start: floa
     ``start``, a ``time.perf_counter`` reading)."""
     policy = learned_policy(config, model)
     seeds = range(config.eval_seed, config.eval_seed + config.eval_episodes)
-    dither = DitherSignature()
+    dither = DitherSignature(make_task_config(**config.env).to_dict())
     e = run_episodes(policy, list(seeds), config.env, max_episode_steps=config.max_episode_steps, on_step=dither)
     buffer = model.ep_info_buffer
     normalizer = model.get_vec_normalize_env()

@@ -185,7 +185,7 @@ mod tests {
         let tf = lin.transfer_functions();
         let d = PidDesign::default();
         let g = PidGainSet::design(&lin.airframe, &tf, &lin.trim, &d).unwrap();
-        let wn_phi = (tf.a_phi2 * d.delta_a_max / d.e_phi_max).sqrt();
+        let wn_phi = (tf.a_phi2 * d.delta_a_max(&lin.airframe) / d.e_phi_max).sqrt();
         assert!((g.omega_phi - wn_phi).abs() < 1e-12);
         assert!((g.roll.kd - (2.0 * d.zeta_phi * wn_phi - tf.a_phi1) / tf.a_phi2).abs() < 1e-12);
         // Nose-up needs negative elevator: k_pθ and k_dθ are negative, K_θDC in (0, 1).

@@ -42,11 +42,12 @@ use crate::control::design::{
     augment, eigenvalues, lateral_tracking, longitudinal_tracking, operating_point, require_stable, ClosedLoops,
 };
 use crate::control::lqr::{bryson, lqr};
-use crate::control::schedule::{SurfaceLimits, TrimSchedule};
+use crate::control::schedule::{SurfaceLimits, TrimSchedule, AILERON_AUTHORITY, ELEVATOR_AUTHORITY};
 use crate::control::wind_estimate::WindEstimate;
 use crate::control::Flight;
 use crate::dynamics::integrate::StateVector;
 use crate::dynamics::models::six_dof::{Controls, SixDof};
+use crate::dynamics::params::Airframe;
 use crate::error::{require_positive, Error, Result};
 use crate::math::wrap_angle;
 
@@ -159,11 +160,11 @@ pub struct LqrDesign {
     pub path_capture: f64,
     /// Cross-track error beyond which ∫e_y is frozen, m.
     pub path_integrate: f64,
-    /// Aileron δa, rad.
-    pub delta_a_max: f64,
+    /// Aileron, as a fraction of the elevon limit (δa_max = `aileron_authority` × limit, rad).
+    pub aileron_authority: f64,
     /// Longitudinal.
     pub longitudinal_max: LongitudinalStates,
-    /// Elevator δe (rad) and throttle square σ.
+    /// Elevator, as a fraction of the elevon limit, and thrust fraction σ.
     pub longitudinal_input_max: [f64; 2],
     /// Course error beyond which ∫χ̃ is frozen, rad.
     pub chi_integrate: f64,
@@ -198,16 +199,25 @@ pub fn path_course_error(f: &Flight, path_course: f64, scaled: bool) -> f64 {
     (f.ground_speed * s).atan2(f.va.max(1.0) * c)
 }
 
+impl LqrDesign {
+    /// δa_max on `af`, rad.
+    pub fn delta_a_max(&self, af: &Airframe) -> f64 {
+        self.aileron_authority * af.elevon_limit
+    }
+}
+
 impl Default for LqrDesign {
-    /// Lateral: v 3 m/s, p 1 rad/s, r 1 rad/s, φ 30°, χ̃ 3°, ∫χ̃ 100° s; δa 0.25 rad (a
+    /// Lateral: v 3 m/s, p 1 rad/s, r 1 rad/s, φ 30°, χ̃ 3°, ∫χ̃ 100° s; δa 0.25 rad on the Zagi (a
     /// tighter course weight than 3° or a heavier integral weight than 100° s gave slow
     /// limit cycles in the orbit; looser ones a radius error of 4–9 m). Path: v 3 m/s,
     /// p 1 rad/s, r 1 rad/s, φ 30°, χ̃ 10°, e_y 10 m, ∫e_y 1000 m s, e_y clamped at 15 m,
     /// integrated within 5 m (on 30–100 dispersed calm-air approaches with wind up to
     /// 4 m/s, e_y weights of 1–5 m failed 23–93 % of them, mostly on roll — past 45° in the
-    /// capture —, 7 m 5–7 %, 10–20 m 0–3 %). Wind estimate τ_w = 2 s.
+    /// capture —, 7 m 5–7 %, 10–20 m 0–3 %). Wind estimate τ_w = 2 s. The surfaces'
+    /// weights are fractions of the elevon limit ([`AILERON_AUTHORITY`],
+    /// [`ELEVATOR_AUTHORITY`]: 0.25 and 0.2 rad on the Zagi).
     /// Longitudinal: Ṽ 1 m/s, α̃ 0.1 rad, q 1 rad/s, θ̃ 15°, h̃ 1.5 m, ∫h̃ 3 m s, ∫Ṽ 5 m;
-    /// δe 0.2 rad, σ 0.3. Integrators run within 20°, 10 m and 5 m/s.
+    /// δe 0.2 rad on the Zagi, σ 0.3. Integrators run within 20°, 10 m and 5 m/s.
     fn default() -> Self {
         LqrDesign {
             lateral_max: CourseStates {
@@ -229,7 +239,7 @@ impl Default for LqrDesign {
             },
             path_capture: 15.0,
             path_integrate: 5.0,
-            delta_a_max: 0.25,
+            aileron_authority: AILERON_AUTHORITY,
             longitudinal_max: LongitudinalStates {
                 airspeed: 1.0,
                 alpha: 0.1,
@@ -239,7 +249,7 @@ impl Default for LqrDesign {
                 altitude_integral: 3.0,
                 airspeed_integral: 5.0,
             },
-            longitudinal_input_max: [0.2, 0.3],
+            longitudinal_input_max: [ELEVATOR_AUTHORITY, 0.3],
             chi_integrate: 20f64.to_radians(),
             h_integrate: 10.0,
             v_integrate: 5.0,
@@ -292,7 +302,8 @@ impl LateralLqr {
         c[(0, 4)] = 1.0;
         let (aa, bb) = augment(&a, &b, &c);
         let q = bryson(&design.lateral_max.to_vec())?;
-        let r = bryson(&[design.delta_a_max])?;
+        let delta_a_max = design.delta_a_max(&lin.airframe);
+        let r = bryson(&[delta_a_max])?;
         let sol = lqr(&aa, &bb, &q, &r)?;
         let course_eigenvalues = eigenvalues(&(&aa - &bb * &sol.k));
         require_stable("LQR lateral", &course_eigenvalues)?;
@@ -326,7 +337,7 @@ impl LateralLqr {
             path_integrate: design.path_integrate,
             path_rate_course: design.path_rate_course,
             path_integrator: 0.0,
-            delta_a_max: SurfaceLimits::new(&lin.airframe, design.delta_a_max).delta_a,
+            delta_a_max: SurfaceLimits::new(&lin.airframe, delta_a_max).delta_a,
             chi_integrate: design.chi_integrate,
             anti_windup: design.anti_windup,
             gravity: lin.airframe.gravity,
@@ -336,8 +347,8 @@ impl LateralLqr {
             trim_r: x.r,
             trim_phi: lin.trim.phi,
             trim_delta_a: lin.trim.controls.delta_a,
-            protect_kp: design.delta_a_max / 15f64.to_radians(),
-            protect_kd: 0.1 * design.delta_a_max / 15f64.to_radians(),
+            protect_kp: delta_a_max / 15f64.to_radians(),
+            protect_kd: 0.1 * delta_a_max / 15f64.to_radians(),
             integrator: 0.0,
             wind: (design.wind_time_constant > 0.0).then(|| WindEstimate::new(design.wind_time_constant, dt)),
         })
@@ -473,7 +484,8 @@ impl LqrAutopilot {
         c[(1, 0)] = 1.0;
         let (aa, bb) = augment(&a, &b, &c);
         let q = bryson(&design.longitudinal_max.to_vec())?;
-        let r = bryson(&design.longitudinal_input_max)?;
+        let [elevator, sigma] = design.longitudinal_input_max;
+        let r = bryson(&[elevator * lin.airframe.elevon_limit, sigma])?;
         let lon = lqr(&aa, &bb, &q, &r)?;
         let longitudinal = eigenvalues(&(&aa - &bb * &lon.k));
         require_stable("LQR longitudinal", &longitudinal)?;
@@ -496,7 +508,7 @@ impl LqrAutopilot {
             lateral,
             k_longitudinal,
             schedule: TrimSchedule::new(af, &lin.trim),
-            limits: SurfaceLimits::new(af, design.delta_a_max),
+            limits: SurfaceLimits::new(af, design.delta_a_max(af)),
             dt,
             trim_q: lin.trim.state.q,
             trim_phi: lin.trim.phi,

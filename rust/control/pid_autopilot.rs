@@ -38,7 +38,7 @@ use crate::control::design::{
 };
 use crate::control::lqr_autopilot::{LateralLqr, LqrDesign};
 use crate::control::pid::{AntiWindup, Pid, PidGains};
-use crate::control::schedule::{SurfaceLimits, TrimSchedule};
+use crate::control::schedule::{SurfaceLimits, TrimSchedule, AILERON_AUTHORITY, ELEVATOR_AUTHORITY};
 use crate::control::Flight;
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::models::six_dof::{Controls, SixDof};
@@ -49,8 +49,9 @@ use crate::error::{require_positive, Error, Result};
 /// through the book's formulas).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct PidDesign {
-    /// Aileron authority δa_max used by the roll loop, rad.
-    pub delta_a_max: f64,
+    /// Aileron authority used by the roll loop, as a fraction of the elevon limit
+    /// (δa_max = `aileron_authority` × elevon limit, rad).
+    pub aileron_authority: f64,
     /// Roll error that commands δa_max, rad.
     pub e_phi_max: f64,
     /// Roll-loop damping ζ_φ.
@@ -59,8 +60,9 @@ pub struct PidDesign {
     pub w_chi: f64,
     /// Course-loop damping ζ_χ.
     pub zeta_chi: f64,
-    /// Elevator authority δe_max used by the pitch loop, rad.
-    pub delta_e_max: f64,
+    /// Elevator authority used by the pitch loop, as a fraction of the elevon limit
+    /// (δe_max = `elevator_authority` × elevon limit, rad).
+    pub elevator_authority: f64,
     /// Pitch error that commands δe_max, rad.
     pub e_theta_max: f64,
     /// Pitch-loop damping ζ_θ.
@@ -83,19 +85,33 @@ pub struct PidDesign {
     pub anti_windup: AntiWindup,
 }
 
+impl PidDesign {
+    /// δa_max on `af`, rad.
+    pub fn delta_a_max(&self, af: &Airframe) -> f64 {
+        self.aileron_authority * af.elevon_limit
+    }
+
+    /// δe_max on `af`, rad.
+    pub fn delta_e_max(&self, af: &Airframe) -> f64 {
+        self.elevator_authority * af.elevon_limit
+    }
+}
+
 impl Default for PidDesign {
-    /// δa_max = 0.25 rad (14°; each elevon keeps ≥ 0.25 rad for pitch at the approach trim),
-    /// e_φmax = 15°, ζ_φ = 0.9; W_χ = 8, ζ_χ = 1; δe_max = 0.2 rad, e_θmax = 10°,
+    /// δa_max = [`AILERON_AUTHORITY`] of the elevon limit (0.25 rad, 14°, on the Zagi; each
+    /// elevon keeps ≥ 0.25 rad for pitch at its approach trim),
+    /// e_φmax = 15°, ζ_φ = 0.9; W_χ = 8, ζ_χ = 1; δe_max = [`ELEVATOR_AUTHORITY`] of the
+    /// elevon limit (0.2 rad on the Zagi), e_θmax = 10°,
     /// ζ_θ = 0.8; W_h = 12, ζ_h = 1; ω_nV = 0.8 rad/s, ζ_V = 1; W_V2 = 2, ζ_V2 = 1;
     /// τ = 0.05 s; back-calculation.
     fn default() -> Self {
         PidDesign {
-            delta_a_max: 0.25,
+            aileron_authority: AILERON_AUTHORITY,
             e_phi_max: 15f64.to_radians(),
             zeta_phi: 0.9,
             w_chi: 8.0,
             zeta_chi: 1.0,
-            delta_e_max: 0.2,
+            elevator_authority: ELEVATOR_AUTHORITY,
             e_theta_max: 10f64.to_radians(),
             zeta_theta: 0.8,
             w_h: 12.0,
@@ -188,9 +204,10 @@ pub struct PidGainSet {
 impl PidGainSet {
     /// The book's formulas (module docs) on the transfer functions at a trim.
     pub fn design(af: &Airframe, tf: &TransferFunctions, trim: &SixDofTrim, d: &PidDesign) -> Result<PidGainSet> {
-        require_positive("delta_a_max", d.delta_a_max)?;
+        require_positive("aileron_authority", d.aileron_authority)?;
         require_positive("e_phi_max", d.e_phi_max)?;
-        require_positive("delta_e_max", d.delta_e_max)?;
+        require_positive("elevator_authority", d.elevator_authority)?;
+        let (delta_a_max, delta_e_max) = (d.delta_a_max(af), d.delta_e_max(af));
         require_positive("e_theta_max", d.e_theta_max)?;
         require_positive("w_chi", d.w_chi)?;
         require_positive("w_h", d.w_h)?;
@@ -199,19 +216,19 @@ impl PidGainSet {
         let g = af.gravity;
         let va = trim.target.va;
         let vg = va * trim.target.gamma.cos();
-        let limits = SurfaceLimits::new(af, d.delta_a_max);
+        let limits = SurfaceLimits::new(af, delta_a_max);
         let big = 1e9;
         // Roll.
-        let kp_phi = d.delta_a_max / d.e_phi_max * tf.a_phi2.signum();
-        let omega_phi = (tf.a_phi2.abs() * d.delta_a_max / d.e_phi_max).sqrt();
+        let kp_phi = delta_a_max / d.e_phi_max * tf.a_phi2.signum();
+        let omega_phi = (tf.a_phi2.abs() * delta_a_max / d.e_phi_max).sqrt();
         let kd_phi = (2.0 * d.zeta_phi * omega_phi - tf.a_phi1) / tf.a_phi2;
         // Course.
         let omega_chi = omega_phi / d.w_chi;
         let kp_chi = 2.0 * d.zeta_chi * omega_chi * vg / g;
         let ki_chi = omega_chi * omega_chi * vg / g;
         // Pitch.
-        let kp_theta = d.delta_e_max / d.e_theta_max * tf.a_theta3.signum();
-        let omega_theta = (tf.a_theta2 + d.delta_e_max / d.e_theta_max * tf.a_theta3.abs()).sqrt();
+        let kp_theta = delta_e_max / d.e_theta_max * tf.a_theta3.signum();
+        let omega_theta = (tf.a_theta2 + delta_e_max / d.e_theta_max * tf.a_theta3.abs()).sqrt();
         let kd_theta = (2.0 * d.zeta_theta * omega_theta - tf.a_theta1) / tf.a_theta3;
         let k_theta_dc = kp_theta * tf.a_theta3 / (tf.a_theta2 + kp_theta * tf.a_theta3);
         // Altitude.
@@ -375,7 +392,7 @@ impl PidAutopilot {
             lateral,
             book_lateral_eigenvalues,
             schedule: TrimSchedule::new(af, &lin.trim),
-            limits: SurfaceLimits::new(af, design.delta_a_max),
+            limits: SurfaceLimits::new(af, design.delta_a_max(af)),
             closed,
             pitch: mk(gains.pitch)?,
             altitude: mk(gains.altitude)?,

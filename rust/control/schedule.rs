@@ -41,6 +41,15 @@ impl SurfaceLimits {
     }
 }
 
+/// The aileron authority of both autopilots' designs, as a fraction of each elevon's limit:
+/// 0.25 rad of the Zagi's 25° elevons, the throw their loops were tuned with (each elevon
+/// keeps ≥ 0.25 rad for pitch at the Zagi's approach trim), 57 % of the limit on any airframe.
+pub const AILERON_AUTHORITY: f64 = 0.25 / 25f64.to_radians();
+
+/// The elevator authority of both autopilots' designs, as a fraction of each elevon's limit:
+/// 0.2 rad of the Zagi's 25° elevons, 46 % of the limit on any airframe.
+pub const ELEVATOR_AUTHORITY: f64 = 0.2 / 25f64.to_radians();
+
 /// The trim feed-forward scheduled on airspeed (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrimSchedule {

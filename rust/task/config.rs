@@ -215,6 +215,10 @@ pub fn derived_approach_speed(airframe: &Airframe, glide_slope: f64) -> Result<f
     ))
 }
 
+/// The margin, deg, that the reference policies' pitch commands keep below the airframe's
+/// stall angle ([`TaskConfig::guidance`]).
+pub const STALL_MARGIN_DEG: f64 = 2.0;
+
 /// The touchdown airspeed the reference policies aim at, in stall speeds: inside
 /// the good band V_s … 1.3 V_s (`docs/landing.md`) with room for gusts either way.
 pub const TOUCHDOWN_SPEED_RATIO: f64 = 1.25;
@@ -418,7 +422,8 @@ impl TaskConfig {
         design
     }
 
-    /// The landing-guidance settings whose glide path the task uses. The flare throttle
+    /// The landing-guidance settings whose glide path the task uses, the pitch ceilings
+    /// held [`STALL_MARGIN_DEG`] below the airframe's stall angle. The flare throttle
     /// follows the plant's drag: cut where deflection drag falls as the elevons rise (the
     /// thesis' plant), bled on the airspeed loop to [`TOUCHDOWN_SPEED_RATIO`] × V_s where
     /// deflection never lowers the drag ([`crate::guidance::landing`]); there the flare's
@@ -438,12 +443,21 @@ impl TaskConfig {
             FlareThrottle::Cut => None,
             FlareThrottle::Bleed { touchdown_speed, .. } => Some(touchdown_speed * self.glide_slope.cos()),
         };
+        // The pitch commands stay a margin below the stall angle: a pitch-up the wing cannot
+        // follow ends in a trimmed deep stall where the flat plate's C_m balances the nose-up
+        // elevons (2 of 40 calm X8 approaches of the LQR autopilot, θ 24°, α 27°, before this
+        // ceiling). The default ceilings (20° and 15°) bind first on the Zagi (stall 27°); on
+        // the X8 (stall 12.7°) both are 10.7°.
+        let d = LandingConfig::default();
+        let stall = crate::dynamics::aero::alpha_stall(&self.airframe) - STALL_MARGIN_DEG.to_radians();
         LandingConfig {
             approach_speed: self.approach_speed,
             glide_slope: self.glide_slope,
             flare_throttle,
             flare_ground_speed,
-            ..LandingConfig::default()
+            approach_pitch: (d.approach_pitch.0, d.approach_pitch.1.min(stall)),
+            flare_pitch: (d.flare_pitch.0, d.flare_pitch.1.min(stall)),
+            ..d
         }
     }
 }
@@ -505,5 +519,74 @@ pub fn approach_trim(model: &SixDof, config: &TaskConfig) -> Result<SixDofTrim> 
             ))
         }
         Err(e) => Err(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::field_of;
+
+    /// The rule gives the Zagi the 13 m/s it has always flown, and the X8 its own speed,
+    /// each the least step above 1.3 V_s at which the descent keeps its throttle margin.
+    #[test]
+    fn the_approach_speed_is_derived_from_the_airframe() {
+        let slope = GLIDE_SLOPE_DEG.to_radians();
+        assert_eq!(derived_approach_speed(&Airframe::zagi(), slope).unwrap(), 13.0);
+        assert_eq!(TaskConfig::default().approach_speed, 13.0);
+        let x8 = Airframe::x8();
+        let v = derived_approach_speed(&x8, slope).unwrap();
+        assert!(v >= APPROACH_SPEED_RATIO * stall_speed(&x8), "{v}");
+        let below = v - APPROACH_SPEED_STEP;
+        let model = SixDof::new(x8.clone());
+        let margin = x8.mass * x8.gravity * THROTTLE_MARGIN_DEG.to_radians().sin();
+        let braking = |va: f64| {
+            trim_six_dof(&model, &TrimTarget::straight(va, -slope)).map(|t| {
+                crate::dynamics::aero::thrust(&x8, va, t.controls.delta_t) - crate::dynamics::aero::thrust(&x8, va, 0.0)
+            })
+        };
+        assert!(braking(v).unwrap() >= margin);
+        assert!(below < APPROACH_SPEED_RATIO * stall_speed(&x8) || braking(below).map_or(true, |b| b < margin));
+        let built = TaskOptions {
+            airframe: Some(x8),
+            ..TaskOptions::default()
+        }
+        .build()
+        .unwrap();
+        assert_eq!(built.approach_speed, v);
+    }
+
+    /// The pitch ceilings follow the stall angle where it is low (the X8) and keep the
+    /// guidance's own where it is not (the Zagi).
+    #[test]
+    fn the_pitch_ceilings_stay_below_the_stall() {
+        let d = LandingConfig::default();
+        let zagi = TaskConfig::default().guidance();
+        assert_eq!(
+            (zagi.approach_pitch, zagi.flare_pitch),
+            (d.approach_pitch, d.flare_pitch)
+        );
+        let x8 = TaskOptions {
+            airframe: Some(Airframe::x8()),
+            ..TaskOptions::default()
+        }
+        .build()
+        .unwrap();
+        let ceiling = crate::dynamics::aero::alpha_stall(&x8.airframe) - STALL_MARGIN_DEG.to_radians();
+        let g = x8.guidance();
+        assert_eq!((g.approach_pitch.1, g.flare_pitch.1), (ceiling, ceiling));
+        assert!(ceiling < d.flare_pitch.1 && ceiling > 8f64.to_radians(), "{ceiling}");
+    }
+
+    #[test]
+    fn a_wing_too_heavy_for_the_task_names_approach_speed() {
+        // A wing loading whose 1.3 V_s lies above the 30 m/s the task accepts.
+        let heavy = Airframe {
+            mass: 40.0,
+            ..Airframe::zagi()
+        };
+        assert!(APPROACH_SPEED_RATIO * stall_speed(&heavy) > 30.0);
+        let err = derived_approach_speed(&heavy, 4f64.to_radians()).unwrap_err();
+        assert_eq!(field_of(err), "approach_speed");
     }
 }
