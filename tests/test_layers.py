@@ -10,14 +10,19 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "python" / "zagi"
 
 # Each module may import only modules of lower layers (and of its own layer where listed
-# together below, as long as there is no circle): the spec in the core, then the env, the
-# policies, the figures and rollouts, the plots, the commands and the command line.
+# together below, as long as there is no circle): the spec in the core, then the env's
+# renderer, the env, the native batch, its stable-baselines3 adapter (imported lazily by
+# the vector env), the vector env and the policies, the figures and rollouts, the plots,
+# the commands (training beside its config's schema) and the command line.
 LAYERS = [
+    {"render"},
     {"env", "metrics"},
+    {"batch"},
+    {"sb3"},
     {"vector", "policies"},
     {"__init__", "rollout", "residual"},
     {"plots", "distributed"},
-    {"simulate", "evaluate", "ablation", "train", "demo"},
+    {"simulate", "evaluate", "ablation", "train", "train_config", "demo"},
     {"sweep_cells", "airframe_report"},
     {"sweep"},
     {"cli"},
@@ -96,7 +101,8 @@ def test_every_module_imports_only_lower_layers():
 def test_policies_rollout_and_evaluate_import_without_torch():
     # stable-baselines3 and torch are imported only where a PPO model is loaded or trained.
     code = ("import sys; sys.modules['torch'] = None; sys.modules['stable_baselines3'] = None; "
-            "import zagi.policies, zagi.rollout, zagi.metrics, zagi.plots, zagi.evaluate, zagi.train, zagi.cli")
+            "import zagi.vector, zagi.policies, zagi.rollout, zagi.metrics, zagi.plots, zagi.evaluate, zagi.train_config, "
+            "zagi.train, zagi.cli")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
 

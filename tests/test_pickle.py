@@ -2,7 +2,7 @@
 
 The envs keep no Rust state in the pickle: they keep each episode's seed and the actions
 since its reset, and replay them (see ``ZagiLandingEnv.__setstate__`` and
-``zagi.vector._NativeBatch``).
+``zagi.batch.NativeBatch``).
 """
 
 import copy
@@ -164,6 +164,21 @@ def test_a_restored_sb3_adapter_continues_bit_for_bit(how):
         assert o1.tobytes() == o2.tobytes() and r1.tobytes() == r2.tobytes() and (d1 == d2).all()
         for x, y in zip(i1, i2):
             same_info(x, y)
+
+
+def test_the_sb3_adapter_pickles_by_its_module_and_the_old_names_still_resolve():
+    # The adapter is a plain class of zagi.sb3; pickles made when it (and the batch) lived
+    # in zagi.vector name zagi.vector.ZagiSB3VecEnv and zagi.vector._NativeBatch, which
+    # unpickling looks up there.
+    pytest.importorskip("stable_baselines3")
+    import zagi.batch
+    import zagi.sb3
+
+    venv = zagi.vector.sb3_vec_env(2, max_episode_steps=10)
+    assert type(venv) is zagi.sb3.ZagiSB3VecEnv and type(venv).__module__ == "zagi.sb3"
+    assert type(pickle.loads(pickle.dumps(venv))) is zagi.sb3.ZagiSB3VecEnv
+    assert zagi.vector.ZagiSB3VecEnv is zagi.sb3.ZagiSB3VecEnv
+    assert zagi.vector._NativeBatch is zagi.batch.NativeBatch
 
 
 def test_the_rendered_frame_survives_a_copy():
