@@ -1063,6 +1063,7 @@ fn task_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     dict.set_item("substeps", py.None())?;
     dict.set_item("airframe", py.None())?;
     dict.set_item("approach_speed", py.None())?;
+    dict.set_item("glide_slope", py.None())?;
     dict.set_item("plant", Plant::Realistic.name())?;
     for item in [
         "actuators",

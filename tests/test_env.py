@@ -68,7 +68,9 @@ def test_spaces_and_observation_layout():
     core, ours = _core.LandingTaskConfig().to_dict(), make_task_config().to_dict()
     assert core == ours
     assert DEFAULTS == _core.TASK_DEFAULTS and DEFAULTS is not _core.TASK_DEFAULTS
-    assert DEFAULTS["glide_slope"] == pytest.approx(math.radians(4.0))
+    # Glide slope and approach speed are derived from the airframe: None, 4 deg and 13 m/s for the Zagi.
+    assert DEFAULTS["glide_slope"] is None and DEFAULTS["approach_speed"] is None
+    assert ours["glide_slope"] == math.radians(4.0) and ours["approach_speed"] == 13.0
     # wind_direction=None is any direction, the default.
     assert make_task_config(wind_direction=None).to_dict() == ours
     assert gym.make("ZagiLanding-v0", wind_direction=None).unwrapped.task_config.to_dict() == ours

@@ -134,7 +134,7 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
         gust_model=a["gust_model"],
         wind_speed=_range("wind_speed", a["wind_speed"]),
         wind_direction=_range("wind_direction", a["wind_direction"], _core.TASK_DEFAULTS["wind_direction"]),
-        glide_slope=_number("glide_slope", a["glide_slope"]),
+        glide_slope=None if a["glide_slope"] is None else _number("glide_slope", a["glide_slope"]),
         approach_speed=None if a["approach_speed"] is None else _number("approach_speed", a["approach_speed"]),
         dispersion=_number("dispersion", a["dispersion"]),
         start_distance=_number("start_distance", a["start_distance"]),
@@ -328,10 +328,12 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     - ``wind_direction=(-pi, pi)``: any direction (so is None), a direction or a (min,
       max) range, rad, where the wind blows from, clockwise from the runway heading (0
       headwind).
-    - ``glide_slope=math.radians(4)``: the glide-slope angle, rad, 1 to 10 deg, and one
-      that the airframe can fly in a steady descent at the approach speed (the Zagi's
-      steepest is about 3.2 deg at 12 m/s, 4.8 at 13, 6.8 at 14); otherwise ``ValueError``
-      naming glide_slope and the steepest feasible value.
+    - ``glide_slope=None``: the glide-slope angle, rad, 1 to 10 deg, and one that the
+      airframe can fly in a steady descent at the approach speed (the Zagi's steepest is
+      about 3.2 deg at 12 m/s, 4.8 at 13, 6.8 at 14); otherwise ``ValueError`` naming
+      glide_slope and the steepest feasible value. None derives it from the airframe
+      (``docs/airframes.md``): the steepest multiple of 0.5 deg up to 4 deg whose descent a
+      tailwind of half the approach speed leaves trimmable (4 deg for the Zagi, 3 for the X8).
     - ``approach_speed=None``: m/s, 5 to 30, above the stall; None derives it from the
       airframe (``docs/airframes.md``): the least multiple of 0.5 m/s at or above 1.3 V_s
       at which the glide slope trims with throttle to steepen it by 0.5 deg (13 m/s for

@@ -128,8 +128,11 @@ impl TaskOptions {
             sideslip_limit: self.sideslip_limit.unwrap_or(preset.sideslip_limit),
         };
         let mut airframe = self.airframe.unwrap_or_else(Airframe::zagi);
-        let glide_slope = self.glide_slope.unwrap_or(d.glide_slope);
         // Derived on the airframe as published (before the plant's deflection drag).
+        let glide_slope = match self.glide_slope {
+            Some(g) => g,
+            None => derived_glide_slope(&airframe)?,
+        };
         let approach_speed = match self.approach_speed {
             Some(v) => v,
             // A glide slope out of its range is left for `validate` to name.
@@ -165,10 +168,48 @@ impl TaskOptions {
     }
 }
 
-/// The default glide slope, deg: a small UAV's usual 3–6° approach path, at the steep end
-/// the Zagi's published model trims at its approach speed (its steepest steady descent at
-/// 13 m/s is about 4.8°).
+/// The steepest glide slope the task gives an airframe, deg: a small UAV's usual 3–6°
+/// approach path, at the steep end the Zagi's published model trims at its approach speed
+/// (its steepest steady descent at 13 m/s is about 4.8°).
 pub const GLIDE_SLOPE_DEG: f64 = 4.0;
+
+/// The step, deg, by which [`derived_glide_slope`] shallows the path.
+pub const GLIDE_SLOPE_STEP_DEG: f64 = 0.5;
+
+/// The tailwind, as a share of the approach speed, whose steepening of the air path the
+/// glide slope leaves room for: on a path fixed over the ground a tailwind W steepens the
+/// descent through the air from γ to about γ (1 + W/V).
+pub const TAILWIND_ALLOWANCE: f64 = 0.5;
+
+/// The airframe's glide slope (rad): the steepest multiple of [`GLIDE_SLOPE_STEP_DEG`] up
+/// to [`GLIDE_SLOPE_DEG`] whose descent, steepened by a tailwind of [`TAILWIND_ALLOWANCE`]
+/// × its approach speed ([`derived_approach_speed`]), the airframe still trims with a drag
+/// that never helps (its own physical wing, whatever the plant). The Zagi gets 4° (its
+/// steepest such descent at 13 m/s is beyond 6°); the slippery X8, whose steepest descent
+/// at 12.5 m/s is about 4.9°, gets 3° (on 4° its calm-air touchdowns in a 4–6 m/s tailwind
+/// came in above 1.3 V_s: docs/airframes.md). An error names `glide_slope` when no slope
+/// down to 1° qualifies.
+pub fn derived_glide_slope(airframe: &Airframe) -> Result<f64> {
+    let model = SixDof::new(realistic_airframe(airframe.clone()));
+    let steps = ((GLIDE_SLOPE_DEG - 1.0) / GLIDE_SLOPE_STEP_DEG).round() as usize;
+    for k in 0..=steps {
+        let gamma = (GLIDE_SLOPE_DEG - k as f64 * GLIDE_SLOPE_STEP_DEG).to_radians();
+        let Ok(va) = derived_approach_speed(airframe, gamma) else {
+            continue;
+        };
+        let steepened = (gamma.tan() * (1.0 + TAILWIND_ALLOWANCE)).atan();
+        if trim_six_dof(&model, &TrimTarget::straight(va, -steepened)).is_ok() {
+            return Ok(gamma);
+        }
+    }
+    Err(Error::invalid(
+        "glide_slope",
+        format!(
+            "the airframe '{}' trims no glide slope from {GLIDE_SLOPE_DEG} down to 1 deg with room for a tailwind: give glide_slope",
+            airframe.name
+        ),
+    ))
+}
 
 /// The least approach speed, in stall speeds (V_ref = 1.3 V_s, the usual reference speed of
 /// a landing approach).
@@ -240,19 +281,22 @@ pub const LANDING_PATH_COURSE_ERROR: f64 = 30.0;
 pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
 
 impl Default for TaskConfig {
-    /// Light turbulence, wind 0–4 m/s from any direction, 4° glide slope at 13 m/s (the
-    /// Zagi's steepest steady descent at 13 m/s is about 4.8°), dispersion 1, 300 m out,
+    /// The Zagi in light turbulence, wind 0–4 m/s from any direction, its derived 4° glide
+    /// slope at its derived 13 m/s ([`derived_glide_slope`], [`derived_approach_speed`]),
+    /// dispersion 1, 300 m out,
     /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant, no randomization.
     fn default() -> Self {
+        let zagi = Airframe::zagi();
+        let glide_slope = derived_glide_slope(&zagi).expect("the Zagi has a glide slope");
+        let approach_speed = derived_approach_speed(&zagi, glide_slope).expect("the Zagi trims its approach");
         TaskConfig {
-            airframe: realistic_airframe(Airframe::zagi()),
+            airframe: realistic_airframe(zagi),
             turbulence: Turbulence::Light,
             gust_model: GustModel::MilF8785c,
             wind_speed: (0.0, 4.0),
             wind_direction: (-std::f64::consts::PI, std::f64::consts::PI),
-            glide_slope: GLIDE_SLOPE_DEG.to_radians(),
-            approach_speed: derived_approach_speed(&Airframe::zagi(), GLIDE_SLOPE_DEG.to_radians())
-                .expect("the Zagi trims its approach"),
+            glide_slope,
+            approach_speed,
             dispersion: 1.0,
             start_distance: 300.0,
             control_rate: 50.0,
@@ -554,6 +598,36 @@ mod tests {
         .build()
         .unwrap();
         assert_eq!(built.approach_speed, v);
+    }
+
+    /// The Zagi keeps its 4° path; the slippery X8 gets the steepest slope whose descent a
+    /// tailwind of half its approach speed does not steepen past its steepest trim.
+    #[test]
+    fn the_glide_slope_is_derived_from_the_airframe() {
+        assert_eq!(
+            derived_glide_slope(&Airframe::zagi()).unwrap(),
+            GLIDE_SLOPE_DEG.to_radians()
+        );
+        assert_eq!(TaskConfig::default().glide_slope, 4f64.to_radians());
+        let x8 = Airframe::x8();
+        let gamma = derived_glide_slope(&x8).unwrap();
+        assert_eq!(gamma, 3f64.to_radians());
+        let va = derived_approach_speed(&x8, gamma).unwrap();
+        let steepest = steepest_glide_slope(&SixDof::new(x8.clone()), va).unwrap();
+        let steeper = gamma + GLIDE_SLOPE_STEP_DEG.to_radians();
+        assert!((gamma.tan() * (1.0 + TAILWIND_ALLOWANCE)).atan() <= steepest);
+        assert!(
+            (steeper.tan() * (1.0 + TAILWIND_ALLOWANCE)).atan() > steepest,
+            "{steepest}"
+        );
+        let given = TaskOptions {
+            airframe: Some(x8),
+            glide_slope: Some(4f64.to_radians()),
+            ..TaskOptions::default()
+        }
+        .build()
+        .unwrap();
+        assert_eq!(given.glide_slope, 4f64.to_radians());
     }
 
     /// The pitch ceilings follow the stall angle where it is low (the X8) and keep the
