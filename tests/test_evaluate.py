@@ -163,14 +163,14 @@ def test_control_effort_and_variation():
         (["--crosswind", "-2"], "crosswind"),
         (["--episodes", "0"], "episodes"),
         (["--policies", "ppo", "--model", "/nonexistent/model"], "model"),
-        (["--policies", "residual", "--residual-model", "/nonexistent/model"], "residual_model"),
+        (["--policies", "residual", "--residual-model", "/nonexistent/model"], "--residual-model"),
         (["--policies", "pid", "--randomize", "yes"], "randomize"),
         (["--policies", "pid", "--randomize", '{"airfram": 0.2}'], "randomize.airfram"),
         (["--policies", "pid", "--randomize", '{"actuators": 2.0}'], "randomize.actuators"),
         (["--policies", "pid", "--action-delay", "-1"], "action_delay"),
         (["--policies", "pid", "--action-delay", "99"], "action_delay"),
-        (["--policies", "pid", "--sideslip-limit", "120"], "sideslip_limit"),
-        (["--policies", "pid", "--sideslip-limit", "-5"], "sideslip_limit"),
+        (["--policies", "pid", "--sideslip-limit", "120"], "--sideslip-limit: 120 deg is outside 1 to 90 deg"),
+        (["--policies", "pid", "--sideslip-limit", "-5"], "--sideslip-limit: -5 deg is outside 1 to 90 deg"),
     ],
 )
 def test_bad_flags_are_named(flags, field, tmp_path, capsys):

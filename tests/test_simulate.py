@@ -40,13 +40,14 @@ def test_climbing_turn_holds_its_climb_rate(controller):
 
 def test_cli_writes_csv_png_and_metrics_json(tmp_path):
     out = subprocess.run(
-        [sys.executable, "-m", "zagi.cli", "simulate", "--scenario", "landing", "--controller", "lqr",
+        [sys.executable, "-m", "zagi.cli", "simulate", "--scenario", "landing", "--controller", "lqr", "--plant", "ideal",
          "--turbulence", "light", "--crosswind", "4", "--seed", "3", "--out", str(tmp_path)],
         capture_output=True, text=True, check=False,
     )
     assert out.returncode == 0, out.stderr
     report = json.loads((tmp_path / "landing_lqr.json").read_text())
-    assert {"scenario", "controller", "turbulence", "crosswind", "seed", "metrics", "landing"} <= set(report)
+    assert {"scenario", "controller", "turbulence", "crosswind", "seed", "metrics", "landing", "plant", "end"} <= set(report)
+    assert report["plant"] == "ideal" and report["end"]["outcome"] == report["landing"]["verdict"]["outcome"]
     assert {"altitude_rms", "airspeed_rms", "control_effort", "control_variation"} <= set(report["metrics"])
     assert {"sink_rate", "along_track", "lateral", "roll", "pitch", "airspeed"} <= set(report["landing"]["touchdown"])
     assert report["landing"]["verdict"]["outcome"] in ("good", "success", "fail")

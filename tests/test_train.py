@@ -403,6 +403,7 @@ def test_total_timesteps_round_up_to_whole_rollouts_and_the_bar_agrees(tmp_path,
 
     torch.set_num_threads(1)
     monkeypatch.setattr(callbacks, "tqdm", RecordingBar)
+    monkeypatch.setattr(cli, "_is_terminal", lambda stream: True)  # the bar is drawn on a terminal only
     RecordingBar.bars = []
     out = tmp_path / "m"
     args = ["train", "--config", str(DEFAULT_CONFIG), "--out", str(out), "--logs", str(tmp_path / "l"), "--quiet"]

@@ -41,7 +41,15 @@ import numpy as np
 from zagi.env import make_task_config
 from zagi.evaluate import model_record
 from zagi.metrics import DitherSignature, SideslipSignature, format_rate
-from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, load_learned, make_policy
+from zagi.policies import (
+    SHIPPED_IDEAL,
+    SHIPPED_MODEL,
+    SHIPPED_RESIDUAL,
+    load_learned,
+    make_policy,
+    model_folder,
+    shipped_models,
+)
 from zagi.rollout import Cell, cell_kwargs, run_episodes
 
 __all__ = ["CONDITIONS", "ROBUSTNESS", "STEPS", "ablation", "markdown"]
@@ -146,18 +154,38 @@ def _model(text: str) -> tuple[str, Path]:
     name, eq, folder = text.partition("=")
     if not eq or not name or name in AUTOPILOTS:
         raise argparse.ArgumentTypeError(f"expected name=folder (a name other than pid, lqr), got {text!r}")
-    return name, Path(folder)
+    try:
+        return name, model_folder(folder, f"--model {name}")
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def description() -> str:
+    """The command's description: the module docstring's first paragraph, whole."""
+    first = __doc__.split("\n\n")[0]
+    return " ".join(first.replace("``", "").split())
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m zagi.ablation``."""
+    parser = argparse.ArgumentParser(prog="python -m zagi.ablation", description=description())
+    parser.add_argument("--episodes", type=int, default=100,
+                        help="episodes per line of the table, i.e. per (plant row, condition, policy), seeds 0 ... "
+                             "episodes - 1 (default 100)")
+    parser.add_argument("--robustness", action="store_true",
+                        help="the robustness table (robustness.json, .md) instead of the ablation")
+    parser.add_argument("--model", type=_model, action="append", default=[], metavar="NAME=MODEL",
+                        help="a learned policy by name, its model a shipped model's name "
+                             f"({', '.join(shipped_models())}) or a model folder (repeatable); the default: ppo, "
+                             "the ideal-plant model, and with --robustness ppo and residual, the shipped ones")
+    parser.add_argument("--out", default="docs/evaluation",
+                        help="folder for ablation.json and ablation.md (robustness.json and .md with --robustness; "
+                             "default docs/evaluation)")
+    return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m zagi.ablation", description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=100)
-    parser.add_argument("--robustness", action="store_true",
-                        help="the robustness table (robustness.json, .md) instead of the ablation")
-    parser.add_argument("--model", type=_model, action="append", default=[], metavar="NAME=FOLDER",
-                        help="a learned policy's model folder (repeatable); the robustness table's default: "
-                             "ppo and residual, the shipped ones")
-    parser.add_argument("--out", default="docs/evaluation", help="folder for ablation.json and ablation.md")
+    parser = build_parser()
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error("--episodes: expected a positive integer")

@@ -290,13 +290,7 @@ def report(episodes: int, seed: int, progress: bool = False) -> str:
 
 def main(argv: Sequence[str] | None = None) -> str:
     """Command line: computes the report, prints it and returns it (``--out`` also writes it)."""
-    parser = argparse.ArgumentParser(prog="python -m zagi.airframe_report", description="The Markdown tables of docs/airframes.md.")
-    parser.add_argument("--episodes", type=int, default=100, help="episodes per grid row (default 100)")
-    parser.add_argument("--seed", type=int, default=20000, help="first episode seed (default 20000)")
-    parser.add_argument("--out", type=Path, default=None, help="also write the Markdown to this file")
-    parser.add_argument("--update", type=Path, default=None, metavar="DOC",
-                        help="replace the generated part of DOC (e.g. docs/airframes.md) with the Markdown")
-    parser.add_argument("--progress", action="store_true", help="print each grid row as it is flown (stderr)")
+    parser = build_parser()
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error("--episodes: expected a positive integer")
@@ -309,6 +303,18 @@ def main(argv: Sequence[str] | None = None) -> str:
     if args.update is not None:
         args.update.write_text(replace_generated(args.update.read_text(), text))
     return text
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m zagi.airframe_report``."""
+    parser = argparse.ArgumentParser(prog="python -m zagi.airframe_report", description="The Markdown tables of docs/airframes.md.")
+    parser.add_argument("--episodes", type=int, default=100, help="episodes per grid row (default 100)")
+    parser.add_argument("--seed", type=int, default=20000, help="first episode seed (default 20000)")
+    parser.add_argument("--out", type=Path, default=None, help="also write the Markdown to this file")
+    parser.add_argument("--update", type=Path, default=None, metavar="DOC",
+                        help="replace the generated part of DOC (e.g. docs/airframes.md) with the Markdown")
+    parser.add_argument("--progress", action="store_true", help="print each grid row as it is flown (stderr)")
+    return parser
 
 
 #: Where the generated part of a document ends (it starts at the report's own first line).

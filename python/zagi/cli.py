@@ -3,8 +3,10 @@
     zagi demo      the main job: PID, LQR, PPO and residual PPO on identical seeded landings
                    (``zagi evaluate`` with 20 episodes per cell, into out/demo/evaluate)
     zagi fly       a 6-DoF flight from trim in light turbulence, then PID and LQR autolands
+                   (--plant, default realistic)
     zagi trim      trim (and optionally the flight modes) of any model
-    zagi simulate  the thesis' simulations with the PID or LQR autopilot
+    zagi simulate  the thesis' simulations with the PID or LQR autopilot (the landing on
+                   --plant, default realistic; the cruise scenarios on the thesis' plant)
     zagi train     PPO on ZagiLanding-v0 from a config (default: the shipped one)
     zagi evaluate  PID, LQR, PPO and residual PPO on identical seeded landings over
                    turbulence x crosswind (--randomize: on plant variations)
@@ -13,10 +15,17 @@
                    across seeds (interquartile mean, bootstrap interval), each seed scored
                    on evaluation cells with the median seed named ([cells])
 
+The commands that land default to the realistic plant (``--plant``, docs/plant.md) and
+the Zagi (``--airframe``), and their output names both. ``--model`` (and
+``--residual-model``, ``zagi train --init``) takes a shipped model's name
+(``zagi.policies.shipped_models()``, from any working directory) or a model folder's path.
+Progress bars are drawn only where stdout and stderr are terminals (a piped log gets none).
+
 Bad input is a usage error, exit status 2: argparse refuses malformed options (a seed
-outside 0 ... 2**64 - 1, a non-finite number), and a ValueError of the core or of a
-config is one line ``zagi <command>: error: ...`` naming the argument. Output folders are
-created and checked writable before any work, so a run never fails at its end for them.
+outside 0 ... 2**64 - 1, a non-finite number, a sideslip limit outside 1 to 90 deg), and a
+ValueError of the core or of a config is one line ``zagi <command>: error: ...`` naming the
+argument. Output folders are created and checked writable before any work, so a run never
+fails at its end for them.
 ``zagi sweep`` exits with status 1 when trials failed (listed in its summary), having run the
 others.
 """
@@ -38,6 +47,7 @@ import zagi
 from zagi import evaluate, simulate
 from zagi.evaluate import MAX_SEED
 from zagi.metrics import count, format_rate
+from zagi.policies import model_folder, shipped_models
 
 T = TypeVar("T")
 
@@ -75,6 +85,34 @@ def seed_value(text: str) -> int:
     if not 0 <= value <= MAX_SEED:
         raise argparse.ArgumentTypeError(f"expected an integer from 0 to 2**64 - 1, got {text!r}")
     return value
+
+
+def sideslip_degrees(text: str) -> float:
+    """argparse type: ``--sideslip-limit`` in degrees, 1 to 90, or 0 for none; an error
+    quotes the value as typed, in degrees."""
+    value = finite_float(text)
+    if value != 0 and not 1 <= value <= 90:
+        raise argparse.ArgumentTypeError(f"{text.strip()} deg is outside 1 to 90 deg (0: none)")
+    return value
+
+
+def show_progress(args: argparse.Namespace) -> bool:
+    """Whether a command draws its progress bar: not with ``--no-progress``, and only where
+    stdout and stderr (the bar's stream) are terminals, so a piped or redirected log gets
+    no bar."""
+    return not args.no_progress and _is_terminal(sys.stdout) and _is_terminal(sys.stderr)
+
+
+def _is_terminal(stream: Any) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):  # no isatty, or a closed stream
+        return False
+
+
+def _model_names() -> str:
+    """The shipped models' names, for the help texts."""
+    return ", ".join(shipped_models())
 
 
 def writable_folder(path: str | Path, option: str) -> Path:
@@ -150,15 +188,29 @@ def cmd_trim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _outcome(outcome: str, reason: str | None) -> str:
+    """``fail (off_strip)``: an outcome with its reason, where the reason says more."""
+    return outcome if reason in (None, "", outcome) else f"{outcome} ({reason})"
+
+
 def _simulation_line(scenario: str, controller: str, report: dict) -> str:
+    """One scenario's line: its airframe and plant, then the metrics and, for the landing,
+    the touchdown and its outcome with the reason (or how the episode ended without one)."""
     m = report["metrics"]
-    line = (f"{scenario:<14} {controller:<4} altitude RMS {m['altitude_rms']:.3f} m, "
-            f"airspeed RMS {m['airspeed_rms']:.3f} m/s, path RMS {m['path_rms']:.3f} m")
-    landing = report["landing"]
+    plant = f"{report.get('plant', 'ideal')} plant"
+    if report.get("sensors") not in (None, "ideal"):
+        plant += f", {report['sensors']} sensors"
+    line = (f"{report.get('airframe', 'zagi'):<5} {plant:<15} {scenario:<14} {controller:<4} "
+            f"altitude RMS {m['altitude_rms']:.3f} m, airspeed RMS {m['airspeed_rms']:.3f} m/s, "
+            f"path RMS {m['path_rms']:.3f} m")
+    landing, end = report["landing"], report.get("end")
     if landing is not None:
         td, verdict = landing["touchdown"], landing["verdict"]
         line += (f"; touchdown sink {td['sink_rate']:.2f} m/s, x {td['along_track']:+.1f} m, "
-                 f"y {td['lateral']:+.2f} m, roll {math.degrees(td['roll']):+.1f} deg: {verdict['outcome']}")
+                 f"y {td['lateral']:+.2f} m, roll {math.degrees(td['roll']):+.1f} deg: "
+                 f"{_outcome(verdict['outcome'], verdict.get('reason'))}")
+    elif end is not None:
+        line += f"; no touchdown: {_outcome(end['outcome'], end.get('reason'))}"
     return line
 
 
@@ -168,11 +220,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = writable_folder(args.out, "--out")
     for scenario in scenarios:
         for controller in controllers:
-            # The plant options are the landing's; the other scenarios are the thesis' own.
-            plant = {"plant": args.plant, "sensors": args.sensors} if scenario == "landing" else {}
+            # The plant options are the landing's (the realistic plant by default, as zagi
+            # evaluate and zagi fly); the cruise scenarios are the thesis' own, on its plant.
+            plant = {"plant": args.plant or "realistic", "sensors": args.sensors} if scenario == "landing" else {}
             report = simulate.simulate_to(out, scenario, controller, turbulence=args.turbulence,
                                           crosswind=args.crosswind, seed=args.seed, airframe=args.airframe, **plant)
-            print(f"{args.airframe:<5} " + _simulation_line(scenario, controller, report))
+            print(_simulation_line(scenario, controller, report))
+    if any(s in simulate.CRUISE for s in scenarios):
+        ignored = [f"--{n} {v}" for n, v in (("plant", args.plant), ("sensors", args.sensors)) if v not in (None, "ideal")]
+        print(f"the thesis' cruise scenarios ({', '.join(simulate.CRUISE)}) always fly the thesis' plant, ideal"
+              + (f" ({' and '.join(ignored)} applies to the landing only)" if ignored else ""))
     print(f"wrote CSV, PNG and JSON files to {out}")
     return 0
 
@@ -180,20 +237,22 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def cmd_fly(args: argparse.Namespace) -> int:
     from zagi.demo import run_demo
 
-    run_demo(writable_folder(args.out, "--out"), seed=args.seed)
+    run_demo(writable_folder(args.out, "--out"), seed=args.seed, plant=args.plant)
     return 0
 
 
 def cmd_train(args: argparse.Namespace) -> int:
     from zagi import train
 
+    # The model to start from is checked first: nothing is printed before a bad --init.
+    init = None if args.init is None else model_folder(args.init, "--init")
     config = train.load_config(train.DEFAULT_CONFIG if args.config is None else Path(args.config),
                                [*args.set, *_airframe_override(args)])
     out = writable_folder(args.out, "--out")
     logs = writable_folder(train.default_logs(out) if args.logs is None else args.logs, "--logs")
     command = "zagi " + " ".join(shlex.quote(a) for a in (args.argv or []))
-    record = train.train(config, out, logs=logs, progress=not args.no_progress, verbose=not args.quiet,
-                         command=command, init=None if args.init is None else Path(args.init))
+    record = train.train(config, out, logs=logs, progress=show_progress(args), verbose=not args.quiet,
+                         command=command, init=init)
     final = record["final_eval"]
     n = final["episodes"]
     print(f"trained {record['timesteps']} steps in {record['wall_time_s']:.0f} s "
@@ -225,8 +284,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
             "episodes": args.episodes,
             "seed": args.seed,
             "tracks": args.trajectories,
-            "model": None if args.model is None else Path(args.model),
-            "residual_model": None if args.residual_model is None else Path(args.residual_model),
+            "model": None if args.model is None else model_folder(args.model, "--model"),
+            "residual_model": None if args.residual_model is None else model_folder(args.residual_model,
+                                                                                      "--residual-model"),
         }
         plant = {"plant": args.plant, "sensors": args.sensors, "randomize": _randomize(args.randomize),
                  "action_delay": args.action_delay, "sideslip_limit": _sideslip_limit(args.sideslip_limit),
@@ -239,7 +299,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     out = writable_folder(args.out, "--out")
     for airframe, grid, plant in runs:
         folder = out if len(runs) == 1 else writable_folder(str(out / airframe), "--out")
-        document = evaluate.evaluate(folder, **grid, **plant, progress=not args.no_progress, ray=args.ray,
+        document = evaluate.evaluate(folder, **grid, **plant, progress=show_progress(args), ray=args.ray,
                                      block=args.block)
         print(f"\n## {airframe}\n")
         print(evaluate.markdown_table(document))
@@ -287,9 +347,12 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
     ev.add_argument("--crosswind", default=",".join(f"{w:g}" for w in evaluate.CROSSWINDS),
                     help="steady crosswind(s) from the right, m/s, comma-separated")
     ev.add_argument("--seed", type=seed_value, default=0, help="episode k of every cell is reset with seed + k")
-    ev.add_argument("--model", default=None, help="PPO model folder (default: the shipped model, zagi/data/ppo_zagi_landing)")
-    ev.add_argument("--residual-model", default=None,
-                    help="residual PPO model folder (default: the shipped one, zagi/data/residual_lqr_zagi_landing)")
+    ev.add_argument("--model", default=None, metavar="NAME_OR_FOLDER",
+                    help=f"the PPO model: a shipped model's name ({_model_names()}) or a model folder "
+                         "(default: ppo_zagi_landing, the shipped PPO)")
+    ev.add_argument("--residual-model", default=None, metavar="NAME_OR_FOLDER",
+                    help=f"the residual PPO model: a shipped model's name ({_model_names()}) or a model folder "
+                         "(default: residual_lqr_zagi_landing, the shipped one)")
     ev.add_argument("--trajectories", type=int, default=3, help="episodes per policy drawn in trajectories.png")
     ev.add_argument("--out", default=out, help=f"folder for results.json, results.md, episodes.csv and plots (default {out})")
     ev.add_argument("--plant", default="realistic", choices=zagi.PLANTS,
@@ -303,10 +366,10 @@ def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str
                          "object of widths, e.g. '{\"airframe\": 0.2, \"actuators\": 0.5}' (docs/plant.md)")
     ev.add_argument("--action-delay", type=int, default=None, metavar="STEPS",
                     help="control steps (20 ms each) of transport delay from action to servo (default: the plant's, 0)")
-    ev.add_argument("--sideslip-limit", type=finite_float, default=None, metavar="DEG",
+    ev.add_argument("--sideslip-limit", type=sideslip_degrees, default=None, metavar="DEG",
                     help="|sideslip| past which an episode ends in the air, deg, 1 to 90; 0 for none (default: the "
                          "plant's, 25 for realistic, none for ideal; docs/plant.md)")
-    ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ev.add_argument("--no-progress", action="store_true", help="no progress bar (none either where the output is not a terminal)")
     _add_ray_argument(ev, "fly the grid as Ray tasks of --block episodes (the same results as without)")
     ev.add_argument("--block", type=int, default=None,
                     help="episodes per Ray task with --ray (default 25): smaller blocks spread a small grid wider")
@@ -332,15 +395,20 @@ def _add_ray_argument(parser: argparse.ArgumentParser, what: str) -> None:
 
 def _add_simulate(sub: argparse._SubParsersAction) -> None:
     sim = sub.add_parser("simulate", help="the thesis' simulations with the PID or LQR autopilot")
-    sim.add_argument("--scenario", required=True, choices=[*simulate.SCENARIOS, "all"])
-    sim.add_argument("--controller", required=True, choices=[*simulate.CONTROLLERS, "all"])
-    sim.add_argument("--turbulence", default="none", choices=zagi.TURBULENCE_LEVELS)
+    sim.add_argument("--scenario", required=True, choices=[*simulate.SCENARIOS, "all"],
+                     help="the simulation: the thesis' cruise scenarios (straight, turn, climbing-turn), the landing, "
+                          "or all four")
+    sim.add_argument("--controller", required=True, choices=[*simulate.CONTROLLERS, "all"],
+                     help="the autopilot: pid, lqr, or all (each in turn)")
+    sim.add_argument("--turbulence", default="none", choices=zagi.TURBULENCE_LEVELS,
+                     help="the Dryden turbulence level (MIL-F-8785C; default none)")
     sim.add_argument("--crosswind", type=finite_float, default=0.0, help="steady crosswind from the right, m/s")
     sim.add_argument("--seed", type=seed_value, default=1, help="seed of the Dryden gusts, 0 ... 2**64 - 1")
     sim.add_argument("--plant", default=None, choices=zagi.PLANTS,
-                     help="the landing's plant (docs/plant.md; default: the thesis' plant); the other scenarios fly the thesis'")
+                     help="the landing's plant (docs/plant.md; default realistic, as zagi evaluate and zagi fly); "
+                          "the cruise scenarios always fly the thesis' plant, ideal")
     sim.add_argument("--sensors", default=None, choices=zagi.SENSOR_SUITES,
-                     help="the landing's sensors (with --plant realistic by default)")
+                     help="the landing's sensors (default: the plant's, ideal)")
     _add_airframe_argument(sim)
     sim.add_argument("--out", required=True, help="folder for the CSV, PNG and JSON files")
     sim.set_defaults(func=cmd_simulate)
@@ -352,7 +420,8 @@ def _add_trim(sub: argparse._SubParsersAction) -> None:
     trim.add_argument("--gamma", type=finite_float, default=0.0, help="flight-path angle, degrees (+ climb)")
     trim.add_argument("--radius", type=finite_float, default=None,
                       help="turn radius, m (+ right, - left; omit for straight)")
-    trim.add_argument("--model", default="six_dof", choices=["six_dof", "point_mass_3d", "coordinated_2d", "point_mass_2d"])
+    trim.add_argument("--model", default="six_dof", choices=["six_dof", "point_mass_3d", "coordinated_2d", "point_mass_2d"],
+                      help="the flight model trimmed (default six_dof)")
     trim.add_argument("--modes", action="store_true", help="also print the flight modes (six_dof)")
     _add_airframe_argument(trim)
     trim.add_argument("--json", action="store_true", help="print JSON for scripts")
@@ -366,10 +435,11 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
                     help="override one config entry (TOML value), e.g. --set run.total_timesteps=200_000")
     tr.add_argument("--out", default="out/train/ppo", help="folder for the model, its statistics and learning curve")
     tr.add_argument("--logs", default=None, help="folder for TensorBoard logs and checkpoints (default out/train/<out name>)")
-    tr.add_argument("--init", default=None, metavar="MODEL_DIR",
-                    help="start from a trained model folder (weights, optimizer and normalization statistics)")
+    tr.add_argument("--init", default=None, metavar="NAME_OR_FOLDER",
+                    help=f"start from a trained model (weights, optimizer and normalization statistics): a shipped "
+                         f"model's name ({_model_names()}) or a model folder")
     _add_airframe_argument(tr, default=None)
-    tr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    tr.add_argument("--no-progress", action="store_true", help="no progress bar (none either where the output is not a terminal)")
     tr.add_argument("--quiet", action="store_true", help="no line per evaluation")
     tr.set_defaults(func=cmd_train)
 
@@ -384,7 +454,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
         distributed.check_ray(args.ray or None)
     writable_folder(config.out, "--out")
-    summary = sweep.run_sweep(config, address=args.ray or None, progress=not args.no_progress)
+    summary = sweep.run_sweep(config, address=args.ray or None, progress=show_progress(args))
     print(sweep.markdown_summary(summary))
     if "cells" in summary:
         from zagi.sweep_cells import markdown_cells
@@ -408,7 +478,8 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
                     help="override one training config entry in every trial (TOML value), e.g. --set run.total_timesteps=100_000")
     _add_airframe_argument(sw, default=None)
     _add_ray_argument(sw, "the Ray cluster the trials run on")
-    sw.add_argument("--no-progress", action="store_true", help="no Tune progress output")
+    sw.add_argument("--no-progress", action="store_true",
+                    help="no Tune progress output (none either where the output is not a terminal)")
     sw.set_defaults(func=cmd_sweep)
 
 
@@ -425,6 +496,8 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--out", default="out/fly", help="folder for the plot and CSV (default out/fly)")
     fly.add_argument("--seed", type=seed_value, default=1,
                      help="seed of the flight's gusts; the autolands fly seeds seed ... seed + 9")
+    fly.add_argument("--plant", default="realistic", choices=zagi.PLANTS,
+                     help="the plant preset flown (docs/plant.md; default realistic, as zagi evaluate)")
     fly.set_defaults(func=cmd_fly)
 
     _add_simulate(sub)

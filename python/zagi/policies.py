@@ -14,7 +14,16 @@ so this module imports without them. :func:`load_learned` reads the folder's
 ``config.toml`` too: a model trained with ``run.policy = "residual:lqr"`` (or
 ``"residual:pid"``) flies as a :class:`ResidualPolicy` on that autopilot, and one trained
 with ``"residual:hold"`` on :class:`HoldPolicy` (the previous action): PPO then commands
-bounded increments of the action, a rate limit on its output.
+bounded increments of the action, a rate limit on its output. **The shipped PPO**
+(:data:`SHIPPED_MODEL`) is such a model: ``load_learned(SHIPPED_MODEL)`` gives a
+:class:`ResidualPolicy` whose reference is a :class:`HoldPolicy`, not a :class:`PpoPolicy`
+(its network, the increments, is the residual policy's ``correction``). The shipped
+residual PPO (:data:`SHIPPED_RESIDUAL`) is a :class:`ResidualPolicy` on the LQR autopilot,
+and only the ideal-plant model (:data:`SHIPPED_IDEAL`) loads as a plain :class:`PpoPolicy`.
+
+The shipped models are package data (``zagi/data/<name>``), known by name
+(:func:`shipped_models`); :func:`model_folder` takes a name or a folder's path, as the
+command line's ``--model`` does.
 """
 
 from __future__ import annotations
@@ -50,14 +59,18 @@ __all__ = [
     "learned_kind",
     "load_learned",
     "make_policy",
+    "model_folder",
     "reference_of",
     "reference_policy",
     "residual_action",
+    "shipped_models",
 ]
 
 #: The shipped model's folder (model.zip, vecnormalize.pkl, config.toml, training.json, its
 #: learning curve): package data (zagi/data/ppo_zagi_landing), so an installed wheel loads
 #: its own copy. importlib.resources gives a real folder: the package is never zipped.
+#: Trained with ``run.policy = "residual:hold"``, it loads as a :class:`ResidualPolicy` on
+#: :class:`HoldPolicy` (PPO's bounded increments of the previous action), not a PpoPolicy.
 SHIPPED_MODEL = Path(str(resources.files("zagi") / "data" / "ppo_zagi_landing"))
 #: The earlier shipped model, trained on the ideal plant (instant surfaces; docs/plant.md),
 #: kept for the ablation of what the realistic plant does to it and its golden record.
@@ -75,6 +88,29 @@ NAMES: tuple[str, ...] = ("pid", "lqr", "ppo", "residual")
 #: output a rate command.
 LEARNED: tuple[str, ...] = ("ppo", "residual:lqr", "residual:pid", "residual:hold")
 _CONFIG_FILE = "config.toml"
+
+
+def shipped_models() -> dict[str, Path]:
+    """The shipped model folders by name: every folder of the package data (``zagi/data``,
+    found through importlib.resources) that holds a ``model.zip``, sorted by name
+    (``ppo_ideal_zagi_landing``, ``ppo_zagi_landing``, ``residual_lqr_zagi_landing``)."""
+    data = Path(str(resources.files("zagi") / "data"))
+    return {p.name: p for p in sorted(data.iterdir()) if (p / MODEL_FILE).is_file()}
+
+
+def model_folder(text: str | Path, name: str = "model") -> Path:
+    """The model folder ``text`` names: a shipped model's name (:func:`shipped_models`; from
+    any working directory) or the path of a folder holding a trained model (``./NAME`` for a
+    folder that has a shipped model's name). Otherwise a ValueError naming the argument
+    ``name`` and listing the shipped names."""
+    shipped = shipped_models()
+    if isinstance(text, str) and text in shipped:
+        return shipped[text]
+    path = Path(text)
+    if (path / MODEL_FILE).is_file():
+        return path
+    raise ValueError(f"{name}: no trained PPO model at {path} ({MODEL_FILE} missing), and {str(text)!r} is not a "
+                     f"shipped model's name; the shipped models: {', '.join(shipped)}")
 
 _OBS_SIZE = len(_core.OBSERVATION_FIELDS)
 _ACTION_SIZE = len(_core.ACTION_NAMES)
@@ -370,8 +406,10 @@ _LOADED: dict[tuple[Path, int, int], PpoPolicy] = {}
 
 def load_learned(path: Path, env_kwargs: dict[str, Any] | None = None) -> PpoPolicy | ResidualPolicy:
     """The learned policy of the model folder ``path``: a :class:`PpoPolicy`, or for a
-    residual model a :class:`ResidualPolicy` on its autopilot designed for the task of
-    ``env_kwargs`` (the env's keyword arguments). The network is loaded once per folder and
+    residual model a :class:`ResidualPolicy` on its reference: the autopilot designed for
+    the task of ``env_kwargs`` (the env's keyword arguments), or for ``"residual:hold"``
+    a :class:`HoldPolicy`. The shipped PPO (:data:`SHIPPED_MODEL`) is a ``"residual:hold"``
+    model, so it loads as a :class:`ResidualPolicy` on :class:`HoldPolicy`. The network is loaded once per folder and
     shared (its ``predict`` keeps no state); each call gets its own autopilot state."""
     check_model_dir(path)
     folder = Path(path).resolve()

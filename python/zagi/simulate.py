@@ -5,9 +5,13 @@ the tracking metrics); the control effort and variation are ``zagi.metrics``' (t
 evaluation's definitions); this module writes the files (the plot is
 ``zagi.plots.plot_scenario``).
 
-Every scenario flies the thesis' plant by default. The landing can fly another
+Every scenario flies the thesis' plant (``ideal``) by default. The landing can fly another
 (``plant``, ``sensors``: ``zagi.PLANTS``, ``zagi.SENSOR_SUITES``; ``docs/plant.md``): it is
-then the landing task's episode flown by that plant's reference policy.
+then the landing task's episode flown by that plant's reference policy; ``zagi simulate``
+lands on the realistic plant unless ``--plant`` says otherwise, as ``zagi evaluate`` and
+``zagi fly`` do. The thesis' cruise scenarios (:data:`CRUISE`) fly only the thesis' plant.
+The metrics JSON names the plant flown (``plant``, ``sensors``) and, for the landing, how the
+episode ended (``end``: outcome and reason, also without a touchdown).
 """
 
 from __future__ import annotations
@@ -27,6 +31,14 @@ from zagi.plots import plot_scenario
 #: The core's scenarios, spelled for the command line (``climbing-turn``).
 SCENARIOS: tuple[str, ...] = tuple(s.replace("_", "-") for s in _core.SCENARIOS)
 CONTROLLERS: tuple[str, ...] = _core.CONTROLLERS
+#: The thesis' cruise scenarios (all but the landing): they fly the thesis' plant only.
+CRUISE: tuple[str, ...] = tuple(s for s in SCENARIOS if s != "landing")
+
+
+def plant_flown(scenario: str, plant: str | None = None) -> str:
+    """The plant preset ``scenario`` flies for the ``plant`` asked: the landing's ``plant``
+    (None: the thesis' plant, ``ideal``), ``ideal`` for the thesis' cruise scenarios."""
+    return (plant or "ideal") if scenario == "landing" else "ideal"
 
 
 def run(scenario: str, controller: str, *, turbulence: str = "none", crosswind: float = 0.0,
@@ -70,6 +82,7 @@ def metrics_report(result: dict[str, Any], scenario: str, controller: str, turbu
         "seed": seed,
         "metrics": result["metrics"],
         "landing": result["landing"],
+        "end": result.get("end"),
     }
 
 
@@ -88,9 +101,11 @@ def simulate_to(out: Path, scenario: str, controller: str, *, turbulence: str = 
                  sensors=sensors, airframe=airframe)
     stem = out / f"{scenario}_{controller}" if airframe == "zagi" else out / f"{airframe}_{scenario}_{controller}"
     write_csv(result, stem.with_suffix(".csv"))
-    report = {"airframe": airframe, **metrics_report(result, scenario, controller, turbulence, crosswind, seed)}
+    report = {"airframe": airframe, "plant": plant_flown(scenario, plant),
+              "sensors": (sensors or "ideal") if scenario == "landing" else "ideal",
+              **metrics_report(result, scenario, controller, turbulence, crosswind, seed)}
     stem.with_suffix(".json").write_text(json.dumps(report, indent=2, allow_nan=False))
-    title = (f"{airframe}: {scenario} with {controller.upper()}, turbulence {turbulence}, crosswind {crosswind:g} m/s, "
-             f"seed {seed}")
+    title = (f"{airframe}, {report['plant']} plant: {scenario} with {controller.upper()}, turbulence {turbulence}, "
+             f"crosswind {crosswind:g} m/s, seed {seed}")
     plot_scenario(result, title, stem.with_suffix(".png"))
     return report

@@ -284,7 +284,8 @@ def train(
 
     It trains ``whole_rollouts(config)`` steps, ``run.total_timesteps`` rounded up to whole
     rollouts (printing a notice when that rounds), and the progress bar counts to them.
-    ``run.device`` is checked (``check_device``) before anything is made.
+    ``run.device`` and ``init`` are checked (``check_device``, ``check_model_dir``) before
+    anything is printed or made.
     ``init``: a model folder to start from (fine-tuning): its weights, optimizer state and
     normalization statistics replace the fresh ones; the network must match the config's.
     """
@@ -292,6 +293,8 @@ def train(
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
     check_device(config.device)
+    if init is not None:  # before anything is printed or made
+        check_model_dir(Path(init), "init")
     steps = whole_rollouts(config)
     if steps != config.total_timesteps:
         print(f"run.total_timesteps = {config.total_timesteps:,} is not a whole number of rollouts "
