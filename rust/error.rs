@@ -1,4 +1,4 @@
-//! The crate's one error type. `python.rs` maps it to Python exceptions in one place:
+//! The crate's one error type. `python/` (its `mod.rs`) maps it to Python exceptions in one place:
 //! [`Error::InvalidInput`] becomes `ValueError`, [`Error::ResetNeeded`] `zagi.ResetNeeded`
 //! (a `RuntimeError`), [`Error::Io`] `OSError`, everything else `zagi.ZagiError`.
 

@@ -48,6 +48,7 @@ __all__ = [
     "OUTCOMES",
     "REASONS",
     "TASK_DEFAULTS",
+    "TASK_KEYWORDS",
     "TOUCHDOWN_CRITERIA",
     "TRUNCATED_CODE",
     "TURBULENCE_LEVELS",
@@ -310,8 +311,8 @@ class _TaskDefaults(TypedDict):
     gust_model: str
     wind_speed: tuple[float, float]
     wind_direction: tuple[float, float]
-    glide_slope: float
-    approach_speed: float
+    glide_slope: float | None
+    approach_speed: float | None
     dispersion: float
     start_distance: float
     control_rate: float
@@ -335,7 +336,7 @@ SENSOR_SUITES: tuple[str, ...]
 PLANT_PRESETS: dict[str, dict[str, object]]
 """Each preset's items: actuators (False for instant surfaces, else the servo and motor
 figures natural_frequency rad/s, damping, rate_limit rad/s, throttle_time_constant s),
-rotational_gusts, deflection_drag ("linear" or "absolute"), sensors, action_delay
+rotational_gusts, deflection_drag (the Zagi's: "linear" or "absolute"), sensors, action_delay
 (control steps) and sideslip_limit (rad, or False for none)."""
 RANDOMIZATION_DEFAULTS: dict[str, float]
 """What ``randomize=True`` draws (``docs/plant.md``): the relative half-widths airframe
@@ -344,6 +345,8 @@ omega0 and rate limit, throttle time constant), each multiplier U(1 - w, 1 + w),
 sensors, the probability of flying the typical sensors."""
 
 TASK_DEFAULTS: _TaskDefaults
+#: The landing task's keywords (``LandingTaskConfig``'s, the env's), declared once in the core.
+TASK_KEYWORDS: tuple[str, ...]
 """The landing task's keyword arguments and their defaults (SI units, radians), as
 ``LandingTaskConfig()`` takes them: wind_speed (m/s) and wind_direction (rad) as (min, max)
 ranges; substeps None (the fewest RK4 sub-steps at 100 Hz or finer) and airframe None (the
@@ -375,12 +378,14 @@ stall_speed (m/s). ``LandingTask.criteria`` gives them for a task's airframe."""
 
 @final
 class LandingTaskConfig:
-    """The landing task's settings; every argument defaults to the task's default
-    (light turbulence, wind 0-4 m/s from anywhere, 4 deg glide slope at 13 m/s, dispersion
-    1, 300 m out, 50 Hz with RK4 sub-steps at 100 Hz, the realistic plant: ``plant`` picks
-    a preset of ``PLANT_PRESETS`` and the plant items override it; no randomization:
-    ``randomize`` True or a dict over ``RANDOMIZATION_DEFAULTS`` draws the plant at every
-    reset). Bad values raise ``ValueError`` naming the argument (``randomize.<key>``)."""
+    """The landing task's settings, one keyword of ``TASK_KEYWORDS`` each (None keeps the
+    default): light turbulence, wind 0-4 m/s from anywhere, the airframe's derived glide
+    slope and approach speed (4 deg and 13 m/s for the Zagi), dispersion 1, 300 m out,
+    50 Hz with RK4 sub-steps at 100 Hz, the realistic plant: ``plant`` picks a preset of
+    ``PLANT_PRESETS`` and the plant items override it; no randomization: ``randomize`` True
+    or a dict over ``RANDOMIZATION_DEFAULTS`` draws the plant at every reset. ``airframe``
+    takes a name of ``AIRFRAMES`` or an ``Airframe``. An unknown keyword or a bad value
+    raises ``ValueError`` naming it (``randomize.<key>``)."""
     def __getnewargs_ex__(self) -> tuple[tuple[Any, ...], dict[str, Any]]:
         """Pickle and copy support: the constructor's arguments."""
 
@@ -397,7 +402,7 @@ class LandingTaskConfig:
         start_distance: float | None = None,
         control_rate: float | None = None,
         substeps: int | None = None,
-        airframe: Airframe | None = None,
+        airframe: Airframe | str | None = None,
         plant: str | None = None,
         actuators: bool | dict[str, float] | None = None,
         rotational_gusts: bool | None = None,

@@ -129,29 +129,21 @@ def make_task_config(**kwargs: Any) -> _core.LandingTaskConfig:
             f"airframe must be a name ({', '.join(_core.AIRFRAMES)}), a zagi.Airframe or None, got {type(airframe).__name__}"
         )
     _check_plant(a)
-    return _core.LandingTaskConfig(
-        turbulence=a["turbulence"],
-        gust_model=a["gust_model"],
-        wind_speed=_range("wind_speed", a["wind_speed"]),
-        wind_direction=_range("wind_direction", a["wind_direction"], _core.TASK_DEFAULTS["wind_direction"]),
-        glide_slope=None if a["glide_slope"] is None else _number("glide_slope", a["glide_slope"]),
-        approach_speed=None if a["approach_speed"] is None else _number("approach_speed", a["approach_speed"]),
-        dispersion=_number("dispersion", a["dispersion"]),
-        start_distance=_number("start_distance", a["start_distance"]),
-        control_rate=_number("control_rate", a["control_rate"]),
-        substeps=None if substeps is None else int(substeps),
-        airframe=airframe,
-        plant=a["plant"],
-        actuators=a["actuators"],
-        rotational_gusts=None if a["rotational_gusts"] is None else bool(a["rotational_gusts"]),
-        deflection_drag=a["deflection_drag"],
-        sensors=a["sensors"],
-        action_delay=None if a["action_delay"] is None else int(a["action_delay"]),
-        sideslip_limit=bool(a["sideslip_limit"]) if isinstance(a["sideslip_limit"], np.bool_) else a["sideslip_limit"],
-        randomize=bool(a["randomize"]) if isinstance(a["randomize"], np.bool_) else a["randomize"],
-        action_penalty=_number("action_penalty", a["action_penalty"]),
-        reward_weights=a["reward_weights"],
-    )
+    # The Python niceties before the core reads the keywords (TASK_KEYWORDS): a scalar wind
+    # as a range, numbers checked as numbers, numpy scalars as Python ones.
+    a["airframe"] = airframe
+    a["wind_speed"] = _range("wind_speed", a["wind_speed"])
+    a["wind_direction"] = _range("wind_direction", a["wind_direction"], _core.TASK_DEFAULTS["wind_direction"])
+    for name in ("glide_slope", "approach_speed", "dispersion", "start_distance", "control_rate", "action_penalty"):
+        if a[name] is not None:
+            a[name] = _number(name, a[name])
+    for name in ("substeps", "action_delay"):
+        if a[name] is not None:
+            a[name] = int(a[name])
+    for name in ("rotational_gusts", "sideslip_limit", "randomize"):
+        if isinstance(a[name], np.bool_):
+            a[name] = bool(a[name])
+    return _core.LandingTaskConfig(**a)
 
 
 def _check_plant(a: dict[str, Any]) -> None:

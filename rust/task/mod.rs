@@ -2,6 +2,7 @@
 //! the same episode loop.
 //!
 //! - [`config`]: the settings, their validation, the approach trim and the glide path.
+//! - [`keywords`]: the settings' keyword arguments, declared once, read and written as plain values.
 //! - [`start`]: the seeded draw of an episode's wind and dispersed initial state.
 //! - [`action`]: the normalized action and its physical controls.
 //! - [`observation`]: the normalized observation vector.
@@ -20,6 +21,7 @@ pub mod action;
 pub mod batch;
 pub mod config;
 pub mod episode;
+pub mod keywords;
 pub mod observation;
 pub mod outcome;
 pub mod plant;
