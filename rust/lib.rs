@@ -1,4 +1,4 @@
-//! # zagi — flight dynamics, trim, autopilots and an RL landing task for the Zagi
+//! # zagi — flight dynamics, trim, autopilots and an RL landing task for small flying wings (the Zagi, the Skywalker X8)
 //!
 //! The models and methods follow a master's thesis on automatic landing of UAVs and its
 //! main reference, Beard & McLain, *Small Unmanned Aircraft: Theory and Practice* (2012).
@@ -22,6 +22,7 @@ pub mod dynamics;
 pub mod error;
 pub mod guidance;
 pub mod math;
+pub mod scenario;
 pub mod task;
 
 #[cfg(feature = "python")]

@@ -1,4 +1,4 @@
-//! The thesis' simulations and the reference policies (`crate::task::scenario`,
+//! The thesis' simulations and the reference policies (`crate::scenario`,
 //! `crate::task::policy`).
 
 use numpy::ndarray::Array2;
@@ -9,8 +9,8 @@ use super::guard;
 use super::task::PyLandingTaskConfig;
 use crate::dynamics::params::Airframe;
 use crate::error::Error;
+use crate::scenario::{self, Sample, ScenarioConfig};
 use crate::task::plant::Plant;
-use crate::task::scenario::{self, Sample, ScenarioConfig};
 
 /// Runs one of the thesis' scenarios with the PID or LQR autopilot: the samples (one row
 /// per step, columns `Sample.NAMES`), their names, the flight modes, and the summary

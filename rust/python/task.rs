@@ -14,7 +14,7 @@ use crate::dynamics::wind::{GustModel, Turbulence};
 use crate::error::Error;
 use crate::guidance::touchdown::Criteria;
 use crate::task::action::{self, ACTION_NAMES};
-use crate::task::config::{self, TaskConfig, TaskOptions, MAX_EPISODE_STEPS};
+use crate::task::config::{TaskConfig, TaskOptions, MAX_EPISODE_STEPS};
 use crate::task::episode::LandingTask;
 use crate::task::keywords::{keyword_defaults, KEYWORDS};
 use crate::task::observation::{self, OBSERVATION_FIELDS};
@@ -315,7 +315,7 @@ fn steepest_glide_slope(py: Python<'_>, va: f64, airframe: Option<PyAirframe>) -
     guard(|| {
         let af = airframe.map_or_else(Airframe::zagi, |a| a.inner);
         af.validate()?;
-        Ok(py.detach(|| config::steepest_glide_slope(&SixDof::new(af), va)))
+        Ok(py.detach(|| crate::task::approach::steepest_glide_slope(&SixDof::new(af), va)))
     })
 }
 

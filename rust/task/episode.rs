@@ -35,7 +35,8 @@ use crate::dynamics::simulator::Simulator;
 use crate::error::{Error, Result};
 use crate::guidance::touchdown::{self, Criteria, Touchdown};
 use crate::task::action::{action_to_controls, check_action, clip_action, controls_to_action, ACTION_SIZE};
-use crate::task::config::{approach_trim, GlidePath, TaskConfig};
+use crate::task::approach::approach_trim;
+use crate::task::config::{GlidePath, TaskConfig};
 use crate::task::observation::{check_observation_buffer, encode_observation};
 use crate::task::outcome::{in_flight_end, EpisodeEnd, Outcome, Reason, END_FIGURES};
 use crate::task::plant::SensorSuite;
@@ -97,7 +98,7 @@ impl LandingTask {
     pub fn new(config: TaskConfig) -> Result<LandingTask> {
         config.validate()?;
         let model = SixDof::new(config.airframe.clone());
-        let trim = approach_trim(&model, &config)?;
+        let trim = approach_trim(&model, config.approach_speed, config.glide_slope)?;
         let glide = config.glide_path()?;
         let s = config.dispersion;
         let lowest = glide.height(-config.start_distance + s * DISPERSION.x) - s * DISPERSION.h;
@@ -375,7 +376,8 @@ mod tests {
     use crate::dynamics::wind::Turbulence;
     use crate::math::wrap_angle;
     use crate::task::action::controls_to_action;
-    use crate::task::config::{default_substeps, steepest_glide_slope};
+    use crate::task::approach::steepest_glide_slope;
+    use crate::task::config::default_substeps;
     use crate::task::observation::{decode_observation, Observed, OBSERVATION_FIELDS, OBSERVATION_SIZE};
     use crate::task::plant::{PlantConfig, SensorSuite};
     use crate::task::randomize::Randomization;

@@ -1,7 +1,9 @@
-//! The landing task behind `ZagiLanding-v0`, in pieces, and the thesis' scenarios flown on
-//! the same episode loop.
+//! The landing task behind `ZagiLanding-v0`, in pieces (the thesis' scenarios, flown on
+//! the same episode loop, are [`crate::scenario`]).
 //!
-//! - [`config`]: the settings, their validation, the approach trim and the glide path.
+//! - [`config`]: the settings and their validation.
+//! - [`approach`]: the approach an airframe flies (glide slope, speed, trim), derived from its data.
+//! - [`tuning`]: the reference policies' tuning (their guidance, glide path, LQR weights).
 //! - [`keywords`]: the settings' keyword arguments, declared once, read and written as plain values.
 //! - [`start`]: the seeded draw of an episode's wind and dispersed initial state.
 //! - [`action`]: the normalized action and its physical controls.
@@ -14,10 +16,9 @@
 //! - [`episode`]: [`episode::LandingTask`], one landing, composed of the above.
 //! - [`batch`]: N tasks stepped in one call (the native vector env).
 //! - [`policy`]: the PID and LQR reference policies that see only the observation.
-//! - [`scenario`]: the thesis' four simulations; the landing is a task episode flown by a
-//!   reference policy.
 
 pub mod action;
+pub mod approach;
 pub mod batch;
 pub mod config;
 pub mod episode;
@@ -29,5 +30,5 @@ pub mod policy;
 pub mod randomize;
 pub mod reward;
 pub mod reward_weights;
-pub mod scenario;
 pub mod start;
+pub mod tuning;

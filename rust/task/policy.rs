@@ -179,7 +179,7 @@ mod tests {
             ..TaskConfig::default()
         };
         let design = config.lqr_design();
-        assert_eq!(design.path_max.p, crate::task::config::LANDING_PATH_ROLL_RATE);
+        assert_eq!(design.path_max.p, crate::task::tuning::LANDING_PATH_ROLL_RATE);
         let ideal = TaskConfig {
             airframe: Airframe::zagi(),
             plant: crate::task::plant::Plant::Ideal.config(),

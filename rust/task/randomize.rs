@@ -697,7 +697,7 @@ mod tests {
     fn a_draw_that_does_not_trim_is_redrawn() {
         let r = Randomization::default();
         let approach = TrimTarget::straight(13.0, -4f64.to_radians());
-        let nominal = crate::task::config::realistic_airframe(Airframe::zagi());
+        let nominal = crate::task::approach::realistic_airframe(Airframe::zagi());
         let plant = realistic();
         for seed in 0..100 {
             let p = vary(&r, seed, &nominal, &plant, &approach).unwrap();

@@ -178,12 +178,13 @@ impl ScenarioConfig {
     }
 
     /// The scenario flown by another airframe: the landing on the airframe's derived glide
-    /// slope and approach speed ([`crate::task::config::derived_glide_slope`],
-    /// [`crate::task::config::derived_approach_speed`]); the thesis' cruise scenarios at
+    /// slope and approach speed ([`crate::task::approach::derived_glide_slope`],
+    /// [`crate::task::approach::derived_approach_speed`]); the thesis' cruise scenarios at
     /// their own speeds.
     pub fn with_airframe(mut self, airframe: Airframe) -> Result<ScenarioConfig> {
-        self.landing.glide_slope = crate::task::config::derived_glide_slope(&airframe)?;
-        self.landing.approach_speed = crate::task::config::derived_approach_speed(&airframe, self.landing.glide_slope)?;
+        self.landing.glide_slope = crate::task::approach::derived_glide_slope(&airframe)?;
+        self.landing.approach_speed =
+            crate::task::approach::derived_approach_speed(&airframe, self.landing.glide_slope)?;
         self.airframe = airframe;
         Ok(self)
     }
