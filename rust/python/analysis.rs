@@ -106,25 +106,34 @@ pub struct PyStateSpace {
     inner: StateSpace,
 }
 
-#[pymethods]
-impl PyStateSpace {
-    #[getter]
-    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.a)
-    }
-    #[getter]
-    fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.b)
-    }
-    #[getter]
-    fn state_names(&self) -> Vec<&'static str> {
-        self.inner.state_names.clone()
-    }
-    #[getter]
-    fn input_names(&self) -> Vec<&'static str> {
-        self.inner.input_names.clone()
-    }
+/// The `#[pymethods]` of a class whose `inner` has the matrices `a`, `b` and their names:
+/// the four getters, then the class's own `methods`.
+macro_rules! state_space_methods {
+    ($class:ty { $($methods:tt)* }) => {
+        #[pymethods]
+        impl $class {
+            #[getter]
+            fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+                matrix(py, &self.inner.a)
+            }
+            #[getter]
+            fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+                matrix(py, &self.inner.b)
+            }
+            #[getter]
+            fn state_names(&self) -> Vec<&'static str> {
+                self.inner.state_names.clone()
+            }
+            #[getter]
+            fn input_names(&self) -> Vec<&'static str> {
+                self.inner.input_names.clone()
+            }
+            $($methods)*
+        }
+    };
 }
+
+state_space_methods!(PyStateSpace {});
 
 /// The 6-DoF model linearized about a trim (Euler-angle states).
 #[pyclass(name = "Linearization", module = "zagi._core", frozen)]
@@ -132,24 +141,7 @@ pub struct PyLinearization {
     inner: Linearization,
 }
 
-#[pymethods]
-impl PyLinearization {
-    #[getter]
-    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.a)
-    }
-    #[getter]
-    fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        matrix(py, &self.inner.b)
-    }
-    #[getter]
-    fn state_names(&self) -> Vec<&'static str> {
-        self.inner.state_names.clone()
-    }
-    #[getter]
-    fn input_names(&self) -> Vec<&'static str> {
-        self.inner.input_names.clone()
-    }
+state_space_methods!(PyLinearization {
     fn longitudinal(&self) -> PyStateSpace {
         PyStateSpace {
             inner: self.inner.longitudinal(),
@@ -188,7 +180,7 @@ impl PyLinearization {
         }
         Ok(out)
     }
-}
+});
 
 /// Linearizes the 6-DoF model about a 6-DoF trim.
 #[pyfunction(name = "linearize")]

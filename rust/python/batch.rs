@@ -16,6 +16,17 @@ pub struct PyLandingBatch {
     inner: Batch,
 }
 
+impl PyLandingBatch {
+    /// Env `index` of the batch, or an error naming `index`.
+    fn task(&self, index: usize) -> PyResult<&crate::task::episode::LandingTask> {
+        Ok(self
+            .inner
+            .tasks()
+            .get(index)
+            .ok_or_else(|| Error::invalid("index", "out of range"))?)
+    }
+}
+
 #[pymethods]
 impl PyLandingBatch {
     #[new]
@@ -88,25 +99,11 @@ impl PyLandingBatch {
     }
 
     fn end_record(&self, index: usize) -> PyResult<Option<EndRecord>> {
-        guard(|| {
-            let task = self
-                .inner
-                .tasks()
-                .get(index)
-                .ok_or_else(|| Error::invalid("index", "out of range"))?;
-            Ok(end_record(task))
-        })
+        guard(|| Ok(end_record(self.task(index)?)))
     }
 
     fn plant_variation<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
-        guard(|| {
-            let task = self
-                .inner
-                .tasks()
-                .get(index)
-                .ok_or_else(|| Error::invalid("index", "out of range"))?;
-            variation_dict(py, task.plant_variation())
-        })
+        guard(|| variation_dict(py, self.task(index)?.plant_variation()))
     }
 
     #[getter]

@@ -16,7 +16,7 @@ use crate::guidance::touchdown::Criteria;
 use crate::task::action::{self, ACTION_NAMES};
 use crate::task::config::{TaskConfig, TaskOptions, MAX_EPISODE_STEPS};
 use crate::task::episode::LandingTask;
-use crate::task::keywords::{keyword_defaults, KEYWORDS};
+use crate::task::keywords::{keyword_defaults, KEYWORDS, PLANT_ITEMS};
 use crate::task::observation::{self, OBSERVATION_FIELDS};
 use crate::task::outcome::{Outcome, Reason, END_FIGURES};
 use crate::task::plant::{Plant, SensorSuite};
@@ -120,14 +120,6 @@ fn keywords_dict<'py>(
 /// Each plant preset's items, as a configuration on that preset holds them (the Zagi's
 /// deflection drag).
 fn plant_presets(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    const ITEMS: [&str; 6] = [
-        "actuators",
-        "rotational_gusts",
-        "deflection_drag",
-        "sensors",
-        "action_delay",
-        "sideslip_limit",
-    ];
     let presets = PyDict::new(py);
     for plant in Plant::ALL {
         let config = TaskOptions {
@@ -138,7 +130,7 @@ fn plant_presets(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         let items = config
             .keyword_values()
             .into_iter()
-            .filter(|(n, _)| ITEMS.contains(n))
+            .filter(|(n, _)| PLANT_ITEMS.contains(n))
             .collect();
         presets.set_item(plant.name(), keywords_dict(py, items)?)?;
     }

@@ -20,6 +20,16 @@ use crate::task::plant::{Plant, SIDESLIP_LIMIT};
 use crate::task::randomize::Randomization;
 use crate::task::reward_weights::RewardWeights;
 
+/// The keywords a plant preset sets (and each overrides).
+pub const PLANT_ITEMS: [&str; 6] = [
+    "actuators",
+    "rotational_gusts",
+    "deflection_drag",
+    "sensors",
+    "action_delay",
+    "sideslip_limit",
+];
+
 /// The task's keywords, in the order the env documents them.
 pub const KEYWORDS: [&str; 21] = [
     "turbulence",
@@ -235,22 +245,11 @@ pub fn keyword_defaults() -> Vec<(&'static str, Option<Value>)> {
         KEYWORDS.iter().position(|&k| k == "plant").expect("plant is a keyword"),
         ("plant", Some(Value::String(Plant::Realistic.name().into()))),
     );
-    const DERIVED: [&str; 10] = [
-        "substeps",
-        "airframe",
-        "glide_slope",
-        "approach_speed",
-        "actuators",
-        "rotational_gusts",
-        "deflection_drag",
-        "sensors",
-        "action_delay",
-        "sideslip_limit",
-    ];
+    const DERIVED: [&str; 4] = ["substeps", "airframe", "glide_slope", "approach_speed"];
     values
         .into_iter()
         .map(|(name, value)| {
-            if DERIVED.contains(&name) {
+            if DERIVED.contains(&name) || PLANT_ITEMS.contains(&name) {
                 (name, None)
             } else {
                 (name, value)
@@ -264,31 +263,28 @@ mod tests {
     use super::*;
     use crate::error::field_of;
 
+    /// The configuration that `pairs` of keywords set.
+    fn built(pairs: Vec<(&str, Option<Value>)>) -> TaskConfig {
+        let mut options = TaskOptions::default();
+        for (name, value) in pairs {
+            if let Some(value) = value {
+                options.set(name, &value).unwrap();
+            }
+        }
+        options.build().unwrap()
+    }
+
     /// Every keyword a configuration writes sets the same configuration again.
     #[test]
     fn keyword_values_round_trip() {
-        let mut options = TaskOptions::default();
-        options.set("randomize", &Value::Boolean(true)).unwrap();
-        options.set("sideslip_limit", &Value::Float(0.3)).unwrap();
-        options.set("substeps", &Value::Integer(4)).unwrap();
-        let config = options.build().unwrap();
-        let mut again = TaskOptions::default();
-        for (name, value) in config.keyword_values() {
-            if let Some(value) = value {
-                again.set(name, &value).unwrap();
-            }
-        }
-        assert_eq!(again.build().unwrap(), config);
-        let mut x8 = TaskOptions::default();
-        x8.set("airframe", &Value::String("x8".into())).unwrap();
-        let x8 = x8.build().unwrap();
-        let mut again = TaskOptions::default();
-        for (name, value) in x8.keyword_values() {
-            if let Some(value) = value {
-                again.set(name, &value).unwrap();
-            }
-        }
-        assert_eq!(again.build().unwrap(), x8);
+        let config = built(vec![
+            ("randomize", Some(Value::Boolean(true))),
+            ("sideslip_limit", Some(Value::Float(0.3))),
+            ("substeps", Some(Value::Integer(4))),
+        ]);
+        assert_eq!(built(config.keyword_values()), config);
+        let x8 = built(vec![("airframe", Some(Value::String("x8".into())))]);
+        assert_eq!(built(x8.keyword_values()), x8);
         let names: Vec<&str> = config.keyword_values().iter().map(|(n, _)| *n).collect();
         let all_but_plant: Vec<&str> = KEYWORDS.into_iter().filter(|&k| k != "plant").collect();
         assert_eq!(names, all_but_plant);
