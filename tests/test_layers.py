@@ -13,7 +13,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "python" / "zagi"
 # together below, as long as there is no circle): the spec in the core, then the env's
 # renderer, the env, the native batch, its stable-baselines3 adapter (imported lazily by
 # the vector env), the vector env and the policies, the figures and rollouts, the plots,
-# the commands (training beside its config's schema) and the command line.
+# the commands (training beside its config's schema) and the command line (beside it the
+# README's headline table, which imports only the standard library).
 LAYERS = [
     {"render"},
     {"env", "metrics"},
@@ -25,7 +26,7 @@ LAYERS = [
     {"simulate", "evaluate", "ablation", "train", "train_config", "demo"},
     {"sweep_cells", "airframe_report"},
     {"sweep"},
-    {"cli"},
+    {"cli", "headline"},
 ]
 
 
