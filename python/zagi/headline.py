@@ -13,6 +13,7 @@ so the table can be rebuilt and checked anywhere; the interval is the one of
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
@@ -112,52 +113,31 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-USAGE = "usage: python -m zagi.headline [--update README] [--results AIRFRAME=PATH ...]"
-
-
-def _error(message: str) -> int:
-    print(f"{USAGE}\npython -m zagi.headline: error: {message}", file=sys.stderr)
-    return 2
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the table, or with ``--update README`` rewrite it between the markers of that
-    file; ``--results AIRFRAME=PATH`` (repeated) replaces ``DEFAULT_RESULTS``. Exit status 2
-    for bad input (an unknown option, a missing file, no markers)."""
-    args = list(sys.argv[1:] if argv is None else argv)
-    update: Path | None = None
-    chosen: dict[str, Path] = {}
-    while args:
-        option = args.pop(0)
-        name, sep, value = option.partition("=")
-        if option in ("-h", "--help"):
-            print(f"{USAGE}\n\n{__doc__}")
-            return 0
-        if name not in ("--update", "--results"):
-            return _error(f"unknown argument {option!r}")
-        if not sep:
-            if not args:
-                return _error(f"{name} takes a value")
-            value = args.pop(0)
-        if name == "--update":
-            update = Path(value)
-            continue
-        airframe, sep, path = value.partition("=")
-        if not sep or not airframe or not path:
-            return _error(f"--results takes AIRFRAME=PATH, got {value!r}")
-        chosen[airframe] = Path(path)
-    paths = chosen or dict(DEFAULT_RESULTS)
-    missing = [str(p) for p in paths.values() if not p.is_file()]
+    file; ``--results AIRFRAME=PATH`` (repeated) replaces ``DEFAULT_RESULTS``. Bad input (a
+    malformed option, a missing file, no markers) is a usage error, exit status 2."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    paths = dict(DEFAULT_RESULTS)
+    if args.results:
+        paths = {}
+        for item in args.results:
+            name, sep, path = item.partition("=")
+            if not sep or not name or not path:
+                parser.error(f"--results takes AIRFRAME=PATH, got {item!r}")
+            paths[name] = Path(path)
+    missing = [str(p) for p in paths.values() if not Path(p).is_file()]
     if missing:
-        return _error("no such results file: " + ", ".join(missing))
+        parser.error("no such results file: " + ", ".join(missing))
     table = headline_table(paths)
-    if update is None:
+    if args.update is None:
         sys.stdout.write(table)
         return 0
     try:
-        update.write_text(replace_table(update.read_text(), table))
+        args.update.write_text(replace_table(args.update.read_text(), table))
     except (OSError, ValueError) as exc:
-        return _error(f"{update}: {exc}")
+        parser.error(f"{args.update}: {exc}")
     return 0
 
 
