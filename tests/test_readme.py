@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from zagi import headline
-from zagi.metrics import format_rate, wilson_interval
+from zagi.metrics import format_rate
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -51,12 +51,6 @@ def test_the_headline_table_has_every_airframe_and_policy_at_4_m_s():
                 format_rate(round(r["success_rate"] * r["episodes"]), r["episodes"]).replace("%", " %")
                 for r in (cells[t]["policies"][policy] for t in ("none", "light", "moderate"))])
     assert [[c.strip() for c in row] for row in rows] == expected
-
-
-@pytest.mark.parametrize("k, n", [(0, 100), (1, 100), (44, 100), (77, 100), (100, 100), (3, 7), (1, 1)])
-def test_the_headline_interval_is_the_metrics_one(k, n):
-    # headline.py imports only the standard library; its Wilson interval is zagi.metrics'.
-    assert headline.wilson_interval(k, n) == pytest.approx(wilson_interval(k, n), abs=1e-12)
 
 
 def test_update_rewrites_only_the_part_between_the_markers(tmp_path, capsys):

@@ -6,9 +6,7 @@
 Rows are (airframe, policy), columns calm air, light and moderate turbulence with a 4 m/s
 crosswind; each cell is the success rate and its 95 % Wilson interval in percent
 (``83 % (74–89)``), computed from the rate and the episode count of the cell's record in a
-``zagi evaluate`` ``results.json``. Only the standard library is used (no numpy, no core),
-so the table can be rebuilt and checked anywhere; the interval is the one of
-``zagi.metrics.wilson_interval``.
+``zagi evaluate`` ``results.json``, with ``zagi.metrics.wilson_interval``.
 """
 
 from __future__ import annotations
@@ -20,6 +18,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+from zagi.metrics import wilson_interval
 
 #: The evaluation behind each airframe's rows (paths from the repository root).
 DEFAULT_RESULTS: dict[str, Path] = {
@@ -34,24 +34,6 @@ END = "<!-- end of the headline table -->"
 #: The crosswind of the headline cells (m/s) and the turbulence columns (file name, label).
 CROSSWIND = 4.0
 COLUMNS = (("none", "calm"), ("light", "light"), ("moderate", "moderate"))
-
-#: The two-sided 95 % quantile of the standard normal distribution (as zagi.metrics.Z95).
-Z95 = 1.959964
-
-
-def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """The Wilson score interval (lo, hi) of ``successes`` in ``n`` trials (n >= 1)."""
-    if n < 1 or not 0 <= successes <= n:
-        raise ValueError(f"need 0 <= successes <= n and n >= 1, got {successes} of {n}")
-    p = successes / n
-    z2 = z * z
-    denominator = 1.0 + z2 / n
-    centre = (p + z2 / (2 * n)) / denominator
-    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z2 / (4 * n * n))
-    lo = 0.0 if successes == 0 else max(centre - half, 0.0)
-    hi = 1.0 if successes == n else min(centre + half, 1.0)
-    return lo, hi
-
 
 def format_cell(record: dict[str, Any]) -> str:
     """``"83 % (74–89)"``: a policy record's success rate and its 95 % interval."""
