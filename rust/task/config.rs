@@ -175,9 +175,14 @@ impl Default for TaskConfig {
     /// dispersion 1, 300 m out,
     /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant, no randomization.
     fn default() -> Self {
+        // The Zagi's derived approach, computed once (each takes a few dozen trims).
+        static APPROACH: std::sync::OnceLock<(f64, f64)> = std::sync::OnceLock::new();
         let zagi = Airframe::zagi();
-        let glide_slope = derived_glide_slope(&zagi).expect("the Zagi has a glide slope");
-        let approach_speed = derived_approach_speed(&zagi, glide_slope).expect("the Zagi trims its approach");
+        let &(glide_slope, approach_speed) = APPROACH.get_or_init(|| {
+            let glide_slope = derived_glide_slope(&zagi).expect("the Zagi has a glide slope");
+            let approach_speed = derived_approach_speed(&zagi, glide_slope).expect("the Zagi trims its approach");
+            (glide_slope, approach_speed)
+        });
         TaskConfig {
             airframe: realistic_airframe(zagi),
             turbulence: Turbulence::Light,
