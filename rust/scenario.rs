@@ -178,13 +178,10 @@ impl ScenarioConfig {
     }
 
     /// The scenario flown by another airframe: the landing on the airframe's derived glide
-    /// slope and approach speed ([`crate::task::approach::derived_glide_slope`],
-    /// [`crate::task::approach::derived_approach_speed`]); the thesis' cruise scenarios at
-    /// their own speeds.
+    /// slope and approach speed ([`crate::task::approach::derived_approach`]); the thesis'
+    /// cruise scenarios at their own speeds.
     pub fn with_airframe(mut self, airframe: Airframe) -> Result<ScenarioConfig> {
-        self.landing.glide_slope = crate::task::approach::derived_glide_slope(&airframe)?;
-        self.landing.approach_speed =
-            crate::task::approach::derived_approach_speed(&airframe, self.landing.glide_slope)?;
+        (self.landing.glide_slope, self.landing.approach_speed) = crate::task::approach::derived_approach(&airframe)?;
         self.airframe = airframe;
         Ok(self)
     }

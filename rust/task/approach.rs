@@ -1,5 +1,5 @@
 //! The approach an airframe flies, derived from its data: the glide slope
-//! ([`derived_glide_slope`]), the approach speed ([`derived_approach_speed`]), the steepest
+//! ([`derived_approach`]), the approach speed ([`derived_approach_speed`]), the steepest
 //! steady descent at a speed, and the approach trim (docs/airframes.md).
 
 use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
@@ -14,7 +14,7 @@ use crate::task::plant::Plant;
 /// (its steepest steady descent at 13 m/s is about 4.8°).
 pub const GLIDE_SLOPE_DEG: f64 = 4.0;
 
-/// The step, deg, by which [`derived_glide_slope`] shallows the path.
+/// The step, deg, by which [`derived_approach`] shallows the path.
 pub const GLIDE_SLOPE_STEP_DEG: f64 = 0.5;
 
 /// The tailwind, as a share of the approach speed, whose steepening of the air path the
@@ -22,15 +22,16 @@ pub const GLIDE_SLOPE_STEP_DEG: f64 = 0.5;
 /// descent through the air from γ to about γ (1 + W/V).
 pub const TAILWIND_ALLOWANCE: f64 = 0.5;
 
-/// The airframe's glide slope (rad): the steepest multiple of [`GLIDE_SLOPE_STEP_DEG`] up
+/// The airframe's approach: its glide slope (rad) and the approach speed (m/s,
+/// [`derived_approach_speed`]) on it. The glide slope is the steepest multiple of [`GLIDE_SLOPE_STEP_DEG`] up
 /// to [`GLIDE_SLOPE_DEG`] whose descent, steepened by a tailwind of [`TAILWIND_ALLOWANCE`]
 /// × its approach speed ([`derived_approach_speed`]), the airframe still trims with a drag
 /// that never helps (its own physical wing, whatever the plant). The Zagi gets 4° (its
-/// steepest such descent at 13 m/s is beyond 6°); the slippery X8, whose steepest descent
-/// at 12.5 m/s is about 4.9°, gets 3° (on 4° its calm-air touchdowns in a 4–6 m/s tailwind
+/// steepest such descent at 13 m/s is past the 10° the search looks at); the slippery X8,
+/// whose steepest descent at 12.5 m/s is 4.8°, gets 3° (on 4° its calm-air touchdowns in a 4–6 m/s tailwind
 /// came in above 1.3 V_s: docs/airframes.md). An error names `glide_slope` when no slope
 /// down to 1° qualifies.
-pub fn derived_glide_slope(airframe: &Airframe) -> Result<f64> {
+pub fn derived_approach(airframe: &Airframe) -> Result<(f64, f64)> {
     let model = SixDof::new(realistic_airframe(airframe.clone()));
     let steps = ((GLIDE_SLOPE_DEG - 1.0) / GLIDE_SLOPE_STEP_DEG).round() as usize;
     for k in 0..=steps {
@@ -40,7 +41,7 @@ pub fn derived_glide_slope(airframe: &Airframe) -> Result<f64> {
         };
         let steepened = (gamma.tan() * (1.0 + TAILWIND_ALLOWANCE)).atan();
         if trim_six_dof(&model, &TrimTarget::straight(va, -steepened)).is_ok() {
-            return Ok(gamma);
+            return Ok((gamma, va));
         }
     }
     Err(Error::invalid(
@@ -205,14 +206,14 @@ mod tests {
     #[test]
     fn the_glide_slope_is_derived_from_the_airframe() {
         assert_eq!(
-            derived_glide_slope(&Airframe::zagi()).unwrap(),
+            derived_approach(&Airframe::zagi()).unwrap().0,
             GLIDE_SLOPE_DEG.to_radians()
         );
         assert_eq!(TaskConfig::default().glide_slope, 4f64.to_radians());
         let x8 = Airframe::x8();
-        let gamma = derived_glide_slope(&x8).unwrap();
+        let (gamma, va) = derived_approach(&x8).unwrap();
         assert_eq!(gamma, 3f64.to_radians());
-        let va = derived_approach_speed(&x8, gamma).unwrap();
+        assert_eq!(va, derived_approach_speed(&x8, gamma).unwrap());
         let steepest = steepest_glide_slope(&SixDof::new(x8.clone()), va).unwrap();
         let steeper = gamma + GLIDE_SLOPE_STEP_DEG.to_radians();
         assert!((gamma.tan() * (1.0 + TAILWIND_ALLOWANCE)).atan() <= steepest);

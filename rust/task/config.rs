@@ -14,7 +14,7 @@ use crate::dynamics::params::Airframe;
 use crate::dynamics::params::DeflectionDrag;
 use crate::dynamics::wind::{GustModel, Turbulence};
 use crate::error::{require_finite, require_positive, Error, Result};
-use crate::task::approach::{derived_approach_speed, derived_glide_slope, realistic_airframe};
+use crate::task::approach::{derived_approach, derived_approach_speed, realistic_airframe};
 use crate::task::plant::{Plant, PlantConfig, SensorSuite};
 use crate::task::randomize::Randomization;
 use crate::task::reward_weights::{RewardWeights, ACTION_PENALTY};
@@ -127,17 +127,17 @@ impl TaskOptions {
         };
         let mut airframe = self.airframe.unwrap_or_else(Airframe::zagi);
         // Derived on the airframe as published (before the plant's deflection drag).
-        let glide_slope = match self.glide_slope {
-            Some(g) => g,
-            None => derived_glide_slope(&airframe)?,
-        };
-        let approach_speed = match self.approach_speed {
-            Some(v) => v,
-            // A glide slope out of its range is left for `validate` to name.
-            None if (1f64.to_radians()..=10f64.to_radians()).contains(&glide_slope) => {
-                derived_approach_speed(&airframe, glide_slope)?
+        let (glide_slope, approach_speed) = match (self.glide_slope, self.approach_speed) {
+            (Some(g), Some(v)) => (g, v),
+            (None, given) => {
+                let (g, v) = derived_approach(&airframe)?;
+                (g, given.unwrap_or(v))
             }
-            None => d.approach_speed,
+            // A glide slope out of its range is left for `validate` to name.
+            (Some(g), None) if (1f64.to_radians()..=10f64.to_radians()).contains(&g) => {
+                (g, derived_approach_speed(&airframe, g)?)
+            }
+            (Some(g), None) => (g, d.approach_speed),
         };
         airframe.deflection_drag = self
             .deflection_drag
@@ -171,18 +171,15 @@ pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
 
 impl Default for TaskConfig {
     /// The Zagi in light turbulence, wind 0–4 m/s from any direction, its derived 4° glide
-    /// slope at its derived 13 m/s ([`derived_glide_slope`], [`derived_approach_speed`]),
+    /// slope at its derived 13 m/s ([`derived_approach`](crate::task::approach::derived_approach)),
     /// dispersion 1, 300 m out,
     /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant, no randomization.
     fn default() -> Self {
         // The Zagi's derived approach, computed once (each takes a few dozen trims).
         static APPROACH: std::sync::OnceLock<(f64, f64)> = std::sync::OnceLock::new();
         let zagi = Airframe::zagi();
-        let &(glide_slope, approach_speed) = APPROACH.get_or_init(|| {
-            let glide_slope = derived_glide_slope(&zagi).expect("the Zagi has a glide slope");
-            let approach_speed = derived_approach_speed(&zagi, glide_slope).expect("the Zagi trims its approach");
-            (glide_slope, approach_speed)
-        });
+        let &(glide_slope, approach_speed) =
+            APPROACH.get_or_init(|| derived_approach(&zagi).expect("the Zagi trims its approach"));
         TaskConfig {
             airframe: realistic_airframe(zagi),
             turbulence: Turbulence::Light,
