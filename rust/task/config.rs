@@ -171,7 +171,7 @@ pub const MAX_INTEGRATION_STEP: f64 = 0.01 + 1e-12;
 
 impl Default for TaskConfig {
     /// The Zagi in light turbulence, wind 0–4 m/s from any direction, its derived 4° glide
-    /// slope at its derived 13 m/s ([`derived_approach`](crate::task::approach::derived_approach)),
+    /// slope at its derived 13 m/s ([`derived_approach`]),
     /// dispersion 1, 300 m out,
     /// 50 Hz control with 2 RK4 sub-steps (100 Hz), the realistic plant, no randomization.
     fn default() -> Self {
