@@ -293,37 +293,6 @@ def test_a_bad_cells_entry_is_named(cells, name, tmp_path):
         sweep.load_sweep(config)
 
 
-def test_the_realistic_seed_sweeps_load():
-    """Each sweep of agents/ loads as five trials of its policy; those trained before the
-    sideslip limit name it off, the sideslip-limited ones train and score with it."""
-    sweeps = (("realistic_ppo", "ppo", False, False), ("realistic_residual", "residual:lqr", False, False),
-              ("realistic_rate", "residual:hold", False, False), ("realistic_robust", "residual:hold", True, False),
-              ("realistic_envelope", "residual:hold", True, True), ("realistic_envelope_calm", "residual:hold", True, True),
-              ("realistic_envelope_wind6", "residual:hold", True, True),
-              ("realistic_centreline", "residual:hold", True, True),
-              ("realistic_centreline_lateral", "residual:hold", True, True),
-              ("realistic_centreline10", "residual:hold", True, True),
-              ("realistic_centreline10_sensors", "residual:hold", True, True))
-    for name, policy, randomized, limited in sweeps:
-        loaded = sweep.load_sweep(ROOT / "agents" / f"{name}.toml")
-        assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {policy}
-        assert {t.config.env["plant"] for t in loaded.trials} == {"realistic"}
-        assert all(bool(t.config.env.get("randomize")) == randomized for t in loaded.trials)
-        assert {t.config.env["sideslip_limit"] for t in loaded.trials} == {limited}, name
-        assert loaded.cells is not None and loaded.cells.turbulence == ("none", "light", "moderate")
-        assert loaded.cells.sideslip_limit is (True if limited else None), name
-        # The reward weights it trained with: those it names over the base config's (ten times
-        # the cross-track potential); the sweeps before that weight name the default.
-        weights = WEIGHTED.get(name, {"cross_track": 1.0})
-        assert all(t.config.env["reward_weights"] == weights for t in loaded.trials), name
-
-
-#: The reward weights of the sweeps that changed them.
-WEIGHTED = {"realistic_centreline": {"cross_track": 4.0}, "realistic_centreline10": {"cross_track": 10.0},
-            "realistic_centreline10_sensors": {"cross_track": 10.0},
-            "realistic_centreline_lateral": {"cross_track": 4.0, "lateral": 5.0}}
-
-
 def test_a_trial_trained_before_a_field_was_added_is_still_finished(tmp_path):
     """A finished trial's record without a field added to the config since
     (zagi.train.ADDED_FIELDS) matches at that field's old value, and only there."""

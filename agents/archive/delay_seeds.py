@@ -6,7 +6,7 @@ and each (delay, cell) is summarized across the seeds by the interquartile mean 
 delay.md beside the sweep's summary; with ``--sensors typical`` the same behind the typical
 sensors (docs/sensors.md), delay_typical_sensors.json and .md.
 
-    .venv/bin/python agents/delay_seeds.py out/sweep/realistic_robust   # about a minute on 2 cores
+    .venv/bin/python agents/archive/delay_seeds.py out/sweep/realistic_robust   # about a minute on 2 cores
 """
 
 from __future__ import annotations

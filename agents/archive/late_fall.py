@@ -4,7 +4,7 @@ and one change at a time, each evaluated on 100 landings (seeds 2000-2099) every
 steps. Trains the runs that are missing into out/late_fall/, then writes the table and the
 curves (success, commanded elevon rate p95, mean p·q, policy std) to docs/evaluation/learned/.
 
-    .venv/bin/python agents/late_fall.py              # about 10 minutes per run on 2 cores
+    .venv/bin/python agents/archive/late_fall.py              # about 10 minutes per run on 2 cores
 """
 
 from __future__ import annotations
