@@ -20,7 +20,8 @@ build: $(STAMP)
 		|| (cat $(VENV)/build.log; false)
 
 # The main job: PID vs LQR vs the shipped PPO model on identical seeded landings
-# (`zagi demo` is `zagi evaluate --episodes 20 --out out/demo/evaluate`).
+# (`zagi demo` is `zagi evaluate --episodes 20 --out out/demo/evaluate`; it ends with the
+# headline table and the paths of its figures).
 demo: build
 	$(BIN)/zagi demo
 

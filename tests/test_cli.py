@@ -198,11 +198,23 @@ def test_demo_is_the_main_evaluation_and_fly_the_flight(tmp_path, monkeypatch, c
 
     def fake_evaluate(out, **kwargs):
         seen[kwargs["airframe"]] = dict(out=out, **kwargs)
-        return {}
+        record = {"episodes": kwargs["episodes"], "success_rate": 0.5}
+        return {"policies": kwargs["policies"],
+                "cells": [{"turbulence": t, "crosswind": w, "policies": {p: record for p in kwargs["policies"]}}
+                          for t in kwargs["turbulence"] for w in kwargs["crosswinds"]]}
 
     monkeypatch.setattr(zagi.evaluate, "evaluate", fake_evaluate)
-    monkeypatch.setattr(zagi.evaluate, "markdown_table", lambda doc: "table")
+    monkeypatch.setattr(zagi.evaluate, "markdown_table", lambda doc: "every cell's table")
     assert cli.main(["demo", "--no-progress"]) == 0
+    # It ends with the short headline (airframe x policy at 4 m/s, not every cell) and the
+    # paths of its figures.
+    out = capsys.readouterr().out
+    assert "every cell's table" not in out
+    head, figures = out.split("\nFigures:\n")
+    rows = [line for line in head.splitlines() if line.startswith("| zagi") or line.startswith("| x8")]
+    assert len(rows) == 6 and rows[0] == "| zagi | pid | 50 % (30–70) | 50 % (30–70) | 50 % (30–70) |"
+    assert figures.split() == [str(Path("out/demo/evaluate") / name / figure)
+                               for name in zagi.AIRFRAMES for figure in zagi.evaluate.FIGURES]
     # As `zagi evaluate --episodes 20 --out out/demo/evaluate/<airframe>` for each airframe,
     # the Makefile's `make demo`: every policy on the Zagi, the autopilots on the X8.
     assert set(seen) == set(zagi.AIRFRAMES)
@@ -214,6 +226,7 @@ def test_demo_is_the_main_evaluation_and_fly_the_flight(tmp_path, monkeypatch, c
     seen.clear()
     assert cli.main(["evaluate", "--no-progress", "--episodes", "2"]) == 0
     assert list(seen) == ["zagi"] and seen["zagi"]["out"] == Path("out/evaluate")
+    assert "every cell's table" in capsys.readouterr().out  # zagi evaluate prints every cell
 
     parser = cli.build_parser()
     top = parser.format_help()

@@ -297,14 +297,35 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         runs.append((airframe, grid, plant))
     evaluate.check_ray(args.ray, args.block)
     out = writable_folder(args.out, "--out")
+    demo = args.command == "demo"
+    documents, folders = {}, {}
     for airframe, grid, plant in runs:
         folder = out if len(runs) == 1 else writable_folder(str(out / airframe), "--out")
         document = evaluate.evaluate(folder, **grid, **plant, progress=show_progress(args), ray=args.ray,
                                      block=args.block)
+        documents[airframe], folders[airframe] = document, folder
+        if demo:  # every cell is in results.md; the demo ends with the headline instead
+            print(f"wrote results.json, results.md (every cell), episodes.csv and the plots to {folder}")
+            continue
         print(f"\n## {airframe}\n")
         print(evaluate.markdown_table(document))
         print(f"wrote results.json, results.md, episodes.csv and the plots to {folder}")
+    if demo:
+        print(demo_summary(documents, folders, args.episodes))
     return 0
+
+
+def demo_summary(documents: dict[str, dict[str, Any]], folders: dict[str, Path], episodes: int) -> str:
+    """The end of ``zagi demo``: the README's headline table of the demo's own evaluations
+    (each airframe x policy over calm, light and moderate turbulence at 4 m/s crosswind) and
+    the paths of the figures it wrote."""
+    from zagi import headline
+
+    lines = [f"\nSuccess with a {headline.CROSSWIND:g} m/s crosswind, {episodes} episodes per cell (95 % Wilson "
+             "intervals; every cell in each folder's results.md):", "", headline.table_of(documents).rstrip("\n"),
+             "", "Figures:"]
+    lines += [f"  {folders[airframe] / name}" for airframe in documents for name in evaluate.FIGURES]
+    return "\n".join(lines)
 
 
 def _default_policies(args: argparse.Namespace, airframe: str) -> str:

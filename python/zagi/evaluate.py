@@ -77,6 +77,8 @@ CROSSWINDS: tuple[float, ...] = (0.0, 2.0, 4.0, 6.0)
 POLICIES: tuple[str, ...] = NAMES
 #: The largest seed: the core's episode seeds are u64.
 MAX_SEED = 2**64 - 1
+#: The figures ``evaluate`` writes beside results.json, results.md and episodes.csv.
+FIGURES: tuple[str, ...] = ("touchdowns.png", "success_rate.png", "sink_rate.png", "trajectories.png")
 
 
 def summarize(e: Episodes) -> dict[str, Any]:
@@ -275,11 +277,12 @@ def evaluate(
     (out / "results.json").write_text(json.dumps(document, indent=1, allow_nan=False) + "\n")
     (out / "results.md").write_text(markdown_table(document))
     _write_episodes_csv(out / "episodes.csv", results, cells)
-    plots.plot_touchdowns(out / "touchdowns.png", results)
-    plots.plot_sink_rates(out / "sink_rate.png", results, cells)
-    plots.plot_success_rates(out / "success_rate.png", document)
+    touchdowns, success_rate, sink_rate, trajectories = (out / name for name in FIGURES)
+    plots.plot_touchdowns(touchdowns, results)
+    plots.plot_sink_rates(sink_rate, results, cells)
+    plots.plot_success_rates(success_rate, document)
     # The calmest and the hardest condition of the grid (its first and last cells).
-    plots.plot_trajectories(out / "trajectories.png", results, list(dict.fromkeys([cells[0], cells[-1]])))
+    plots.plot_trajectories(trajectories, results, list(dict.fromkeys([cells[0], cells[-1]])))
     return document
 
 

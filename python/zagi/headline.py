@@ -53,10 +53,15 @@ def headline_table(paths: dict[str, Path]) -> str:
     """The Markdown table of every (airframe, policy) of the ``results.json`` files in
     ``paths`` (airframe -> file, in that order; the policies in each file's order) over calm
     air, light and moderate turbulence at 4 m/s crosswind; "–" where a file has no such cell."""
+    return table_of({airframe: json.loads(Path(path).read_text()) for airframe, path in paths.items()})
+
+
+def table_of(documents: dict[str, dict[str, Any]]) -> str:
+    """``headline_table`` of ``zagi evaluate`` documents already read (airframe -> the
+    document, as ``zagi.evaluate.evaluate`` returns it and ``results.json`` holds it)."""
     lines = ["| airframe | policy | " + " | ".join(f"{label}, {CROSSWIND:.0f} m/s" for _, label in COLUMNS) + " |",
              "|---|---|" + "---|" * len(COLUMNS)]
-    for airframe, path in paths.items():
-        results = json.loads(Path(path).read_text())
+    for airframe, results in documents.items():
         cells = _cells(results)
         for policy in results["policies"]:
             row = [airframe, policy]
