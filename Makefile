@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint build bench clean
+.PHONY: demo test lint build bench results clean
 
 # A virtual environment with every dependency; the editable install builds the extension.
 $(STAMP): pyproject.toml Cargo.toml
@@ -24,6 +24,13 @@ build: $(STAMP)
 # headline table and the paths of its figures).
 demo: build
 	$(BIN)/zagi demo
+
+# Every results table and figure of README.md and docs/, regenerated in order: the
+# evaluations, then the pages built from their files, the README's headline table last
+# (`python -m zagi.results --list` names the steps; several hours on 2 cores). Training
+# (`zagi train`, `zagi sweep`) and the timings of `make bench` are not part of it.
+results: build
+	$(BIN)/python -m zagi.results
 
 test: build lint
 	cargo test --release

@@ -14,7 +14,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "python" / "zagi"
 # renderer, the env, the native batch, its stable-baselines3 adapter (imported lazily by
 # the vector env), the vector env and the policies, the figures and rollouts, the plots,
 # the commands (training beside its config's schema) and the command line (beside it the
-# README's headline table, which imports only the standard library).
+# README's headline table and ``make results``'s steps, which import only the standard
+# library).
 LAYERS = [
     {"render"},
     {"env", "metrics"},
@@ -26,7 +27,7 @@ LAYERS = [
     {"simulate", "evaluate", "ablation", "train", "train_config", "demo"},
     {"sweep_cells", "airframe_report"},
     {"sweep"},
-    {"cli", "headline"},
+    {"cli", "headline", "results"},
 ]
 
 

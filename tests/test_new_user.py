@@ -245,12 +245,13 @@ def test_the_shipped_ppo_is_said_to_load_as_a_residual_policy_on_hold():
 
 # -- 7. the help texts ---------------------------------------------------------------------------
 def _parsers() -> dict[str, argparse.ArgumentParser]:
-    from zagi import ablation, airframe_report, headline
+    from zagi import ablation, airframe_report, headline, results
 
     found = {f"zagi {name}": sub for name, sub in _subparsers(cli.build_parser()).items()}
     found["python -m zagi.ablation"] = ablation.build_parser()
     found["python -m zagi.airframe_report"] = airframe_report.build_parser()
     found["python -m zagi.headline"] = headline.build_parser()
+    found["python -m zagi.results"] = results.build_parser()
     return found
 
 
@@ -265,7 +266,7 @@ def test_every_module_with_a_parser_is_checked():
     # The modules that run as ``python -m zagi.<module>`` with argparse: all in _parsers().
     package = ROOT / "python" / "zagi"
     runnable = {p.stem for p in package.glob("*.py") if "__main__" in p.read_text() and "argparse" in p.read_text()}
-    assert runnable == {"cli", "ablation", "airframe_report", "headline"}
+    assert runnable == {"cli", "ablation", "airframe_report", "headline", "results"}
 
 
 def test_the_ablation_help_gives_its_whole_description():
