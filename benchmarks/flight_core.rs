@@ -1,9 +1,9 @@
 //! Cost of the flight core's hot path: the 6-DoF derivative (the Zagi's and the X8's force
-//! model), one RK4 step, one simulator
-//! step with Dryden turbulence (gust update + RK4 + normalization), and one step of the
-//! native batch of 256 landings (random actions, resets included) on one and two threads:
-//! their ratio is the batch's thread scaling. Figures only; nothing here passes or fails on
-//! time.
+//! model), one RK4 step, one simulator step with Dryden turbulence (gust update + RK4 +
+//! normalization: the reference step, `rust/dynamics/reference_step.rs`), and one step of the
+//! native batch of 256 landings on one and two threads, with random actions (resets included)
+//! and with actions near the trim: the ratio of the thread counts is the batch's thread
+//! scaling. Figures only; nothing here passes or fails on time.
 
 use std::hint::black_box;
 
@@ -12,10 +12,11 @@ use nalgebra::Vector3;
 use zagi::dynamics::integrate::rk4_step;
 use zagi::dynamics::models::six_dof::{Controls, EulerState, SixDof};
 use zagi::dynamics::models::{AirMass, Model};
-use zagi::dynamics::simulator::Simulator;
-use zagi::dynamics::wind::{GustModel, Turbulence, Wind};
+use zagi::dynamics::reference_step::ReferenceStep;
+use zagi::task::action::controls_to_action;
 use zagi::task::batch::{AutoReset, Batch, StepBuffers, INFO_SIZE};
 use zagi::task::config::TaskConfig;
+use zagi::task::episode::LandingTask;
 use zagi::task::observation::OBSERVATION_SIZE;
 use zagi::task::start::WIND_FIGURES;
 use zagi::Airframe;
@@ -64,64 +65,63 @@ fn bench(c: &mut Criterion) {
         b.iter(|| rk4_step(black_box(&x), 0.01, |s| model.derivative(s, &u, &air)))
     });
 
-    let wind = Wind::new(Vector3::new(0.0, 4.0, 0.0), Turbulence::Light, GustModel::MilF8785c).unwrap();
-    let mut sim = Simulator::new(model.clone(), x, wind, 0.01, 1).unwrap();
-    let mut steps = 0u32;
-    c.bench_function("six_dof_step_with_dryden", |b| {
-        b.iter(|| {
-            // Restart every 1000 steps so the open-loop flight stays in a realistic envelope.
-            steps += 1;
-            if steps % 1000 == 0 {
-                sim.reset(x, None).unwrap();
-            }
-            black_box(sim.step(black_box(&u)).unwrap().u)
-        })
-    });
+    // The reference an env step is measured against (rust/dynamics/reference_step.rs).
+    let mut reference = ReferenceStep::new();
+    c.bench_function("six_dof_step_with_dryden", |b| b.iter(|| black_box(reference.step())));
 }
 
-/// One step of N landings: the per-env cost is the time over N.
+/// One step of N landings: the per-env cost is the time over N. Two action streams: uniform
+/// random actions (the servos on their rate limits, frequent crashes and resets) and actions
+/// within 0.02 of the approach trim (a flown approach: the servos in their linear range).
 fn bench_batch(c: &mut Criterion) {
     const N: usize = 256;
-    for threads in [1usize, 2] {
-        let mut batch = Batch::new(TaskConfig::default(), N, Some(3000), AutoReset::NextStep, threads).unwrap();
-        let seeds: Vec<u64> = (0..N as u64).collect();
-        let (mut obs, mut final_obs) = (vec![0f32; N * OBSERVATION_SIZE], vec![0f32; N * OBSERVATION_SIZE]);
-        let (mut rewards, mut info) = (vec![0.0; N], vec![0.0; N * INFO_SIZE]);
-        let (mut terminated, mut truncated, mut reset) = (vec![false; N], vec![false; N], vec![false; N]);
-        let (mut codes, mut wind) = (vec![0u8; 2 * N], vec![0.0; N * WIND_FIGURES.len()]);
-        batch.reset(&seeds, None, &mut obs, &mut wind).unwrap();
-        // A fixed pseudo-random action sequence (an LCG: no RNG crate in the timed loop).
-        let mut state = 1u64;
-        let mut actions = vec![0.0; N * 3];
-        let name = format!(
-            "batch_step_256_envs_{threads}_thread{}",
-            if threads > 1 { "s" } else { "" }
-        );
-        c.bench_function(&name, |b| {
-            b.iter(|| {
-                for a in actions.iter_mut() {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    *a = (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
-                }
-                batch
-                    .step(StepBuffers {
-                        actions: &actions,
-                        seeds: &seeds,
-                        observations: &mut obs,
-                        rewards: &mut rewards,
-                        terminated: &mut terminated,
-                        truncated: &mut truncated,
-                        reset: &mut reset,
-                        final_observations: &mut final_obs,
-                        codes: &mut codes,
-                        info: &mut info,
-                        reset_wind: &mut wind,
-                    })
-                    .unwrap();
-            })
-        });
+    let trim = {
+        let task = LandingTask::new(TaskConfig::default()).unwrap();
+        controls_to_action(&task.trim().controls, &task.config().airframe)
+    };
+    for (actions_name, centre, scale) in [("", [0.0; 3], 1.0), ("_near_trim", trim, 0.02)] {
+        for threads in [1usize, 2] {
+            let mut batch = Batch::new(TaskConfig::default(), N, Some(3000), AutoReset::NextStep, threads).unwrap();
+            let seeds: Vec<u64> = (0..N as u64).collect();
+            let (mut obs, mut final_obs) = (vec![0f32; N * OBSERVATION_SIZE], vec![0f32; N * OBSERVATION_SIZE]);
+            let (mut rewards, mut info) = (vec![0.0; N], vec![0.0; N * INFO_SIZE]);
+            let (mut terminated, mut truncated, mut reset) = (vec![false; N], vec![false; N], vec![false; N]);
+            let (mut codes, mut wind) = (vec![0u8; 2 * N], vec![0.0; N * WIND_FIGURES.len()]);
+            batch.reset(&seeds, None, &mut obs, &mut wind).unwrap();
+            // A fixed pseudo-random action sequence (an LCG: no RNG crate in the timed loop).
+            let mut state = 1u64;
+            let mut actions = vec![0.0; N * 3];
+            let name = format!(
+                "batch_step_256_envs{actions_name}_{threads}_thread{}",
+                if threads > 1 { "s" } else { "" }
+            );
+            c.bench_function(&name, |b| {
+                b.iter(|| {
+                    for (k, a) in actions.iter_mut().enumerate() {
+                        state = state
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        let uniform = (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+                        *a = centre[k % 3] + scale * uniform;
+                    }
+                    batch
+                        .step(StepBuffers {
+                            actions: &actions,
+                            seeds: &seeds,
+                            observations: &mut obs,
+                            rewards: &mut rewards,
+                            terminated: &mut terminated,
+                            truncated: &mut truncated,
+                            reset: &mut reset,
+                            final_observations: &mut final_obs,
+                            codes: &mut codes,
+                            info: &mut info,
+                            reset_wind: &mut wind,
+                        })
+                        .unwrap();
+                })
+            });
+        }
     }
 }
 

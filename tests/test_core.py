@@ -208,3 +208,9 @@ def test_stub_matches_the_built_module():
 
     out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "zagi._core"], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_reference_step_timer_reports_a_positive_time_that_grows_with_the_steps():
+    """The benchmarks' reference physics (rust/dynamics/reference_step.rs) runs and is timed."""
+    few, many = zagi._core.reference_step_seconds(100), zagi._core.reference_step_seconds(100_000)
+    assert 0.0 < few < many and math.isfinite(many)

@@ -456,3 +456,25 @@ def test_human_render_runs_headless():
     assert any(np.allclose(sorted(b.intervalx), criteria["along"], atol=1e-6) for b in spans)
     env.close()
     assert env._figure is None and not plt.fignum_exists(fig.number)
+
+
+def test_every_form_of_an_action_flies_the_same_episode():
+    """float32 and float64 arrays go to the core as they are; lists, other dtypes and strided
+    views are cast first. All fly bit-identical steps, and pickling replays them."""
+    forms = [
+        lambda a: a.astype(np.float32),
+        lambda a: a.astype(np.float64),
+        lambda a: [float(v) for v in a.astype(np.float32)],
+        lambda a: np.repeat(a.astype(np.float32), 2)[::2],  # a strided view
+    ]
+    rng = np.random.default_rng(3)
+    actions = rng.uniform(-0.3, 0.3, (40, 3))
+    runs = []
+    for form in forms:
+        env = gym.make("ZagiLanding-v0").unwrapped
+        env.reset(seed=11)
+        runs.append([env.step(form(a))[:2] for a in actions])
+    for run in runs[1:]:
+        for (obs, reward), (obs0, reward0) in zip(run, runs[0]):
+            np.testing.assert_array_equal(obs, obs0)
+            assert reward == reward0

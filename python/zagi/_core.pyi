@@ -27,6 +27,7 @@ __all__ = [
     "dryden_gusts",
     "dryden_parameters",
     "linearize",
+    "reference_step_seconds",
     "ReferencePolicy",
     "run_scenario",
     "_provoke_panic",
@@ -192,6 +193,10 @@ def dryden_gusts(
 
 def dryden_parameters(turbulence: str, altitude: float, model: str = "mil-f-8785c") -> dict[str, float]:
     """sigma_u, sigma_v, sigma_w (m/s) and l_u, l_v, l_w (m) at an altitude (m)."""
+
+def reference_step_seconds(steps: int) -> float:
+    """Seconds that ``steps`` steps of the reference physics take on this thread (``cargo
+    bench``'s ``six_dof_step_with_dryden``, ``rust/dynamics/reference_step.rs``)."""
 
 @final
 class Trim:
@@ -425,10 +430,14 @@ class LandingTask:
     def __new__(cls, config: LandingTaskConfig) -> Self: ...
     def reset(self, seed: int, observation: npt.NDArray[np.float32]) -> None:
         """Starts an episode from ``seed``; writes the observation (23 float32) in place."""
-    def step(self, action: npt.NDArray[np.float64], observation: npt.NDArray[np.float32]) -> tuple[float, bool]:
-        """One control step with a (3,) float64 action; returns (reward, terminated).
-        ``ValueError`` for a non-finite action, ``RuntimeError`` before a reset or after
-        the episode ended."""
+    def step(
+        self, action: npt.NDArray[np.float32] | npt.NDArray[np.float64], observation: npt.NDArray[np.float32]
+    ) -> tuple[float, bool]:
+        """One control step with a (3,) float32 or float64 action; returns (reward, terminated).
+        ``TypeError`` for another kind of action, ``ValueError`` for a non-finite one,
+        ``RuntimeError`` before a reset or after the episode ended."""
+    def episode_actions(self) -> npt.NDArray[np.float64]:
+        """The actions stepped since the last reset, shape (steps, 3)."""
     def end_record(self) -> tuple[str, str, bool, bool, bool, list[float], list[float]] | None:
         """(outcome, reason, touched_down, success, good, END_FIGURES values, WIND_FIGURES
         values) once the episode has ended."""
@@ -487,8 +496,9 @@ class LandingBatch:
         codes: npt.NDArray[np.uint8],
         info: npt.NDArray[np.float64],
         reset_wind: npt.NDArray[np.float64],
-    ) -> None:
-        """One step of every env, writing every buffer in place (see rust/task/batch.rs)."""
+    ) -> int:
+        """One step of every env, writing every buffer in place (see rust/task/batch.rs);
+        returns how many envs ended or were reset in it."""
     def end_record(self, index: int) -> tuple[str, str, bool, bool, bool, list[float], list[float]] | None: ...
     def plant_variation(self, index: int) -> dict[str, float | bool] | None:
         """Env ``index``'s draw, as ``LandingTask.plant_variation``."""

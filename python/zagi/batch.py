@@ -28,6 +28,7 @@ from zagi.env import (
     draw_seed,
     make_task_config,
     observation_space,
+    reset_needed,
 )
 
 __all__ = ["NativeBatch", "check_settable", "merge_info", "merge_variations"]
@@ -169,10 +170,12 @@ class NativeBatch:
     def step(self, actions: Any) -> None:
         as_actions(actions, self.actions.shape, self.actions)
         # Before the first reset, the core raises ResetNeeded.
-        with core_calls:
-            self._core_step(self.actions)
+        try:
+            events = self._core_step(self.actions)
+        except _core.ResetNeeded as e:
+            raise reset_needed(e) from e
         self.history.append(self.actions.copy())
-        self.eventful = bool(np.count_nonzero(self.flags))
+        self.eventful = events > 0
         if self.eventful:
             reset = np.flatnonzero(self.reset_mask)
             if len(reset):
@@ -182,8 +185,8 @@ class NativeBatch:
                 for i in reset.tolist():
                     self.seeds[i] = draw_seed(self._generator(i))
 
-    def _core_step(self, actions: npt.NDArray[np.float64]) -> None:
-        self.core.step(
+    def _core_step(self, actions: npt.NDArray[np.float64]) -> int:
+        return self.core.step(
             actions,
             self.seeds,
             self.obs,

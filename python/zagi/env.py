@@ -74,10 +74,16 @@ class _CoreCalls:
 
     def __exit__(self, kind: type[BaseException] | None, error: BaseException | None, _tb: Any) -> None:
         if kind is not None and issubclass(kind, _core.ResetNeeded) and not issubclass(kind, ResetNeededError):
-            raise ResetNeededError(str(error)) from error
+            raise reset_needed(error) from error
 
 
 core_calls = _CoreCalls()
+
+
+def reset_needed(error: BaseException | None) -> ResetNeededError:
+    """The core's ``ResetNeeded`` as :class:`ResetNeededError`. The step methods catch it
+    with ``try`` rather than ``with core_calls:``, which costs a call at every step."""
+    return ResetNeededError(str(error))
 
 
 def _range(name: str, value: Any, full: tuple[float, float] | None = None) -> tuple[float, float]:
@@ -412,7 +418,6 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         self._action = np.zeros(len(_core.ACTION_NAMES), dtype=np.float64)
         # The current episode as the core replays it: its seed and the actions since.
         self._episode_seed: int | None = None
-        self._episode_actions: list[npt.NDArray[np.float64]] = []
         self._trajectory: list[list[float]] = []
         self._renderer: Renderer | None = None
 
@@ -445,7 +450,6 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
             raise ValueError(f"ZagiLanding-v0 takes no reset options, got {sorted(options)}")
         self._episode_seed = draw_seed(self.np_random)
         self._task.reset(self._episode_seed, self._obs)
-        self._episode_actions = []
         # A new list: the renderer tells a new episode by it.
         self._trajectory = []
         if self.render_mode is not None:
@@ -461,11 +465,16 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
     def step(
         self, action: Any
     ) -> tuple[npt.NDArray[np.float32], SupportsFloat, bool, bool, dict[str, Any]]:
-        as_actions(action, self._action.shape, self._action)
         # Before a reset or after the end, the core raises ResetNeeded.
-        with core_calls:
-            reward, terminated = self._task.step(self._action, self._obs)
-        self._episode_actions.append(self._action.copy())
+        try:
+            try:
+                reward, terminated = self._task.step(action, self._obs)
+            except TypeError:
+                # Not a float32 or float64 vector of 3: as_actions casts it or names the problem.
+                as_actions(action, self._action.shape, self._action)
+                reward, terminated = self._task.step(self._action, self._obs)
+        except _core.ResetNeeded as e:
+            raise reset_needed(e) from e
         info = self._end_info() if terminated else {}
         if self.render_mode is not None:
             self._trajectory.append(self._task.flight())
@@ -495,7 +504,7 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         """Everything but the core task (Rust state is not serialized) and the figure: the
         keyword arguments, the episode's seed and actions, ``np_random`` and the rest."""
         state = {k: v for k, v in self.__dict__.items() if k not in ("_task", "task_config", "_renderer")}
-        state["_episode_actions"] = np.array(self._episode_actions, dtype=np.float64).reshape(-1, len(self._action))
+        state["_episode_actions"] = self._task.episode_actions()
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -506,11 +515,10 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
         self.task_config = make_task_config(**self._kwargs)
         self._task = _core.LandingTask(self.task_config)
         self._renderer = None
-        self._episode_actions = list(actions)
         if self._episode_seed is not None:
             obs = np.empty_like(self._obs)
             self._task.reset(self._episode_seed, obs)
-            for a in self._episode_actions:
+            for a in actions:
                 self._task.step(a, obs)
 
     # -- rendering --------------------------------------------------------------------------

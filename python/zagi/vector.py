@@ -152,8 +152,9 @@ class ZagiLandingVectorEnv(VectorEnv[npt.NDArray[np.float32], npt.NDArray[np.flo
         b.step(actions)
         info = b.step_info()
         if self.copy:
-            terminated, truncated = b.flags[:2].copy()
-            return b.obs.copy(), b.rewards.copy(), terminated, truncated, info
+            # Indexing, not unpacking: unpacking iterates the array, a Python call per row.
+            flags = b.flags[:2].copy()
+            return b.obs.copy(), b.rewards.copy(), flags[0], flags[1], info
         return b.obs, b.rewards, b.terminated, b.truncated, info
 
     def end_records(self, indices: npt.ArrayLike) -> dict[str, npt.NDArray[Any]]:

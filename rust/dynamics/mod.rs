@@ -10,6 +10,7 @@
 //!   rangefinder, AHRS output), seeded.
 //! - [`integrate`]: the fixed-step RK4 and the flat-vector view of a state.
 //! - [`simulator`]: the one owner of a flight's mutable state (model, wind, clock).
+//! - [`reference_step`]: the simulator step that speed figures are given as multiples of.
 //!
 //! Nothing here knows about trims, controllers or the landing task.
 
@@ -18,6 +19,7 @@ pub mod aero;
 pub mod integrate;
 pub mod models;
 pub mod params;
+pub mod reference_step;
 pub mod rotational_gusts;
 pub mod sensors;
 pub mod simulator;

@@ -45,7 +45,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use crate::dynamics::wind::{DrydenGusts, GustParams};
+use crate::dynamics::wind::DrydenGusts;
 
 /// Mixed into the gust seed for the p_g noise stream (the golden-ratio constant).
 const STREAM: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -56,14 +56,47 @@ const MIN_AIRSPEED: f64 = 1.0;
 /// σ_p of the roll gust, rad/s, for vertical-gust intensity σ_w (m/s), scale length L_w (m)
 /// and span b (m); it does not depend on the airspeed.
 pub fn roll_gust_sigma(sigma_w: f64, l_w: f64, span: f64) -> f64 {
-    sigma_w * std::f64::consts::PI * (0.1 / span).sqrt() * (std::f64::consts::PI / (4.0 * span)).powf(1.0 / 6.0)
-        / l_w.cbrt()
+    RollGustScale::new(span).sigma(sigma_w, l_w)
+}
+
+/// The span's factors of σ_p, computed once per airframe: σ_p is needed at every step, and
+/// `powf` and `cbrt` cost more than the rest of the step's rotational gusts.
+#[derive(Debug, Clone, Copy)]
+struct RollGustScale {
+    /// √(0.1 / b).
+    root: f64,
+    /// (π / 4b)^(1/6).
+    sixth_root: f64,
+    /// The last L_w (NaN: none yet) and its cube root: L_w only changes with the clipped
+    /// altitude (not at all near the ground).
+    l_w: f64,
+    l_w_cbrt: f64,
+}
+
+impl RollGustScale {
+    fn new(span: f64) -> RollGustScale {
+        RollGustScale {
+            root: (0.1 / span).sqrt(),
+            sixth_root: (std::f64::consts::PI / (4.0 * span)).powf(1.0 / 6.0),
+            l_w: f64::NAN,
+            l_w_cbrt: f64::NAN,
+        }
+    }
+
+    /// σ_p (the same operations, in the same order, as the closed form).
+    fn sigma(&mut self, sigma_w: f64, l_w: f64) -> f64 {
+        if l_w.to_bits() != self.l_w.to_bits() {
+            (self.l_w, self.l_w_cbrt) = (l_w, l_w.cbrt());
+        }
+        sigma_w * std::f64::consts::PI * self.root * self.sixth_root / self.l_w_cbrt
+    }
 }
 
 /// The rotational gust generator of one airframe (see the module docs).
 #[derive(Debug, Clone)]
 pub struct RotationalGusts {
     span: f64,
+    scale: RollGustScale,
     rng: ChaCha8Rng,
     /// p-channel state, unit stationary variance.
     x_p: f64,
@@ -83,6 +116,7 @@ impl RotationalGusts {
     pub fn new(span: f64, seed: u64, translational: &DrydenGusts) -> RotationalGusts {
         let mut gusts = RotationalGusts {
             span,
+            scale: RollGustScale::new(span),
             rng: ChaCha8Rng::seed_from_u64(seed ^ STREAM),
             x_p: 0.0,
             lag_w: 0.0,
@@ -112,40 +146,36 @@ impl RotationalGusts {
         }
         let v_air = va.max(MIN_AIRSPEED);
         let (v, w) = translational.normalized_lateral_vertical();
+        let t_pq = 4.0 * self.span / (std::f64::consts::PI * v_air);
+        let t_r = 3.0 * self.span / (std::f64::consts::PI * v_air);
         if dt > 0.0 && dt.is_finite() {
-            let t_pq = 4.0 * self.span / (std::f64::consts::PI * v_air);
-            let t_r = 3.0 * self.span / (std::f64::consts::PI * v_air);
+            // The p channel and the q lag share T_p = T_q, so their e^{−Δt/T} − 1 too.
             let em = (-dt / t_pq).exp_m1();
             let n: f64 = self.rng.sample(StandardNormal);
             self.x_p = (1.0 + em) * self.x_p + (-em * (2.0 + em)).sqrt() * n;
-            self.lag_w = first_order_hold(self.lag_w, self.last_w, w, dt / t_pq);
-            self.lag_v = first_order_hold(self.lag_v, self.last_v, v, dt / t_r);
+            self.lag_w = first_order_hold(self.lag_w, self.last_w, w, dt / t_pq, em);
+            let d_r = dt / t_r;
+            self.lag_v = first_order_hold(self.lag_v, self.last_v, v, d_r, (-d_r).exp_m1());
             (self.last_v, self.last_w) = (v, w);
         }
-        self.output(&p, v_air)
-    }
-
-    /// (p_g, q_g, r_g) from the current states, rad/s.
-    fn output(&self, p: &GustParams, v_air: f64) -> Vector3<f64> {
-        let t_pq = 4.0 * self.span / (std::f64::consts::PI * v_air);
-        let t_r = 3.0 * self.span / (std::f64::consts::PI * v_air);
         Vector3::new(
-            roll_gust_sigma(p.sigma_w, p.l_w, self.span) * self.x_p,
+            self.scale.sigma(p.sigma_w, p.l_w) * self.x_p,
             -p.sigma_w * (self.last_w - self.lag_w) / (v_air * t_pq),
             p.sigma_v * (self.last_v - self.lag_v) / (v_air * t_r),
         )
     }
 }
 
-/// The lag y' = (u − y)/T over one step of d = Δt/T with u linear from `from` to `to`.
+/// The lag y' = (u − y)/T over one step of d = Δt/T with u linear from `from` to `to`;
+/// `expm1_d` is e^{−d} − 1.
 #[inline]
-fn first_order_hold(y: f64, from: f64, to: f64, d: f64) -> f64 {
-    let decay = (-d).exp();
+fn first_order_hold(y: f64, from: f64, to: f64, d: f64, expm1_d: f64) -> f64 {
+    let decay = 1.0 + expm1_d;
     // 1 − (1 − e^{−d})/d, by series where the closed form cancels.
     let ramp = if d < 1e-4 {
         d / 2.0 - d * d / 6.0
     } else {
-        1.0 + (-d).exp_m1() / d
+        1.0 + expm1_d / d
     };
     decay * y + (1.0 - decay) * from + (to - from) * ramp
 }
@@ -255,11 +285,11 @@ mod tests {
         // y' = (u − y)/T with u = t (T = 1, y(0) = 0): y(t) = t − 1 + e^{−t}.
         let (mut y, dt) = (0.0, 0.05);
         for k in 0..40 {
-            y = first_order_hold(y, k as f64 * dt, (k + 1) as f64 * dt, dt);
+            y = first_order_hold(y, k as f64 * dt, (k + 1) as f64 * dt, dt, (-dt).exp_m1());
         }
         assert_relative_eq!(y, 2.0 - 1.0 + (-2.0f64).exp(), epsilon = 1e-12);
         assert_relative_eq!(
-            first_order_hold(0.3, 1.0, 1.0, 1e-6),
+            first_order_hold(0.3, 1.0, 1.0, 1e-6, (-1e-6f64).exp_m1()),
             0.3 + (1.0 - 0.3) * 1e-6,
             epsilon = 1e-12
         );

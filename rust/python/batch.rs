@@ -63,6 +63,8 @@ impl PyLandingBatch {
         })
     }
 
+    /// One step of every env; returns how many envs ended (terminated or truncated) or
+    /// were reset in it, so the caller skips its bookkeeping on the many steps with none.
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
@@ -78,23 +80,31 @@ impl PyLandingBatch {
         mut codes: PyReadwriteArray2<'_, u8>,
         mut info: PyReadwriteArray2<'_, f64>,
         mut reset_wind: PyReadwriteArray2<'_, f64>,
-    ) -> PyResult<()> {
+    ) -> PyResult<usize> {
         guard(|| {
+            let (terminated, truncated, reset) = (
+                terminated.as_slice_mut()?,
+                truncated.as_slice_mut()?,
+                reset.as_slice_mut()?,
+            );
             let buffers = StepBuffers {
                 actions: actions.as_slice()?,
                 seeds: seeds.as_slice()?,
                 observations: observations.as_slice_mut()?,
                 rewards: rewards.as_slice_mut()?,
-                terminated: terminated.as_slice_mut()?,
-                truncated: truncated.as_slice_mut()?,
-                reset: reset.as_slice_mut()?,
+                terminated: &mut *terminated,
+                truncated: &mut *truncated,
+                reset: &mut *reset,
                 final_observations: final_observations.as_slice_mut()?,
                 codes: codes.as_slice_mut()?,
                 info: info.as_slice_mut()?,
                 reset_wind: reset_wind.as_slice_mut()?,
             };
             let inner = &mut self.inner;
-            Ok(py.detach(|| inner.step(buffers))?)
+            py.detach(|| inner.step(buffers))?;
+            Ok((0..terminated.len())
+                .filter(|&i| terminated[i] || truncated[i] || reset[i])
+                .count())
         })
     }
 

@@ -201,8 +201,18 @@ fn dryden_parameters<'py>(
     })
 }
 
+/// Seconds that ``steps`` steps of the reference physics take on this thread: the 6-DoF
+/// simulator with Dryden turbulence that ``cargo bench`` calls ``six_dof_step_with_dryden``
+/// (``rust/dynamics/reference_step.rs``). For benchmarks that give a cost as a multiple of
+/// it, measured in the same run.
+#[pyfunction]
+fn reference_step_seconds(py: Python<'_>, steps: u64) -> f64 {
+    py.detach(|| crate::dynamics::reference_step::ReferenceStep::new().seconds(steps))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyWind>()?;
+    m.add_function(wrap_pyfunction!(reference_step_seconds, m)?)?;
     m.add_class::<PySimulator>()?;
     m.add_function(wrap_pyfunction!(dryden_gusts, m)?)?;
     m.add_function(wrap_pyfunction!(dryden_parameters, m)?)?;

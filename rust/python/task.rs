@@ -2,7 +2,7 @@
 //! policies' observation helpers and the layout constants) behind `zagi.env`: argument
 //! conversion and the GIL only.
 
-use numpy::{PyReadonlyArray1, PyReadwriteArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -13,7 +13,7 @@ use crate::dynamics::params::Airframe;
 use crate::dynamics::wind::{GustModel, Turbulence};
 use crate::error::Error;
 use crate::guidance::touchdown::Criteria;
-use crate::task::action::{self, ACTION_NAMES};
+use crate::task::action::{self, ACTION_NAMES, ACTION_SIZE};
 use crate::task::config::{TaskConfig, TaskOptions, MAX_EPISODE_STEPS};
 use crate::task::episode::LandingTask;
 use crate::task::keywords::{keyword_defaults, KEYWORDS, PLANT_ITEMS};
@@ -22,6 +22,24 @@ use crate::task::outcome::{Outcome, Reason, END_FIGURES};
 use crate::task::plant::{Plant, SensorSuite};
 use crate::task::randomize::{PlantVariation, Randomization};
 use crate::task::start::WIND_FIGURES;
+
+/// The values of an action given as a contiguous float32 or float64 array of shape (3,);
+/// any other form is a `TypeError`, which sends the caller to the general conversion.
+fn action_values(action: &Bound<'_, PyAny>) -> PyResult<[f64; ACTION_SIZE]> {
+    let parsed = if let Ok(a) = action.cast::<PyArray1<f32>>() {
+        a.try_readonly().ok().and_then(|a| {
+            let a = a.as_slice().ok()?;
+            (a.len() == ACTION_SIZE).then(|| [f64::from(a[0]), f64::from(a[1]), f64::from(a[2])])
+        })
+    } else if let Ok(a) = action.cast::<PyArray1<f64>>() {
+        a.try_readonly().ok().and_then(|a| a.as_slice().ok()?.try_into().ok())
+    } else {
+        None
+    };
+    parsed.ok_or_else(|| {
+        pyo3::exceptions::PyTypeError::new_err("action: expected a contiguous float32 or float64 array of shape (3,)")
+    })
+}
 
 /// An episode's draw for its reset `info`: every multiplier by field name,
 /// `typical_sensors` and `added_delay`.
@@ -180,6 +198,8 @@ pub(crate) fn end_record(task: &LandingTask) -> Option<EndRecord> {
 #[pyclass(name = "LandingTask", module = "zagi._core")]
 pub struct PyLandingTask {
     inner: LandingTask,
+    /// The actions of the episode so far, as given (the env replays them when unpickled).
+    episode_actions: Vec<[f64; ACTION_SIZE]>,
 }
 
 #[pymethods]
@@ -190,26 +210,44 @@ impl PyLandingTask {
             let config = config.inner.clone();
             Ok(PyLandingTask {
                 inner: py.detach(|| LandingTask::new(config))?,
+                episode_actions: Vec::new(),
             })
         })
     }
 
     /// Starts an episode from `seed`, writing the first observation into `observation`.
     fn reset(&mut self, seed: u64, mut observation: PyReadwriteArray1<'_, f32>) -> PyResult<()> {
-        guard(|| Ok(self.inner.reset(seed, observation.as_slice_mut()?)?))
+        guard(|| {
+            self.inner.reset(seed, observation.as_slice_mut()?)?;
+            self.episode_actions.clear();
+            Ok(())
+        })
     }
 
     /// One control step (no GIL release: it takes about as long as a thread switch).
+    /// `action` is a float32 or float64 array of shape (3,); anything else is a
+    /// `TypeError` (``zagi.env.as_actions`` casts the other forms, or names the problem).
     fn step(
         &mut self,
-        action: PyReadonlyArray1<'_, f64>,
+        action: &Bound<'_, PyAny>,
         mut observation: PyReadwriteArray1<'_, f32>,
     ) -> PyResult<(f64, bool)> {
+        let action = action_values(action)?;
         guard(|| {
-            let action = action::check_action(action.as_slice()?)?;
+            let action = action::check_action(&action)?;
             let r = self.inner.step(&action, observation.as_slice_mut()?)?;
+            self.episode_actions.push(action);
             Ok((r.reward, r.terminated))
         })
+    }
+
+    /// The actions of the episode so far, shape (steps, 3).
+    fn episode_actions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows: Vec<Vec<f64>> = self.episode_actions.iter().map(|a| a.to_vec()).collect();
+        if rows.is_empty() {
+            return Ok(PyArray2::zeros(py, [0, ACTION_SIZE], false));
+        }
+        Ok(PyArray2::from_vec2(py, &rows)?)
     }
 
     pub(crate) fn end_record(&self) -> Option<EndRecord> {
