@@ -10,9 +10,9 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 use zagi::dynamics::integrate::rk4_step;
-use zagi::dynamics::models::six_dof::{Controls, EulerState, SixDof};
+use zagi::dynamics::models::six_dof::{Controls, SixDof};
 use zagi::dynamics::models::{AirMass, Model};
-use zagi::dynamics::reference_step::ReferenceStep;
+use zagi::dynamics::reference_step::{cruise, ReferenceStep};
 use zagi::task::action::controls_to_action;
 use zagi::task::batch::{AutoReset, Batch, StepBuffers, INFO_SIZE};
 use zagi::task::config::TaskConfig;
@@ -20,23 +20,6 @@ use zagi::task::episode::LandingTask;
 use zagi::task::observation::OBSERVATION_SIZE;
 use zagi::task::start::WIND_FIGURES;
 use zagi::Airframe;
-
-fn cruise() -> EulerState {
-    EulerState {
-        pn: 0.0,
-        pe: 0.0,
-        pd: -50.0,
-        u: 12.8,
-        v: 0.1,
-        w: 2.4,
-        phi: 0.05,
-        theta: 0.12,
-        psi: 0.3,
-        p: 0.01,
-        q: 0.02,
-        r: -0.01,
-    }
-}
 
 fn bench(c: &mut Criterion) {
     let model = SixDof::new(Airframe::zagi());

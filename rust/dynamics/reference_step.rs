@@ -16,6 +16,24 @@ use crate::Airframe;
 /// realistic envelope (10 s).
 const RESTART_EVERY: u64 = 1000;
 
+/// The reference flight's start: the Zagi at 13 m/s, 50 m up, slightly banked and pitched.
+pub fn cruise() -> EulerState {
+    EulerState {
+        pn: 0.0,
+        pe: 0.0,
+        pd: -50.0,
+        u: 12.8,
+        v: 0.1,
+        w: 2.4,
+        phi: 0.05,
+        theta: 0.12,
+        psi: 0.3,
+        p: 0.01,
+        q: 0.02,
+        r: -0.01,
+    }
+}
+
 /// The reference simulator and its controls.
 #[derive(Debug, Clone)]
 pub struct ReferenceStep {
@@ -34,21 +52,7 @@ impl Default for ReferenceStep {
 impl ReferenceStep {
     /// The Zagi at 13 m/s, 50 m up, elevator and throttle near its cruise trim.
     pub fn new() -> ReferenceStep {
-        let start = EulerState {
-            pn: 0.0,
-            pe: 0.0,
-            pd: -50.0,
-            u: 12.8,
-            v: 0.1,
-            w: 2.4,
-            phi: 0.05,
-            theta: 0.12,
-            psi: 0.3,
-            p: 0.01,
-            q: 0.02,
-            r: -0.01,
-        }
-        .to_quaternion();
+        let start = cruise().to_quaternion();
         let wind =
             Wind::new(Vector3::new(0.0, 4.0, 0.0), Turbulence::Light, GustModel::MilF8785c).expect("a finite wind");
         let sim = Simulator::new(SixDof::new(Airframe::zagi()), start, wind, 0.01, 1).expect("a valid simulator");
