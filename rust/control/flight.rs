@@ -73,8 +73,7 @@ impl Flight {
         let v_ned = state.rotation() * state.velocity_body();
         let (x, y) = runway.to_runway(state.pn, state.pe);
         let (vx, vy) = runway.rotate_to_runway(v_ned.x, v_ned.y);
-        // Plain sqrt, not hypot: speeds are far from overflow, and hypot is slow.
-        let ground_speed = (vx * vx + vy * vy).sqrt();
+        let ground_speed = vx.hypot(vy);
         Flight {
             time,
             x,

@@ -11,23 +11,11 @@ use crate::dynamics::params::{Airframe, DeflectionDrag, DragModel, PitchStall, T
 /// Stall blending function σ(α) (thesis eq. 2.67): ≈ 0 in attached flow, ≈ 1 past ±α0.
 #[inline]
 pub fn stall_blend(af: &Airframe, alpha: f64) -> f64 {
-    stall_blend_with(af, stall_blend_constant(af), alpha)
-}
-
-/// e^{M α0}, the airframe's factor of σ(α) (the 6-DoF model computes it once).
-#[inline]
-pub fn stall_blend_constant(af: &Airframe) -> f64 {
-    (af.stall_blend_rate * af.alpha0).exp()
-}
-
-/// σ(α) given `constant` = e^{M α0}: the two exponentials of eq. 2.67 are
-/// e^{−M(α−α0)} = e^{M α0} / e^{M α} and e^{M(α+α0)} = e^{M α0} e^{M α}, so one `exp` is
-/// left per evaluation (the derivative is the simulator's hot path). Both overflow only past
-/// |α| ≈ 14 rad, far outside atan2's range.
-#[inline]
-pub fn stall_blend_with(af: &Airframe, constant: f64, alpha: f64) -> f64 {
-    let e = (af.stall_blend_rate * alpha).exp();
-    let (e_minus, e_plus) = (constant / e, constant * e);
+    let m = af.stall_blend_rate;
+    // The two exponentials are e^{−M(α−α0)} and e^{M(α+α0)}; both overflow only past
+    // |α| ≈ 14 rad, far outside atan2's range.
+    let e_minus = (-m * (alpha - af.alpha0)).exp();
+    let e_plus = (m * (alpha + af.alpha0)).exp();
     (1.0 + e_minus + e_plus) / ((1.0 + e_minus) * (1.0 + e_plus))
 }
 
@@ -246,27 +234,6 @@ mod tests {
             max_relative = 1e-6
         );
         assert!(stall_blend(&af, 0.0) < 1e-9);
-    }
-
-    /// The one-exponential σ(α) is eq. 2.67's two-exponential form, over every angle atan2
-    /// can give, on both airframes.
-    #[test]
-    fn stall_blend_is_the_thesis_two_exponential_form() {
-        for af in [Airframe::zagi(), Airframe::x8()] {
-            let m = af.stall_blend_rate;
-            for k in 0..=2000 {
-                let alpha = -PI + 2.0 * PI * k as f64 / 2000.0;
-                let e_minus = (-m * (alpha - af.alpha0)).exp();
-                let e_plus = (m * (alpha + af.alpha0)).exp();
-                let thesis = (1.0 + e_minus + e_plus) / ((1.0 + e_minus) * (1.0 + e_plus));
-                let sigma = stall_blend(&af, alpha);
-                assert!(
-                    (sigma - thesis).abs() <= 1e-14 * thesis.max(1e-300) + 1e-300,
-                    "{alpha}: {sigma} vs {thesis}"
-                );
-                assert!((0.0..=1.0).contains(&sigma));
-            }
-        }
     }
 
     #[test]

@@ -170,7 +170,7 @@ impl RotationalGusts {
 /// `expm1_d` is e^{−d} − 1.
 #[inline]
 fn first_order_hold(y: f64, from: f64, to: f64, d: f64, expm1_d: f64) -> f64 {
-    let decay = 1.0 + expm1_d;
+    let decay = (-d).exp();
     // 1 − (1 − e^{−d})/d, by series where the closed form cancels.
     let ramp = if d < 1e-4 {
         d / 2.0 - d * d / 6.0

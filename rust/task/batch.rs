@@ -573,7 +573,10 @@ impl Pool {
 const SPIN: std::time::Duration = std::time::Duration::from_micros(200);
 
 fn spin_time() -> std::time::Duration {
-    std::env::var("ZAGI_SPIN_US").ok().and_then(|v| v.parse().ok()).map_or(SPIN, std::time::Duration::from_micros)
+    std::env::var("ZAGI_SPIN_US")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .map_or(SPIN, std::time::Duration::from_micros)
 }
 
 /// A helper's life: wait for a job it has not joined yet, join it, leave it, repeat.

@@ -79,7 +79,9 @@ pub struct LandingTask {
     runway: Runway,
     sim: Option<Simulator<SixDof>>,
     flight: Flight,
-    sensing: Option<Sensing>,
+    /// Boxed: most tasks fly on the true state, and a batch steps its tasks from memory
+    /// one after the other, so a smaller task is a faster one.
+    sensing: Option<Box<Sensing>>,
     observed: Flight,
     last_action: [f64; ACTION_SIZE],
     pending: VecDeque<[f64; ACTION_SIZE]>,
@@ -231,10 +233,10 @@ impl LandingTask {
         self.flight = Flight::measure(&sim, &self.runway);
         self.sensing = match sensors {
             SensorSuite::Ideal => None,
-            SensorSuite::Typical => Some(Sensing {
+            SensorSuite::Typical => Some(Box::new(Sensing {
                 sensors: Sensors::new(SensorConfig::typical(), start.record.gust_seed)?,
                 navigator: Navigator::new(1.0 / self.config.control_rate),
-            }),
+            })),
         };
         self.sim = Some(sim);
         self.observe();

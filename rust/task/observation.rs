@@ -39,17 +39,6 @@ const fn field(name: &'static str, offset: f64, scale: f64, bound: f32, descript
     }
 }
 
-/// 1 / scale of each field, for [`Observed::encode`].
-const INVERSE_SCALES: [f64; OBSERVATION_SIZE] = {
-    let mut inverse = [0.0; OBSERVATION_SIZE];
-    let mut i = 0;
-    while i < OBSERVATION_SIZE {
-        inverse[i] = 1.0 / OBSERVATION_FIELDS[i].scale;
-        i += 1;
-    }
-    inverse
-};
-
 /// Length of the observation vector.
 pub const OBSERVATION_SIZE: usize = 23;
 
@@ -183,13 +172,7 @@ pub struct Observed {
 impl Observed {
     /// What a flight and the previous clipped action show.
     pub fn of(f: &Flight, last_action: &[f64; ACTION_SIZE], glide: &GlidePath) -> Observed {
-        // The course's sine and cosine from the ground velocity it was measured from (no
-        // trigonometry per step); the course is 0 when there is no ground speed.
-        let (sin_course, cos_course) = if f.ground_speed > 1e-9 {
-            (f.vy / f.ground_speed, f.vx / f.ground_speed)
-        } else {
-            (0.0, 1.0)
-        };
+        let (sin_course, cos_course) = f.course.sin_cos();
         let (sin_psi, cos_psi) = f.psi.sin_cos();
         Observed {
             x: f.x,
@@ -302,10 +285,8 @@ impl Observed {
 
     /// Writes the normalized, clipped observation into `out` (NaN becomes 0).
     pub fn encode(&self, out: &mut [f32]) {
-        let fields = OBSERVATION_FIELDS.iter().zip(&INVERSE_SCALES);
-        for ((o, v), (f, inverse_scale)) in out.iter_mut().zip(self.values()).zip(fields) {
-            // A product, not a quotient: every env step encodes 23 fields.
-            let n = ((v - f.offset) * inverse_scale) as f32;
+        for ((o, v), f) in out.iter_mut().zip(self.values()).zip(&OBSERVATION_FIELDS) {
+            let n = ((v - f.offset) / f.scale) as f32;
             *o = if n.is_nan() { 0.0 } else { n.clamp(f.low, f.high) };
         }
     }

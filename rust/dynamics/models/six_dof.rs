@@ -178,21 +178,18 @@ struct AirTrig {
 #[inline]
 fn air_data_with_trig(rotation: &Matrix3<f64>, velocity_body: &Vector3<f64>, air: &AirMass) -> (AirData, AirTrig) {
     let rel = velocity_body - rotation.tr_mul(&air.steady_ned) - air.gust_body;
-    // Plain sqrt, not hypot: components are O(10) m/s, far from overflow, and hypot is slow.
-    let xz2 = rel.x * rel.x + rel.z * rel.z;
-    let (xz, va) = (xz2.sqrt(), (xz2 + rel.y * rel.y).sqrt());
-    // β = asin(v/V_a) = atan2(v, √(u² + w²)): crate::math::atan2 is faster than asin.
+    let va = rel.norm();
     let alpha = crate::math::atan2(rel.z, rel.x);
-    let beta = crate::math::atan2(rel.y, xz);
-    let (sin_alpha, cos_alpha) = if xz > 0.0 {
-        let inverse = 1.0 / xz;
-        (rel.z * inverse, rel.x * inverse)
+    let beta = if va > 0.0 {
+        (rel.y / va).clamp(-1.0, 1.0).asin()
     } else {
-        (0.0, 1.0)
+        0.0
     };
+    // Plain sqrt, not hypot: components are O(10) m/s, far from overflow, and hypot is slow.
+    let xz = (rel.x * rel.x + rel.z * rel.z).sqrt();
+    let (sin_alpha, cos_alpha) = if xz > 0.0 { (rel.z / xz, rel.x / xz) } else { (0.0, 1.0) };
     let (sin_beta, cos_beta) = if va > 0.0 {
-        let inverse = 1.0 / va;
-        ((rel.y * inverse).clamp(-1.0, 1.0), xz * inverse)
+        ((rel.y / va).clamp(-1.0, 1.0), xz / va)
     } else {
         (0.0, 1.0)
     };
@@ -254,12 +251,9 @@ pub fn quaternion_from_euler(phi: f64, theta: f64, psi: f64) -> [f64; 4] {
 
 /// Euler angles (φ, θ, ψ) of a unit quaternion; ψ in (−π, π].
 pub fn euler_from_quaternion(e0: f64, e1: f64, e2: f64, e3: f64) -> (f64, f64, f64) {
-    // crate::math::atan2 (within 1e-15 of the library's, and faster): every env step
-    // measures the attitude.
-    let atan2 = crate::math::atan2;
-    let phi = atan2(2.0 * (e0 * e1 + e2 * e3), e0 * e0 + e3 * e3 - e1 * e1 - e2 * e2);
+    let phi = (2.0 * (e0 * e1 + e2 * e3)).atan2(e0 * e0 + e3 * e3 - e1 * e1 - e2 * e2);
     let theta = (2.0 * (e0 * e2 - e1 * e3)).clamp(-1.0, 1.0).asin();
-    let psi = atan2(2.0 * (e0 * e3 + e1 * e2), e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3);
+    let psi = (2.0 * (e0 * e3 + e1 * e2)).atan2(e0 * e0 + e1 * e1 - e2 * e2 - e3 * e3);
     (phi, theta, psi)
 }
 
@@ -358,17 +352,12 @@ pub struct Wrench {
     pub air: AirData,
 }
 
-/// The 6-DoF model of one airframe; inertia constants and the stall blend's e^{M α0} are
-/// computed once here.
+/// The 6-DoF model of one airframe; inertia constants are computed once here.
 #[derive(Debug, Clone)]
 pub struct SixDof {
     /// The airframe.
     pub airframe: Airframe,
     gamma: [f64; 9],
-    stall_constant: f64,
-    /// 1/m and 1/J_y: products, not quotients, in the derivative.
-    inverse_mass: f64,
-    inverse_jy: f64,
 }
 
 impl SixDof {
@@ -388,14 +377,7 @@ impl SixDof {
             ((jx - jy) * jx + jxz * jxz) / g0,
             jx / g0,
         ];
-        let stall_constant = aero::stall_blend_constant(&airframe);
-        SixDof {
-            inverse_mass: 1.0 / airframe.mass,
-            inverse_jy: 1.0 / airframe.jy,
-            airframe,
-            gamma,
-            stall_constant,
-        }
+        SixDof { airframe, gamma }
     }
 
     /// Forces and moments in body axes (thesis eqs. 2.58–2.72), the rate terms on the
@@ -423,7 +405,7 @@ impl SixDof {
         let half_c = 0.5 * af.chord;
         let half_b = 0.5 * af.span;
 
-        let sigma = aero::stall_blend_with(af, self.stall_constant, ad.alpha);
+        let sigma = aero::stall_blend(af, ad.alpha);
         let lift = half_rho_s
             * (va2 * (aero::lift_coefficient_blended(af, ad.alpha, sigma, sa, ca) + af.c_l_delta_e * u.delta_e)
                 + ad.va * half_c * af.c_l_q * q);
@@ -485,7 +467,7 @@ impl SixDof {
         let wrench = self.wrench(rotation, velocity_body, rates, u, air);
         let (p, q, r) = (rates.x, rates.y, rates.z);
         let vel = velocity_body;
-        let inv_m = self.inverse_mass;
+        let inv_m = 1.0 / self.airframe.mass;
         let velocity_dot = Vector3::new(
             r * vel.y - q * vel.z + wrench.force.x * inv_m,
             p * vel.z - r * vel.x + wrench.force.y * inv_m,
@@ -495,7 +477,7 @@ impl SixDof {
         let (l, m, n) = (wrench.moment.x, wrench.moment.y, wrench.moment.z);
         let rates_dot = Vector3::new(
             g1 * p * q - g2 * q * r + g3 * l + g4 * n,
-            g5 * p * r - g6 * (p * p - r * r) + m * self.inverse_jy,
+            g5 * p * r - g6 * (p * p - r * r) + m / self.airframe.jy,
             g7 * p * q - g1 * q * r + g4 * l + g8 * n,
         );
         BodyRates {
