@@ -33,8 +33,6 @@ __all__ = ["NOT_REGENERATED", "STEPS", "Step", "include", "main"]
 #: The files every ``zagi evaluate`` writes into its folder.
 _EVALUATION = ("results.json", "results.md", "episodes.csv", "touchdowns.png", "success_rate.png", "sink_rate.png",
                "trajectories.png")
-#: The seed of the Zagi that ``robustness.md`` flies beside the shipped PPO as ``ppo_before``.
-PPO_BEFORE = "out/sweep/realistic_envelope/trials/seed=1000"
 
 
 @dataclass(frozen=True)
@@ -87,10 +85,8 @@ STEPS: tuple[Step, ...] = (
          ("docs/evaluation/ablation.json", "docs/evaluation/ablation.md")),
     Step("robustness", "the shipped models and the autopilots behind a delay and typical sensors "
                        "(docs/evaluation/learned/realistic_seeds.md)",
-         ("python", "-m", "zagi.ablation", "--robustness", "--episodes", "100", "--model", f"ppo_before={PPO_BEFORE}",
-          "--out", "docs/evaluation/learned"),
-         ("docs/evaluation/learned/robustness.json", "docs/evaluation/learned/robustness.md"),
-         needs=((PPO_BEFORE, "zagi sweep --config agents/archive/realistic_envelope.toml"),)),
+         ("python", "-m", "zagi.ablation", "--robustness", "--episodes", "100", "--out", "docs/evaluation/learned"),
+         ("docs/evaluation/learned/robustness.json", "docs/evaluation/learned/robustness.md")),
     Step("airframes", "the airframes' linear modes and landing grids (docs/airframes.md, between its markers)",
          ("python", "-m", "zagi.airframe_report", "--episodes", "100", "--seed", "20000",
           "--update", "docs/airframes.md"),

@@ -583,7 +583,7 @@ fn spin_time() -> std::time::Duration {
 fn helper(shared: &Shared) {
     let mut joined = 0;
     loop {
-        let spin_until = std::time::Instant::now() + spin_time();
+        let spin_until = std::time::Instant::now() + SPIN;
         while shared.generation.load(Ordering::Acquire) == joined && std::time::Instant::now() < spin_until {
             std::hint::spin_loop();
         }
