@@ -488,43 +488,16 @@ mod tests {
 
     #[test]
     fn bad_parameters_name_the_field() {
-        for (field, config) in [
-            (
-                "actuators.natural_frequency",
-                ActuatorConfig {
-                    natural_frequency: 0.0,
-                    ..ActuatorConfig::pyfly()
-                },
-            ),
-            (
-                "actuators.damping",
-                ActuatorConfig {
-                    damping: f64::NAN,
-                    ..ActuatorConfig::pyfly()
-                },
-            ),
-            (
-                "actuators.rate_limit",
-                ActuatorConfig {
-                    rate_limit: -1.0,
-                    ..ActuatorConfig::pyfly()
-                },
-            ),
-            (
-                "actuators.throttle_time_constant",
-                ActuatorConfig {
-                    throttle_time_constant: 0.0,
-                    ..ActuatorConfig::pyfly()
-                },
-            ),
-            (
-                "actuators.natural_frequency",
-                ActuatorConfig {
-                    natural_frequency: 5000.0,
-                    ..ActuatorConfig::pyfly()
-                },
-            ),
-        ] {
+        let cases: [(&str, fn(&mut ActuatorConfig)); 5] = [
+            ("actuators.natural_frequency", |c| c.natural_frequency = 0.0),
+            ("actuators.damping", |c| c.damping = f64::NAN),
+            ("actuators.rate_limit", |c| c.rate_limit = -1.0),
+            ("actuators.throttle_time_constant", |c| c.throttle_time_constant = 0.0),
+            ("actuators.natural_frequency", |c| c.natural_frequency = 5000.0),
+        ];
+        for (field, change) in cases {
+            let mut config = ActuatorConfig::pyfly();
+            change(&mut config);
             match Actuators::new(config, LIMIT) {
                 Err(Error::InvalidInput { field: f, .. }) => assert_eq!(f, field),
                 other => panic!("{field}: {other:?}"),

@@ -115,6 +115,23 @@ impl Touchdown {
     pub fn to_pairs(&self) -> Vec<(&'static str, f64)> {
         Self::NAMES.into_iter().zip(self.values()).collect()
     }
+
+    /// A good touchdown of the Zagi (V_s = 8.4 m/s) that the tests vary one figure of.
+    #[cfg(test)]
+    pub(crate) fn nominal() -> Touchdown {
+        Touchdown {
+            time: 0.0,
+            sink_rate: 0.3,
+            along_track: 5.0,
+            lateral: 0.2,
+            roll: 0.02,
+            pitch: 0.1,
+            airspeed: 10.0,
+            ground_speed: 10.0,
+            crab: 0.0,
+            course: 0.0,
+        }
+    }
 }
 
 /// The flight at the instant of ground contact between two consecutive samples: `Some`
@@ -302,21 +319,6 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    fn nominal() -> Touchdown {
-        Touchdown {
-            time: 0.0,
-            sink_rate: 0.3,
-            along_track: 4.0,
-            lateral: 0.2,
-            roll: 0.02,
-            pitch: 0.1,
-            airspeed: 10.0,
-            ground_speed: 10.0,
-            crab: 0.0,
-            course: 0.0,
-        }
-    }
-
     #[test]
     fn stall_speed_of_the_zagi() {
         let af = Airframe::zagi();
@@ -334,11 +336,11 @@ mod tests {
     #[test]
     fn verdict_table() {
         let c = Criteria::new(8.4);
-        assert!(judge(&nominal(), &c).is_good());
+        assert!(judge(&Touchdown::nominal(), &c).is_good());
         let v = judge(
             &Touchdown {
                 sink_rate: 0.8,
-                ..nominal()
+                ..Touchdown::nominal()
             },
             &c,
         );
@@ -346,79 +348,21 @@ mod tests {
             (v.is_success(), v.is_good(), v.not_good),
             (true, false, Some("sink_rate"))
         );
-        let cases = [
-            (
-                Touchdown {
-                    sink_rate: 1.2,
-                    ..nominal()
-                },
-                FailReason::Hard,
-            ),
-            (
-                Touchdown {
-                    sink_rate: 2.5,
-                    ..nominal()
-                },
-                FailReason::Sink,
-            ),
-            (
-                Touchdown {
-                    sink_rate: f64::NAN,
-                    ..nominal()
-                },
-                FailReason::Sink,
-            ),
-            (
-                Touchdown {
-                    lateral: -2.5,
-                    ..nominal()
-                },
-                FailReason::OffStrip,
-            ),
-            (
-                Touchdown {
-                    along_track: -11.0,
-                    ..nominal()
-                },
-                FailReason::Short,
-            ),
-            (
-                Touchdown {
-                    along_track: 31.0,
-                    ..nominal()
-                },
-                FailReason::Long,
-            ),
-            (
-                Touchdown {
-                    roll: -0.2,
-                    ..nominal()
-                },
-                FailReason::WingtipStrike,
-            ),
-            (
-                Touchdown {
-                    pitch: -0.05,
-                    ..nominal()
-                },
-                FailReason::NoseFirst,
-            ),
-            (
-                Touchdown {
-                    pitch: 0.3,
-                    ..nominal()
-                },
-                FailReason::TailStrike,
-            ),
-            (
-                Touchdown {
-                    airspeed: 8.0,
-                    ..nominal()
-                },
-                FailReason::Stall,
-            ),
+        let cases: [(fn(&mut Touchdown), FailReason); 10] = [
+            (|t| t.sink_rate = 1.2, FailReason::Hard),
+            (|t| t.sink_rate = 2.5, FailReason::Sink),
+            (|t| t.sink_rate = f64::NAN, FailReason::Sink),
+            (|t| t.lateral = -2.5, FailReason::OffStrip),
+            (|t| t.along_track = -11.0, FailReason::Short),
+            (|t| t.along_track = 31.0, FailReason::Long),
+            (|t| t.roll = -0.2, FailReason::WingtipStrike),
+            (|t| t.pitch = -0.05, FailReason::NoseFirst),
+            (|t| t.pitch = 0.3, FailReason::TailStrike),
+            (|t| t.airspeed = 8.0, FailReason::Stall),
         ];
-        for (t, reason) in cases {
+        for (change, reason) in cases {
+            let mut t = Touchdown::nominal();
+            change(&mut t);
             let v = judge(&t, &c);
             assert!(!v.is_success(), "{t:?}");
             assert_eq!(v.reason, Some(reason));
@@ -428,13 +372,13 @@ mod tests {
         let slow = Touchdown {
             pitch: 12f64.to_radians(),
             airspeed: 1.25 * c.stall_speed,
-            ..nominal()
+            ..Touchdown::nominal()
         };
         assert!(judge(&slow, &c).is_good());
         let v = judge(
             &Touchdown {
                 pitch: -1f64.to_radians(),
-                ..nominal()
+                ..Touchdown::nominal()
             },
             &c,
         );

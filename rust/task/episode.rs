@@ -561,122 +561,27 @@ mod tests {
 
     #[test]
     fn bad_configurations_name_the_argument() {
-        let cases: Vec<(TaskConfig, &str)> = vec![
-            (
-                TaskConfig {
-                    wind_speed: (3.0, 1.0),
-                    ..TaskConfig::default()
-                },
-                "wind_speed",
-            ),
-            (
-                TaskConfig {
-                    wind_speed: (-1.0, 1.0),
-                    ..TaskConfig::default()
-                },
-                "wind_speed",
-            ),
-            (
-                TaskConfig {
-                    wind_speed: (0.0, 20.0),
-                    ..TaskConfig::default()
-                },
-                "wind_speed",
-            ),
-            (
-                TaskConfig {
-                    wind_direction: (1.0, 0.0),
-                    ..TaskConfig::default()
-                },
-                "wind_direction",
-            ),
-            (
-                TaskConfig {
-                    wind_direction: (f64::NAN, 0.0),
-                    ..TaskConfig::default()
-                },
-                "wind_direction",
-            ),
-            (
-                TaskConfig {
-                    glide_slope: -0.1,
-                    ..TaskConfig::default()
-                },
-                "glide_slope",
-            ),
-            (
-                TaskConfig {
-                    glide_slope: 0.5,
-                    ..TaskConfig::default()
-                },
-                "glide_slope",
-            ),
-            (
-                TaskConfig {
-                    approach_speed: 0.0,
-                    ..TaskConfig::default()
-                },
-                "approach_speed",
-            ),
-            (
-                TaskConfig {
-                    approach_speed: 50.0,
-                    ..TaskConfig::default()
-                },
-                "approach_speed",
-            ),
-            (
-                TaskConfig {
-                    dispersion: -1.0,
-                    ..TaskConfig::default()
-                },
-                "dispersion",
-            ),
-            (
-                TaskConfig {
-                    dispersion: 5.0,
-                    ..TaskConfig::default()
-                },
-                "dispersion",
-            ),
-            (
-                TaskConfig {
-                    control_rate: 0.0,
-                    ..TaskConfig::default()
-                },
-                "control_rate",
-            ),
-            (
-                TaskConfig {
-                    substeps: 0,
-                    ..TaskConfig::default()
-                },
-                "substeps",
-            ),
-            (
-                TaskConfig {
-                    substeps: 1,
-                    ..TaskConfig::default()
-                },
-                "substeps",
-            ),
-            (
-                TaskConfig {
-                    start_distance: 100.0,
-                    dispersion: 3.0,
-                    ..TaskConfig::default()
-                },
-                "start_distance",
-            ),
-            (
-                TaskConfig {
-                    start_distance: 5.0,
-                    ..TaskConfig::default()
-                },
-                "start_distance",
-            ),
+        let cases: [(fn(&mut TaskConfig), &str); 16] = [
+            (|c| c.wind_speed = (3.0, 1.0), "wind_speed"),
+            (|c| c.wind_speed = (-1.0, 1.0), "wind_speed"),
+            (|c| c.wind_speed = (0.0, 20.0), "wind_speed"),
+            (|c| c.wind_direction = (1.0, 0.0), "wind_direction"),
+            (|c| c.wind_direction = (f64::NAN, 0.0), "wind_direction"),
+            (|c| c.glide_slope = -0.1, "glide_slope"),
+            (|c| c.glide_slope = 0.5, "glide_slope"),
+            (|c| c.approach_speed = 0.0, "approach_speed"),
+            (|c| c.approach_speed = 50.0, "approach_speed"),
+            (|c| c.dispersion = -1.0, "dispersion"),
+            (|c| c.dispersion = 5.0, "dispersion"),
+            (|c| c.control_rate = 0.0, "control_rate"),
+            (|c| c.substeps = 0, "substeps"),
+            (|c| c.substeps = 1, "substeps"),
+            (|c| (c.start_distance, c.dispersion) = (100.0, 3.0), "start_distance"),
+            (|c| c.start_distance = 5.0, "start_distance"),
         ];
-        for (config, name) in cases {
+        for (change, name) in cases {
+            let mut config = TaskConfig::default();
+            change(&mut config);
             assert_eq!(
                 field_of(LandingTask::new(config.clone()).unwrap_err()),
                 name,

@@ -229,18 +229,7 @@ mod tests {
     #[test]
     fn outcome_logic_of_touchdowns() {
         let c = Criteria::new(8.4);
-        let base = Touchdown {
-            time: 0.0,
-            sink_rate: 0.3,
-            along_track: 5.0,
-            lateral: 0.2,
-            roll: 0.02,
-            pitch: 0.1,
-            airspeed: 10.0,
-            ground_speed: 10.0,
-            crab: 0.0,
-            course: 0.0,
-        };
+        let base = Touchdown::nominal();
         let end = |t: Touchdown| {
             let e = EpisodeEnd::touchdown(t, &c);
             (e.outcome, e.reason.name())

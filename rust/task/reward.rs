@@ -76,18 +76,7 @@ mod tests {
     fn reward_terms() {
         let w = RewardWeights::default();
         let c = Criteria::new(8.4);
-        let good = Touchdown {
-            time: 0.0,
-            sink_rate: 0.3,
-            along_track: 5.0,
-            lateral: 0.2,
-            roll: 0.02,
-            pitch: 0.1,
-            airspeed: 10.0,
-            ground_speed: 10.0,
-            crab: 0.0,
-            course: 0.0,
-        };
+        let good = Touchdown::nominal();
         let v = touchdown::judge(&good, &c);
         assert!(v.is_good());
         let r_good = touchdown_reward(&good, &v, &w);
