@@ -348,7 +348,8 @@ mod tests {
             (v.is_success(), v.is_good(), v.not_good),
             (true, false, Some("sink_rate"))
         );
-        let cases: [(fn(&mut Touchdown), FailReason); 10] = [
+        type Change = fn(&mut Touchdown);
+        let cases: [(Change, FailReason); 10] = [
             (|t| t.sink_rate = 1.2, FailReason::Hard),
             (|t| t.sink_rate = 2.5, FailReason::Sink),
             (|t| t.sink_rate = f64::NAN, FailReason::Sink),

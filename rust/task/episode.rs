@@ -561,7 +561,8 @@ mod tests {
 
     #[test]
     fn bad_configurations_name_the_argument() {
-        let cases: [(fn(&mut TaskConfig), &str); 16] = [
+        type Change = fn(&mut TaskConfig);
+        let cases: [(Change, &str); 16] = [
             (|c| c.wind_speed = (3.0, 1.0), "wind_speed"),
             (|c| c.wind_speed = (-1.0, 1.0), "wind_speed"),
             (|c| c.wind_speed = (0.0, 20.0), "wind_speed"),
@@ -770,19 +771,12 @@ mod tests {
     /// randomization, bit for bit (and so is the trim it starts on).
     #[test]
     fn zero_width_randomization_flies_the_nominal_episode() {
-        let zero = Randomization {
-            airframe: 0.0,
-            mass_inertia: 0.0,
-            actuators: 0.0,
-            sensors: 0.0,
-            action_delay: 0.0,
-        };
         let (mut off, mut on) = (
             task(TaskConfig {
                 turbulence: Turbulence::Moderate,
                 ..TaskConfig::default()
             }),
-            task(randomized(zero)),
+            task(randomized(Randomization::NONE)),
         );
         for seed in [3, 4] {
             assert_eq!(trace(&mut on, seed, 300), trace(&mut off, seed, 300), "seed {seed}");
@@ -797,11 +791,8 @@ mod tests {
     #[test]
     fn a_drawn_delay_flies_as_the_configured_one() {
         let delays = Randomization {
-            airframe: 0.0,
-            mass_inertia: 0.0,
-            actuators: 0.0,
-            sensors: 0.0,
             action_delay: 3.0,
+            ..Randomization::NONE
         };
         let mut on = task(randomized(delays));
         let mut drawn = std::collections::BTreeSet::new();

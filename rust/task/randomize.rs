@@ -138,6 +138,16 @@ impl Default for Randomization {
 }
 
 impl Randomization {
+    /// No variation: every width and the sensors' probability zero, so every draw is the
+    /// configured plant exactly.
+    pub const NONE: Randomization = Randomization {
+        airframe: 0.0,
+        mass_inertia: 0.0,
+        actuators: 0.0,
+        sensors: 0.0,
+        action_delay: 0.0,
+    };
+
     /// The field names, in [`Randomization::values`] order.
     pub const NAMES: [&'static str; 5] = ["airframe", "mass_inertia", "actuators", "sensors", "action_delay"];
 
@@ -591,16 +601,9 @@ mod tests {
 
     #[test]
     fn zero_widths_draw_exactly_the_nominal_plant() {
-        let zero = Randomization {
-            airframe: 0.0,
-            mass_inertia: 0.0,
-            actuators: 0.0,
-            sensors: 0.0,
-            action_delay: 0.0,
-        };
         let plant = realistic();
         for seed in 0..50 {
-            let v = zero.draw(seed, &plant);
+            let v = Randomization::NONE.draw(seed, &plant);
             assert!(v.multipliers().all(|(_, k)| k == 1.0), "{v:?}");
             assert!(!v.typical_sensors);
             assert_eq!(v.airframe(&Airframe::zagi()), Airframe::zagi());
