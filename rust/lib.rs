@@ -22,6 +22,7 @@ pub mod dynamics;
 pub mod error;
 pub mod guidance;
 pub mod math;
+mod names;
 pub mod scenario;
 pub mod task;
 

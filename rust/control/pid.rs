@@ -27,6 +27,7 @@
 //! e.g. while the error is too large for the linear design to be meaningful.
 
 use crate::error::{require_finite, require_positive, Error, Result};
+use crate::names::named_fields;
 
 /// How the integrator is protected against windup during output saturation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -61,9 +62,9 @@ pub struct PidGains {
 impl PidGains {
     /// Checks that the gains are finite, τ > 0 and u_min ≤ u_max.
     pub fn validate(&self) -> Result<()> {
-        require_finite("kp", self.kp)?;
-        require_finite("ki", self.ki)?;
-        require_finite("kd", self.kd)?;
+        for (name, value) in named_fields!(self; kp, ki, kd) {
+            require_finite(name, value)?;
+        }
         require_positive("tau", self.tau)?;
         if self.u_min.is_nan() || self.u_max.is_nan() || self.u_min > self.u_max {
             return Err(Error::invalid(

@@ -33,6 +33,7 @@ use nalgebra::{Matrix2, Vector2};
 use crate::dynamics::integrate::rk4_step;
 use crate::error::{require_positive, Error, Result};
 use crate::named_vector;
+use crate::names::settings;
 
 /// The longest actuator RK4 sub-step near the limits, s: |λ h| ≤ 0.78 for the default
 /// servo's fast pole, inside RK4's stability region (2.78).
@@ -51,6 +52,11 @@ pub struct ActuatorConfig {
     pub throttle_time_constant: f64,
 }
 
+settings!(
+    /// The field names, in [`ActuatorConfig::values`] order.
+    ActuatorConfig, "actuators", "field": natural_frequency, damping, rate_limit, throttle_time_constant
+);
+
 impl ActuatorConfig {
     /// PyFly's X8 servos and motor: ω0 = 100 rad/s, ζ = 1.71, 3.49 rad/s (200 °/s), τ_t = 0.2 s.
     pub fn pyfly() -> ActuatorConfig {
@@ -60,39 +66,6 @@ impl ActuatorConfig {
             rate_limit: 200f64.to_radians(),
             throttle_time_constant: 0.2,
         }
-    }
-
-    /// The field names, in [`ActuatorConfig::values`] order.
-    pub const NAMES: [&'static str; 4] = ["natural_frequency", "damping", "rate_limit", "throttle_time_constant"];
-
-    /// The fields by name.
-    pub fn values(&self) -> [(&'static str, f64); 4] {
-        let v = [
-            self.natural_frequency,
-            self.damping,
-            self.rate_limit,
-            self.throttle_time_constant,
-        ];
-        [0, 1, 2, 3].map(|i| (Self::NAMES[i], v[i]))
-    }
-
-    /// Sets the field `name` (checked by [`ActuatorConfig::validate`], not here); an
-    /// unknown name is an error naming `actuators.<name>`.
-    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
-        let field = match name {
-            "natural_frequency" => &mut self.natural_frequency,
-            "damping" => &mut self.damping,
-            "rate_limit" => &mut self.rate_limit,
-            "throttle_time_constant" => &mut self.throttle_time_constant,
-            _ => {
-                return Err(Error::invalid(
-                    format!("actuators.{name}"),
-                    format!("unknown field; expected {}", Self::NAMES.join(", ")),
-                ))
-            }
-        };
-        *field = value;
-        Ok(())
     }
 
     /// Every field finite and positive; errors name `actuators.<field>`.
@@ -488,7 +461,8 @@ mod tests {
 
     #[test]
     fn bad_parameters_name_the_field() {
-        let cases: [(&str, fn(&mut ActuatorConfig)); 5] = [
+        type Change = fn(&mut ActuatorConfig);
+        let cases: [(&str, Change); 5] = [
             ("actuators.natural_frequency", |c| c.natural_frequency = 0.0),
             ("actuators.damping", |c| c.damping = f64::NAN),
             ("actuators.rate_limit", |c| c.rate_limit = -1.0),

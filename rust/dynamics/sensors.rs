@@ -112,6 +112,7 @@ use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::simulator::Simulator;
 use crate::error::{Error, Result};
 use crate::math::wrap_angle;
+use crate::names::named_fields;
 
 /// Mixed into the episode seed for the sensor noise stream (SplitMix64's second
 /// multiplier; the rotational gusts use the golden-ratio constant).
@@ -191,44 +192,25 @@ impl SensorConfig {
     /// Checks every field: the σ finite and ≥ 0, rates, time constants and the maximum
     /// range finite and > 0. Errors name the field as `sensors.<field>`.
     pub fn validate(&self) -> Result<()> {
-        let non_negative = [
-            ("gyro_sigma", self.gyro_sigma),
-            ("gyro_bias_sigma", self.gyro_bias_sigma),
-            ("accel_sigma", self.accel_sigma),
-            ("static_pressure_sigma", self.static_pressure_sigma),
-            ("baro_bias_sigma", self.baro_bias_sigma),
-            ("diff_pressure_sigma", self.diff_pressure_sigma),
-            ("gps_horizontal_sigma", self.gps_horizontal_sigma),
-            ("gps_vertical_sigma", self.gps_vertical_sigma),
-            ("gps_velocity_sigma", self.gps_velocity_sigma),
-            ("range_sigma", self.range_sigma),
-            ("ahrs_tilt_sigma", self.ahrs_tilt_sigma),
-            ("ahrs_heading_sigma", self.ahrs_heading_sigma),
-        ];
-        for (name, value) in non_negative {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(Error::invalid(
-                    format!("sensors.{name}"),
-                    format!("must be finite and non-negative, got {value}"),
-                ));
+        let check = |fields: &[(&str, f64)], what: &str, holds: fn(f64) -> bool| {
+            for &(name, value) in fields {
+                if !(value.is_finite() && holds(value)) {
+                    return Err(Error::invalid(
+                        format!("sensors.{name}"),
+                        format!("must be finite and {what}, got {value}"),
+                    ));
+                }
             }
-        }
-        let positive = [
-            ("gps_time_constant", self.gps_time_constant),
-            ("gps_rate", self.gps_rate),
-            ("range_max", self.range_max),
-            ("range_rate", self.range_rate),
-            ("ahrs_time_constant", self.ahrs_time_constant),
-        ];
-        for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(Error::invalid(
-                    format!("sensors.{name}"),
-                    format!("must be finite and positive, got {value}"),
-                ));
-            }
-        }
-        Ok(())
+            Ok(())
+        };
+        let non_negative = named_fields!(self;
+            gyro_sigma, gyro_bias_sigma, accel_sigma, static_pressure_sigma, baro_bias_sigma,
+            diff_pressure_sigma, gps_horizontal_sigma, gps_vertical_sigma, gps_velocity_sigma,
+            range_sigma, ahrs_tilt_sigma, ahrs_heading_sigma);
+        check(&non_negative, "non-negative", |v| v >= 0.0)?;
+        let positive = named_fields!(self;
+            gps_time_constant, gps_rate, range_max, range_rate, ahrs_time_constant);
+        check(&positive, "positive", |v| v > 0.0)
     }
 }
 

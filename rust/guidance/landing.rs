@@ -64,6 +64,7 @@ use crate::control::commands::{Commands, FlightMode, PathTrack};
 use crate::control::Flight;
 use crate::error::{require_positive, Error, Result};
 use crate::guidance::path::StraightLine;
+use crate::names::named_fields;
 
 /// The throttle in the flare (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -147,12 +148,11 @@ impl Default for LandingConfig {
 impl LandingConfig {
     /// Checks the fields.
     pub fn validate(&self) -> Result<()> {
-        require_positive("landing.approach_speed", self.approach_speed)?;
-        require_positive("landing.glide_slope", self.glide_slope)?;
-        require_positive("landing.flare_height", self.flare_height)?;
-        require_positive("landing.touchdown_sink", self.touchdown_sink)?;
-        require_positive("landing.flare_roll_limit", self.flare_roll_limit)?;
-        require_positive("landing.approach_roll_limit", self.approach_roll_limit)?;
+        let positive = named_fields!(self;
+            approach_speed, glide_slope, flare_height, touchdown_sink, flare_roll_limit, approach_roll_limit);
+        for (name, value) in positive {
+            require_positive(&format!("landing.{name}"), value)?;
+        }
         crate::error::require_finite("landing.touchdown_target", self.touchdown_target)?;
         if let Some(v) = self.flare_ground_speed {
             require_positive("landing.flare_ground_speed", v)?;

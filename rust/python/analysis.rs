@@ -15,6 +15,7 @@ use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::params::Airframe;
 use crate::dynamics::simulator::ModelKind;
 use crate::error::Error;
+use crate::names::named_fields;
 
 fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
@@ -154,25 +155,12 @@ state_space_methods!(PyLinearization {
     }
     fn transfer_functions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let t = self.inner.transfer_functions();
-        let pairs = [
-            ("a_phi1", t.a_phi1),
-            ("a_phi2", t.a_phi2),
-            ("a_theta1", t.a_theta1),
-            ("a_theta2", t.a_theta2),
-            ("a_theta3", t.a_theta3),
-            ("a_v1", t.a_v1),
-            ("a_v2", t.a_v2),
-            ("a_v3", t.a_v3),
-        ];
-        to_dict(py, &pairs)
+        to_dict(py, &named_fields!(t; a_phi1, a_phi2, a_theta1, a_theta2, a_theta3, a_v1, a_v2, a_v3))
     }
     fn modes<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let mut out = Vec::new();
         for m in self.inner.modes()? {
-            let d = to_dict(
-                py,
-                &[("real", m.real), ("imag", m.imag), ("wn", m.wn), ("zeta", m.zeta)],
-            )?;
+            let d = to_dict(py, &named_fields!(m; real, imag, wn, zeta))?;
             d.set_item("name", m.name)?;
             d.set_item("subsystem", m.subsystem)?;
             d.set_item("time_constant", m.time_constant)?;

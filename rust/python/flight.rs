@@ -13,6 +13,7 @@ use super::{guard, to_dict};
 use crate::dynamics::params::Airframe;
 use crate::dynamics::simulator::{AnySimulator, ModelKind};
 use crate::dynamics::wind::{self, GustModel, Turbulence, Wind};
+use crate::names::named_fields;
 
 /// Steady wind (NED, m/s) plus Dryden turbulence.
 #[pyclass(name = "Wind", module = "zagi._core", frozen)]
@@ -187,17 +188,7 @@ fn dryden_parameters<'py>(
             model.parse()?,
             crate::error::require_finite("altitude", altitude)?,
         );
-        to_dict(
-            py,
-            &[
-                ("sigma_u", p.sigma_u),
-                ("sigma_v", p.sigma_v),
-                ("sigma_w", p.sigma_w),
-                ("l_u", p.l_u),
-                ("l_v", p.l_v),
-                ("l_w", p.l_w),
-            ],
-        )
+        to_dict(py, &named_fields!(p; sigma_u, sigma_v, sigma_w, l_u, l_v, l_w))
     })
 }
 

@@ -47,6 +47,7 @@ use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::params::{Airframe, DragModel};
 use crate::error::{require_finite, Error, Result};
+use crate::names::settings;
 use crate::task::plant::{PlantConfig, SensorSuite};
 
 /// The ChaCha8 stream of the reset seed that the plant variation is drawn from.
@@ -137,6 +138,11 @@ impl Default for Randomization {
     }
 }
 
+settings!(
+    /// The field names, in [`Randomization::values`] order.
+    Randomization, "randomize", "field": airframe, mass_inertia, actuators, sensors, action_delay
+);
+
 impl Randomization {
     /// No variation: every width and the sensors' probability zero, so every draw is the
     /// configured plant exactly.
@@ -147,41 +153,6 @@ impl Randomization {
         sensors: 0.0,
         action_delay: 0.0,
     };
-
-    /// The field names, in [`Randomization::values`] order.
-    pub const NAMES: [&'static str; 5] = ["airframe", "mass_inertia", "actuators", "sensors", "action_delay"];
-
-    /// The fields by name.
-    pub fn values(&self) -> [(&'static str, f64); 5] {
-        let v = [
-            self.airframe,
-            self.mass_inertia,
-            self.actuators,
-            self.sensors,
-            self.action_delay,
-        ];
-        [0, 1, 2, 3, 4].map(|i| (Self::NAMES[i], v[i]))
-    }
-
-    /// Sets the field `name` (checked by [`Randomization::validate`], not here); an unknown
-    /// name is an error naming `randomize.<name>`.
-    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
-        let field = match name {
-            "airframe" => &mut self.airframe,
-            "mass_inertia" => &mut self.mass_inertia,
-            "actuators" => &mut self.actuators,
-            "sensors" => &mut self.sensors,
-            "action_delay" => &mut self.action_delay,
-            _ => {
-                return Err(Error::invalid(
-                    format!("randomize.{name}"),
-                    format!("unknown field; expected {}", Self::NAMES.join(", ")),
-                ))
-            }
-        };
-        *field = value;
-        Ok(())
-    }
 
     /// Every field finite and in its range; errors name `randomize.<field>`.
     pub fn validate(&self) -> Result<()> {

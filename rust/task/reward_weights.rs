@@ -3,6 +3,7 @@
 //! the task's settings ([`crate::task::config`]) hold them without the reward's inputs.
 
 use crate::error::{require_finite, Error, Result};
+use crate::names::settings;
 
 /// The default weight of the reward's penalty on the squared change of the normalized
 /// action per step ([`RewardWeights::action_change`], the env's `action_penalty`).
@@ -60,63 +61,14 @@ impl Default for RewardWeights {
     }
 }
 
-impl RewardWeights {
+settings!(
     /// The names of the weights the env's `reward_weights` keyword sets, in
     /// [`RewardWeights::values`] order; `action_change` is the `action_penalty` keyword.
-    pub const NAMES: [&'static str; 12] = [
-        "height",
-        "cross_track",
-        "airspeed",
-        "course",
-        "crash",
-        "contact",
-        "sink",
-        "lateral",
-        "along",
-        "roll",
-        "success",
-        "good",
-    ];
+    RewardWeights, "reward_weights", "weight":
+        height, cross_track, airspeed, course, crash, contact, sink, lateral, along, roll, success, good
+);
 
-    /// The weights of [`RewardWeights::NAMES`], in that order: the one place that pairs
-    /// each name with its field.
-    fn fields_mut(&mut self) -> [&mut f64; 12] {
-        [
-            &mut self.height,
-            &mut self.cross_track,
-            &mut self.airspeed,
-            &mut self.course,
-            &mut self.crash,
-            &mut self.contact,
-            &mut self.sink,
-            &mut self.lateral,
-            &mut self.along,
-            &mut self.roll,
-            &mut self.success,
-            &mut self.good,
-        ]
-    }
-
-    /// The weights of [`RewardWeights::NAMES`] by name.
-    pub fn values(&self) -> [(&'static str, f64); 12] {
-        let mut copy = *self;
-        let v = copy.fields_mut().map(|f| *f);
-        std::array::from_fn(|i| (Self::NAMES[i], v[i]))
-    }
-
-    /// Sets the weight `name` (checked by [`RewardWeights::validate`], not here); an
-    /// unknown name is an error naming `reward_weights.<name>`.
-    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
-        let Some(i) = Self::NAMES.iter().position(|n| *n == name) else {
-            return Err(Error::invalid(
-                format!("reward_weights.{name}"),
-                format!("unknown weight; expected {}", Self::NAMES.join(", ")),
-            ));
-        };
-        *self.fields_mut()[i] = value;
-        Ok(())
-    }
-
+impl RewardWeights {
     /// Every weight finite; the crash penalty ≤ 0 and every other weight ≥ 0, so that each
     /// term keeps the sign the module docs give it. Errors name `reward_weights.<name>`
     /// (`action_penalty` for `action_change`).
