@@ -55,13 +55,29 @@ impl Error {
 /// The one of `all` whose `name` is `s` (exactly); otherwise an error naming `field` and
 /// listing the names: the `FromStr` of the crate's name-listed enums.
 pub fn by_name<T: Copy>(field: &str, s: &str, all: &[T], name: impl Fn(&T) -> &'static str) -> Result<T> {
-    all.iter().copied().find(|t| name(t) == s).ok_or_else(|| {
-        let names: Vec<&str> = all.iter().map(&name).collect();
-        Error::invalid(
-            field,
-            format!("unknown {field} '{s}'; expected one of {}", names.join(", ")),
-        )
-    })
+    find_name(all, name, s)
+        .map_err(|names| Error::invalid(field, format!("unknown {field} '{s}'; expected one of {names}")))
+}
+
+/// [`by_name`] for `s` trimmed and in lower case (ASCII); the error calls the value "`what`".
+pub fn by_name_ignoring_case<T: Copy>(
+    field: &str,
+    what: &str,
+    s: &str,
+    all: &[T],
+    name: impl Fn(&T) -> &'static str,
+) -> Result<T> {
+    let wanted = s.trim().to_ascii_lowercase();
+    find_name(all, name, &wanted)
+        .map_err(|names| Error::invalid(field, format!("unknown {what} '{s}'; expected one of {names}")))
+}
+
+/// The one of `all` named `wanted`; otherwise the names, listed.
+fn find_name<T: Copy>(all: &[T], name: impl Fn(&T) -> &'static str, wanted: &str) -> std::result::Result<T, String> {
+    match all.iter().find(|t| name(t) == wanted) {
+        Some(t) => Ok(*t),
+        None => Err(all.iter().map(name).collect::<Vec<_>>().join(", ")),
+    }
 }
 
 /// Checks that `value` is finite, naming `field` otherwise.

@@ -1,5 +1,6 @@
-//! Names declared once: a struct's fields with their names ([`named_fields!`]) and the
-//! settings a table sets by field name ([`settings!`]).
+//! Names declared once: a struct's fields with their names ([`named_fields!`]), the settings
+//! a table sets by field name ([`settings!`]) and the names of a fieldless enum
+//! ([`named_enum!`]).
 
 /// `[("a", x.a), ("b", x.b), …]`: the fields `a, b, …` of `x` with their names.
 macro_rules! named_fields {
@@ -42,3 +43,43 @@ macro_rules! settings {
     };
 }
 pub(crate) use settings;
+
+/// For a fieldless enum, from one table of its variants and their names: `ALL` (the
+/// variants in the table's order; doc comments before the type go to it), `name`,
+/// `Display` (the name) and `FromStr`, which reads a name with `$parse`
+/// ([`by_name`](crate::error::by_name) or
+/// [`by_name_ignoring_case`](crate::error::by_name_ignoring_case)) given `$args` first.
+macro_rules! named_enum {
+    (
+        $(#[$doc:meta])*
+        $ty:ident, from_str: $parse:ident($($args:literal),*) {
+            $($variant:ident => $name:literal),+ $(,)?
+        }
+    ) => {
+        impl $ty {
+            $(#[$doc])*
+            pub const ALL: [$ty; [$($name),+].len()] = [$($ty::$variant),+];
+
+            /// The name that `FromStr` reads and `Display` writes.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name,)+
+                }
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = $crate::error::Error;
+            fn from_str(s: &str) -> $crate::error::Result<Self> {
+                $crate::error::$parse($($args,)* s, &Self::ALL, Self::name)
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
+pub(crate) use named_enum;

@@ -14,6 +14,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::names::named_enum;
 
 /// How elevon deflection adds drag: the one place that says which form serves what.
 ///
@@ -40,30 +41,16 @@ pub enum DeflectionDrag {
     Quadratic,
 }
 
-impl std::str::FromStr for DeflectionDrag {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        crate::error::by_name("deflection_drag", s, &DeflectionDrag::ALL, DeflectionDrag::name)
+named_enum! {
+    /// Every form.
+    DeflectionDrag, from_str: by_name("deflection_drag") {
+        Linear => "linear",
+        Absolute => "absolute",
+        Quadratic => "quadratic",
     }
 }
 
 impl DeflectionDrag {
-    /// Every form.
-    pub const ALL: [DeflectionDrag; 3] = [
-        DeflectionDrag::Linear,
-        DeflectionDrag::Absolute,
-        DeflectionDrag::Quadratic,
-    ];
-
-    /// The name used in TOML files and by the bindings.
-    pub fn name(&self) -> &'static str {
-        match self {
-            DeflectionDrag::Linear => "linear",
-            DeflectionDrag::Absolute => "absolute",
-            DeflectionDrag::Quadratic => "quadratic",
-        }
-    }
-
     /// Whether deflecting a surface can never lower the drag (what a real wing does).
     pub fn never_lowers_drag(&self) -> bool {
         !matches!(self, DeflectionDrag::Linear)

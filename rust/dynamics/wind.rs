@@ -82,15 +82,13 @@
 //! Model (Continuous)"; R. Beard and T. McLain, *Small Unmanned Aircraft: Theory and
 //! Practice*, §4.4.
 
-use std::fmt;
-use std::str::FromStr;
-
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use crate::error::{require_finite, require_positive, Error, Result};
+use crate::names::named_enum;
 
 /// Metres per foot.
 const FT: f64 = 0.3048;
@@ -135,25 +133,17 @@ pub enum Turbulence {
     Severe,
 }
 
-impl Turbulence {
+named_enum! {
     /// Every level, calmest first.
-    pub const ALL: [Turbulence; 4] = [
-        Turbulence::None,
-        Turbulence::Light,
-        Turbulence::Moderate,
-        Turbulence::Severe,
-    ];
-
-    /// The lower-case name that [`FromStr`] accepts.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Turbulence::None => "none",
-            Turbulence::Light => "light",
-            Turbulence::Moderate => "moderate",
-            Turbulence::Severe => "severe",
-        }
+    Turbulence, from_str: by_name_ignoring_case("turbulence", "level") {
+        None => "none",
+        Light => "light",
+        Moderate => "moderate",
+        Severe => "severe",
     }
+}
 
+impl Turbulence {
     /// σ multiplier relative to light turbulence (the 15 : 30 : 45 kt ratio).
     fn scale(self) -> f64 {
         match self {
@@ -162,30 +152,6 @@ impl Turbulence {
             Turbulence::Moderate => 2.0,
             Turbulence::Severe => 3.0,
         }
-    }
-}
-
-impl FromStr for Turbulence {
-    type Err = Error;
-
-    /// Parses `none`, `light`, `moderate` or `severe` (ASCII case ignored).
-    fn from_str(s: &str) -> Result<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "none" => Ok(Turbulence::None),
-            "light" => Ok(Turbulence::Light),
-            "moderate" => Ok(Turbulence::Moderate),
-            "severe" => Ok(Turbulence::Severe),
-            _ => Err(Error::invalid(
-                "turbulence",
-                format!("unknown level '{s}'; expected one of none, light, moderate, severe"),
-            )),
-        }
-    }
-}
-
-impl fmt::Display for Turbulence {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }
 
@@ -200,38 +166,11 @@ pub enum GustModel {
     Beard,
 }
 
-impl GustModel {
+named_enum! {
     /// Every table.
-    pub const ALL: [GustModel; 2] = [GustModel::MilF8785c, GustModel::Beard];
-
-    /// The name that [`FromStr`] accepts: `mil-f-8785c` or `beard`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            GustModel::MilF8785c => "mil-f-8785c",
-            GustModel::Beard => "beard",
-        }
-    }
-}
-
-impl FromStr for GustModel {
-    type Err = Error;
-
-    /// Parses `mil-f-8785c` or `beard` (ASCII case ignored).
-    fn from_str(s: &str) -> Result<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "mil-f-8785c" => Ok(GustModel::MilF8785c),
-            "beard" => Ok(GustModel::Beard),
-            _ => Err(Error::invalid(
-                "model",
-                format!("unknown gust model '{s}'; expected one of mil-f-8785c, beard"),
-            )),
-        }
-    }
-}
-
-impl fmt::Display for GustModel {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+    GustModel, from_str: by_name_ignoring_case("model", "gust model") {
+        MilF8785c => "mil-f-8785c",
+        Beard => "beard",
     }
 }
 

@@ -16,11 +16,10 @@
 //! preset ([`Plant::deflection_drag`]) or the `deflection_drag` keyword sets it, and it is
 //! kept there alone.
 
-use std::str::FromStr;
-
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::params::DeflectionDrag;
-use crate::error::{by_name, Error, Result};
+use crate::error::{Error, Result};
+use crate::names::named_enum;
 
 /// The longest transport delay the task accepts, control steps.
 pub const MAX_ACTION_DELAY: usize = 50;
@@ -43,18 +42,15 @@ pub enum Plant {
     Realistic,
 }
 
-impl Plant {
+named_enum! {
     /// Every preset.
-    pub const ALL: [Plant; 2] = [Plant::Ideal, Plant::Realistic];
-
-    /// The name that [`FromStr`] accepts.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Plant::Ideal => "ideal",
-            Plant::Realistic => "realistic",
-        }
+    Plant, from_str: by_name("plant") {
+        Ideal => "ideal",
+        Realistic => "realistic",
     }
+}
 
+impl Plant {
     /// The preset's items, but the deflection drag ([`Plant::deflection_drag`]).
     pub fn config(&self) -> PlantConfig {
         match self {
@@ -88,13 +84,6 @@ impl Plant {
     }
 }
 
-impl FromStr for Plant {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        by_name("plant", s, &Plant::ALL, Plant::name)
-    }
-}
-
 /// Which sensors the observation is built from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -105,23 +94,11 @@ pub enum SensorSuite {
     Typical,
 }
 
-impl SensorSuite {
+named_enum! {
     /// Every suite.
-    pub const ALL: [SensorSuite; 2] = [SensorSuite::Ideal, SensorSuite::Typical];
-
-    /// The name that [`FromStr`] accepts.
-    pub fn name(&self) -> &'static str {
-        match self {
-            SensorSuite::Ideal => "ideal",
-            SensorSuite::Typical => "typical",
-        }
-    }
-}
-
-impl FromStr for SensorSuite {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        by_name("sensors", s, &SensorSuite::ALL, SensorSuite::name)
+    SensorSuite, from_str: by_name("sensors") {
+        Ideal => "ideal",
+        Typical => "typical",
     }
 }
 
