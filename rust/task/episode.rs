@@ -389,6 +389,16 @@ mod tests {
         LandingTask::new(config).unwrap()
     }
 
+    /// Calm air and no dispersion: every episode starts exactly on the trim, on the path.
+    fn calm() -> TaskConfig {
+        TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        }
+    }
+
     use crate::error::field_of;
 
     #[test]
@@ -486,32 +496,25 @@ mod tests {
             }
         }
         // No dispersion, calm: exactly the trim on the glide path, tracking the centreline.
-        let calm = TaskConfig {
-            dispersion: 0.0,
-            wind_speed: (0.0, 0.0),
-            turbulence: Turbulence::None,
-            ..TaskConfig::default()
-        };
-        let mut t = task(calm.clone());
+        let config = calm();
+        let mut t = task(config.clone());
         t.reset(3, &mut obs).unwrap();
         let f = *t.flight();
-        assert_relative_eq!(f.x, -calm.start_distance);
+        assert_relative_eq!(f.x, -config.start_distance);
         assert_relative_eq!(f.y, 0.0);
         assert_relative_eq!(f.h, t.glide_path().height(f.x), epsilon = 1e-9);
-        assert_relative_eq!(f.va, calm.approach_speed, epsilon = 1e-9);
-        assert_relative_eq!(f.h_dot, -calm.approach_speed * calm.glide_slope.sin(), epsilon = 1e-6);
+        assert_relative_eq!(f.va, config.approach_speed, epsilon = 1e-9);
+        assert_relative_eq!(
+            f.h_dot,
+            -config.approach_speed * config.glide_slope.sin(),
+            epsilon = 1e-6
+        );
         assert!(f.course.abs() < 1e-9);
     }
 
     #[test]
     fn trimmed_start_holds_the_glide_path_open_loop() {
-        let calm = TaskConfig {
-            dispersion: 0.0,
-            wind_speed: (0.0, 0.0),
-            turbulence: Turbulence::None,
-            ..TaskConfig::default()
-        };
-        let mut t = task(calm);
+        let mut t = task(calm());
         let mut obs = [0f32; OBSERVATION_SIZE];
         t.reset(0, &mut obs).unwrap();
         let a = controls_to_action(&t.trim().controls, &t.config().airframe);
@@ -630,12 +633,7 @@ mod tests {
     /// the trimmed descent as on the instant plant.
     #[test]
     fn realistic_plant_starts_on_the_trim() {
-        let config = TaskConfig {
-            turbulence: Turbulence::None,
-            wind_speed: (0.0, 0.0),
-            dispersion: 0.0,
-            ..TaskConfig::default()
-        };
+        let config = calm();
         assert!(config.plant.actuators.is_some());
         let mut t = task(config.clone());
         let mut obs = [0f32; OBSERVATION_SIZE];
@@ -860,19 +858,16 @@ mod tests {
     /// airframe's trim action holds the glide path, the airspeed and the wings level.
     #[test]
     fn a_varied_episode_starts_on_its_trim() {
-        let calm = TaskConfig {
-            dispersion: 0.0,
-            wind_speed: (0.0, 0.0),
-            turbulence: Turbulence::None,
+        let config = TaskConfig {
             randomize: Some(Randomization::default()),
-            ..TaskConfig::default()
+            ..calm()
         };
-        let mut t = task(calm.clone());
+        let mut t = task(config.clone());
         let mut obs = [0f32; OBSERVATION_SIZE];
-        let nominal_action = controls_to_action(&t.trim().controls, &calm.airframe);
+        let nominal_action = controls_to_action(&t.trim().controls, &config.airframe);
         for seed in 0..5 {
             t.reset(seed, &mut obs).unwrap();
-            let a = controls_to_action(&t.episode_trim().controls, &calm.airframe);
+            let a = controls_to_action(&t.episode_trim().controls, &config.airframe);
             assert!(
                 (a[0] - nominal_action[0]).abs() > 1e-4,
                 "the varied trim is another: {a:?}"
@@ -886,7 +881,7 @@ mod tests {
                 (f.h - t.glide_path().height(f.x) - h0).abs() < 0.05,
                 "seed {seed}: {f:?}"
             );
-            assert!((f.va - calm.approach_speed).abs() < 0.02, "seed {seed}: {}", f.va);
+            assert!((f.va - config.approach_speed).abs() < 0.02, "seed {seed}: {}", f.va);
             assert!(
                 f.q.abs() < 1e-3 && f.phi.abs() < 1e-3 && f.y.abs() < 1e-6,
                 "seed {seed}: {f:?}"
@@ -941,13 +936,7 @@ mod tests {
     fn touchdown_is_judged_at_the_interpolated_instant() {
         // Calm, no dispersion, throttle cut and a slightly nose-up elevator from the trim:
         // the aircraft glides into the ground; the record is at h = 0 exactly.
-        let calm = TaskConfig {
-            dispersion: 0.0,
-            wind_speed: (0.0, 0.0),
-            turbulence: Turbulence::None,
-            ..TaskConfig::default()
-        };
-        let mut t = task(calm);
+        let mut t = task(calm());
         let mut obs = [0f32; OBSERVATION_SIZE];
         t.reset(0, &mut obs).unwrap();
         let mut a = controls_to_action(&t.trim().controls, &t.config().airframe);
