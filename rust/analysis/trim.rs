@@ -937,16 +937,20 @@ mod tests {
         }
     }
 
-    /// ‖f − ẋ*‖₂ of the 3D point mass over all seven fields.
-    fn residual_3d(af: &Airframe, target: &TrimTarget, x: &point_mass_3d::State, u: &point_mass_3d::Controls) -> f64 {
-        let f = PointMass3d { airframe: af.clone() }.derivative(x, u, &AirMass::default());
-        let want = desired_3d(target);
-        f.to_vec()
+    /// ‖a − b‖₂ over every field.
+    fn distance<S: StateVector>(a: &S, b: &S) -> f64 {
+        a.to_vec()
             .iter()
-            .zip(want.to_vec())
+            .zip(b.to_vec())
             .map(|(a, b)| (a - b).powi(2))
             .sum::<f64>()
             .sqrt()
+    }
+
+    /// ‖f − ẋ*‖₂ of the 3D point mass over all seven fields.
+    fn residual_3d(af: &Airframe, target: &TrimTarget, x: &point_mass_3d::State, u: &point_mass_3d::Controls) -> f64 {
+        let f = PointMass3d { airframe: af.clone() }.derivative(x, u, &AirMass::default());
+        distance(&f, &desired_3d(target))
     }
 
     #[test]
@@ -1040,13 +1044,7 @@ mod tests {
                     psi: turn_rate,
                     v: 0.0,
                 };
-                let err: f64 = f
-                    .to_vec()
-                    .iter()
-                    .zip(want.to_vec())
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+                let err = distance(&f, &want);
                 assert!(err <= 1e-9, "coordinated {v} {radius}: {f:?}");
                 // Banked into the turn.
                 assert!(
@@ -1064,13 +1062,7 @@ mod tests {
                     v: 0.0,
                     psi: turn_rate,
                 };
-                let err: f64 = f
-                    .to_vec()
-                    .iter()
-                    .zip(want.to_vec())
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+                let err = distance(&f, &want);
                 assert!(err <= 1e-9, "point mass {v} {radius}: {f:?}");
             }
         }

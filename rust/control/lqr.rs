@@ -822,12 +822,19 @@ mod tests {
         }
     }
 
+    /// The double integrator ẍ = u with Q = I and R = 1: (A, B, Q, R).
+    fn double_integrator() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        (
+            dmatrix![0.0, 1.0; 0.0, 0.0],
+            dmatrix![0.0; 1.0],
+            DMatrix::identity(2, 2),
+            dmatrix![1.0],
+        )
+    }
+
     #[test]
     fn care_double_integrator_analytic() {
-        let a = dmatrix![0.0, 1.0; 0.0, 0.0];
-        let b = dmatrix![0.0; 1.0];
-        let q = DMatrix::identity(2, 2);
-        let r = dmatrix![1.0];
+        let (a, b, q, r) = double_integrator();
         let s3 = 3f64.sqrt();
         let res = lqr(&a, &b, &q, &r).unwrap();
         assert_relative_eq!(res.x, dmatrix![s3, 1.0; 1.0, s3], epsilon = 1e-13);
@@ -976,10 +983,7 @@ mod tests {
 
     #[test]
     fn bad_input_names_the_argument() {
-        let a = dmatrix![0.0, 1.0; 0.0, 0.0];
-        let b = dmatrix![0.0; 1.0];
-        let q = DMatrix::identity(2, 2);
-        let r = dmatrix![1.0];
+        let (a, b, q, r) = double_integrator();
         for solve in [lqr, dlqr] {
             assert_invalid(solve(&DMatrix::zeros(2, 3), &b, &q, &r), "a");
             assert_invalid(solve(&DMatrix::zeros(0, 0), &DMatrix::zeros(0, 1), &q, &r), "a");

@@ -85,35 +85,38 @@ mod tests {
     }
     named_vector!(Oscillator { x, v });
 
-    #[test]
-    fn rk4_on_harmonic_oscillator_is_fourth_order() {
-        let error = |dt: f64| {
-            let mut s = Oscillator { x: 1.0, v: 0.0 };
-            let n = (10.0 / dt).round() as usize;
-            for _ in 0..n {
-                s = rk4_step(&s, dt, |s| Oscillator { x: s.v, v: -s.x });
-            }
-            (s.x - 10f64.cos()).abs()
-        };
+    /// `start` integrated over 10 s in steps of `dt`, `step` given the state and the time.
+    fn over_ten_seconds(start: Oscillator, dt: f64, step: impl Fn(&Oscillator, f64) -> Oscillator) -> Oscillator {
+        let n = (10.0 / dt).round() as usize;
+        (0..n).fold(start, |s, k| step(&s, k as f64 * dt))
+    }
+
+    /// `error(dt)`, the error at 10 s with step dt, falls 16-fold when dt halves.
+    fn assert_fourth_order(error: impl Fn(f64) -> f64) {
         let ratio = error(0.02) / error(0.01);
         assert!((14.0..18.0).contains(&ratio), "error ratio {ratio}");
     }
 
     #[test]
+    fn rk4_on_harmonic_oscillator_is_fourth_order() {
+        assert_fourth_order(|dt| {
+            let s = over_ten_seconds(Oscillator { x: 1.0, v: 0.0 }, dt, |s, _| {
+                rk4_step(s, dt, |s| Oscillator { x: s.v, v: -s.x })
+            });
+            (s.x - 10f64.cos()).abs()
+        });
+    }
+
+    #[test]
     fn rk4_with_inputs_integrates_a_known_forcing_to_fourth_order() {
         // ẋ = u(t) = cos t: x(10) = sin 10.
-        let error = |dt: f64| {
-            let mut s = Oscillator { x: 0.0, v: 0.0 };
-            let n = (10.0 / dt).round() as usize;
-            for k in 0..n {
-                let t = k as f64 * dt;
+        assert_fourth_order(|dt| {
+            let s = over_ten_seconds(Oscillator { x: 0.0, v: 0.0 }, dt, |s, t| {
                 let u = [t.cos(), (t + 0.5 * dt).cos(), (t + dt).cos()];
-                s = rk4_step_with_inputs(&s, dt, [&u[0], &u[1], &u[2]], |_, u| Oscillator { x: *u, v: 0.0 });
-            }
+                rk4_step_with_inputs(s, dt, [&u[0], &u[1], &u[2]], |_, u| Oscillator { x: *u, v: 0.0 })
+            });
             (s.x - 10f64.sin()).abs()
-        };
-        let ratio = error(0.02) / error(0.01);
-        assert!((14.0..18.0).contains(&ratio), "error ratio {ratio}");
+        });
     }
 
     #[test]
