@@ -17,45 +17,34 @@ pub const ACTION_NAMES: [&str; ACTION_SIZE] = ["delta_e", "delta_a", "delta_t"];
 /// Checks an action: three finite values (any magnitude: they are clipped); errors name
 /// the component (`action.delta_e`, ...).
 pub fn check_action(action: &[f64]) -> Result<[f64; ACTION_SIZE]> {
-    if action.len() != ACTION_SIZE {
-        return Err(Error::invalid(
-            "action",
-            format!("expected {ACTION_SIZE} values, got {}", action.len()),
-        ));
-    }
-    for (v, name) in action.iter().zip(ACTION_NAMES) {
-        if !v.is_finite() {
-            return Err(Error::invalid(
-                format!("action.{name}"),
-                format!("must be finite, got {v}"),
-            ));
-        }
-    }
-    Ok([action[0], action[1], action[2]])
+    three_finite("action", action)
 }
 
 /// Checks physical controls `[δe, δa, δt]` (rad, rad, throttle): three finite values;
 /// errors name the component (`controls.delta_e`, ...).
 pub fn check_controls(controls: &[f64]) -> Result<Controls> {
-    if controls.len() != ACTION_SIZE {
-        return Err(Error::invalid(
-            "controls",
-            format!("expected {ACTION_SIZE} values, got {}", controls.len()),
-        ));
-    }
-    for (v, name) in controls.iter().zip(ACTION_NAMES) {
+    let [delta_e, delta_a, delta_t] = three_finite("controls", controls)?;
+    Ok(Controls {
+        delta_e,
+        delta_a,
+        delta_t,
+    })
+}
+
+/// `given` as three finite numbers; errors name `what` or `what.<component>`.
+fn three_finite(what: &str, given: &[f64]) -> Result<[f64; ACTION_SIZE]> {
+    let values: [f64; ACTION_SIZE] = given
+        .try_into()
+        .map_err(|_| Error::invalid(what, format!("expected {ACTION_SIZE} values, got {}", given.len())))?;
+    for (v, name) in values.iter().zip(ACTION_NAMES) {
         if !v.is_finite() {
             return Err(Error::invalid(
-                format!("controls.{name}"),
+                format!("{what}.{name}"),
                 format!("must be finite, got {v}"),
             ));
         }
     }
-    Ok(Controls {
-        delta_e: controls[0],
-        delta_a: controls[1],
-        delta_t: controls[2],
-    })
+    Ok(values)
 }
 
 /// The action as the task applies it: clipped to [−1, 1], then rounded to `f32` (the
