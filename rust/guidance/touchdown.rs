@@ -275,43 +275,33 @@ impl Criteria {
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn judge(t: &Touchdown, c: &Criteria) -> Verdict {
     let within = |v: f64, (lo, hi): (f64, f64)| v >= lo && v <= hi;
-    let reason = if !(t.sink_rate <= c.crash_sink) {
-        Some(FailReason::Sink)
-    } else if t.sink_rate > c.max_sink {
-        Some(FailReason::Hard)
-    } else if !(t.lateral.abs() <= c.max_lateral) {
-        Some(FailReason::OffStrip)
-    } else if !(t.along_track >= c.along.0) {
-        Some(FailReason::Short)
-    } else if !(t.along_track <= c.along.1) {
-        Some(FailReason::Long)
-    } else if !(t.roll.abs() <= c.max_roll) {
-        Some(FailReason::WingtipStrike)
-    } else if !(t.pitch >= c.pitch.0) {
-        Some(FailReason::NoseFirst)
-    } else if !(t.pitch <= c.pitch.1) {
-        Some(FailReason::TailStrike)
-    } else if !(t.airspeed >= c.stall_speed) {
-        Some(FailReason::Stall)
-    } else {
-        None
-    };
-    let not_good = if t.sink_rate > c.good_sink {
-        Some("sink_rate")
-    } else if t.lateral.abs() > c.good_lateral {
-        Some("lateral")
-    } else if !within(t.along_track, c.good_along) {
-        Some("along_track")
-    } else if t.roll.abs() > c.good_roll {
-        Some("roll")
-    } else if !within(t.pitch, c.good_pitch) {
-        Some("pitch")
-    } else if !within(t.airspeed, (c.stall_speed, c.good_speed_ratio * c.stall_speed)) {
-        Some("airspeed")
-    } else {
-        None
-    };
+    // Each criterion in the module table's order, as (violated, what it names).
+    let reason = first_violated(&[
+        (!(t.sink_rate <= c.crash_sink), FailReason::Sink),
+        (t.sink_rate > c.max_sink, FailReason::Hard),
+        (!(t.lateral.abs() <= c.max_lateral), FailReason::OffStrip),
+        (!(t.along_track >= c.along.0), FailReason::Short),
+        (!(t.along_track <= c.along.1), FailReason::Long),
+        (!(t.roll.abs() <= c.max_roll), FailReason::WingtipStrike),
+        (!(t.pitch >= c.pitch.0), FailReason::NoseFirst),
+        (!(t.pitch <= c.pitch.1), FailReason::TailStrike),
+        (!(t.airspeed >= c.stall_speed), FailReason::Stall),
+    ]);
+    let good_speed = (c.stall_speed, c.good_speed_ratio * c.stall_speed);
+    let not_good = first_violated(&[
+        (t.sink_rate > c.good_sink, "sink_rate"),
+        (t.lateral.abs() > c.good_lateral, "lateral"),
+        (!within(t.along_track, c.good_along), "along_track"),
+        (t.roll.abs() > c.good_roll, "roll"),
+        (!within(t.pitch, c.good_pitch), "pitch"),
+        (!within(t.airspeed, good_speed), "airspeed"),
+    ]);
     Verdict { reason, not_good }
+}
+
+/// What the first violated criterion names, if any.
+fn first_violated<T: Copy>(criteria: &[(bool, T)]) -> Option<T> {
+    criteria.iter().find(|(violated, _)| *violated).map(|&(_, what)| what)
 }
 
 #[cfg(test)]
