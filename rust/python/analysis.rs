@@ -209,39 +209,34 @@ fn riccati<'py>(
     })
 }
 
-/// Stabilizing solution X of the continuous algebraic Riccati equation
-/// AᵀX + XA − XBR⁻¹BᵀX + Q = 0.
-#[pyfunction]
-fn solve_care<'py>(
-    py: Python<'py>,
-    a: PyReadonlyArray2<'py, f64>,
-    b: PyReadonlyArray2<'py, f64>,
-    q: PyReadonlyArray2<'py, f64>,
-    r: PyReadonlyArray2<'py, f64>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    riccati(
-        py,
-        crate::control::lqr::solve_care,
-        [("a", a), ("b", b), ("q", q), ("r", r)],
-    )
+/// The `#[pyfunction]` `$name(a, b, q, r)` of the solver `crate::control::lqr::$name`.
+macro_rules! riccati_function {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[pyfunction]
+        fn $name<'py>(
+            py: Python<'py>,
+            a: PyReadonlyArray2<'py, f64>,
+            b: PyReadonlyArray2<'py, f64>,
+            q: PyReadonlyArray2<'py, f64>,
+            r: PyReadonlyArray2<'py, f64>,
+        ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+            riccati(py, crate::control::lqr::$name, [("a", a), ("b", b), ("q", q), ("r", r)])
+        }
+    };
 }
 
-/// Stabilizing solution X of the discrete algebraic Riccati equation
-/// X = AᵀXA − AᵀXB(R + BᵀXB)⁻¹BᵀXA + Q.
-#[pyfunction]
-fn solve_dare<'py>(
-    py: Python<'py>,
-    a: PyReadonlyArray2<'py, f64>,
-    b: PyReadonlyArray2<'py, f64>,
-    q: PyReadonlyArray2<'py, f64>,
-    r: PyReadonlyArray2<'py, f64>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    riccati(
-        py,
-        crate::control::lqr::solve_dare,
-        [("a", a), ("b", b), ("q", q), ("r", r)],
-    )
-}
+riccati_function!(
+    /// Stabilizing solution X of the continuous algebraic Riccati equation
+    /// AᵀX + XA − XBR⁻¹BᵀX + Q = 0.
+    solve_care
+);
+
+riccati_function!(
+    /// Stabilizing solution X of the discrete algebraic Riccati equation
+    /// X = AᵀXA − AᵀXB(R + BᵀXB)⁻¹BᵀXA + Q.
+    solve_dare
+);
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrim>()?;
