@@ -253,23 +253,18 @@ def plot_scenario(result: dict[str, Any], title: str, path: Path) -> None:
     if result["landing"] is not None:
         ax[0, 0].plot([0.0], [0.0], "k+", markersize=12, label="aim point")
         ax[0, 0].legend()
-    ax[0, 1].plot(t, c["h"], label="h")
-    ax[0, 1].plot(t, c["h_ref"], "--", label="reference")
-    ax[0, 1].set(xlabel="t [s]", ylabel="h [m]", title="altitude")
-    ax[0, 1].legend()
-    ax[1, 0].plot(t, np.degrees(c["phi"]), label="roll")
-    ax[1, 0].plot(t, np.degrees(c["theta"]), label="pitch")
-    ax[1, 0].plot(t, np.degrees(c["alpha"]), label="alpha")
-    ax[1, 0].set(xlabel="t [s]", ylabel="[deg]", title="attitude")
-    ax[1, 0].legend()
-    ax[1, 1].plot(t, c["va"], label="Va")
-    ax[1, 1].plot(t, c["va_ref"], "--", label="reference")
-    ax[1, 1].set(xlabel="t [s]", ylabel="[m/s]", title="airspeed")
-    ax[1, 1].legend()
-    ax[2, 0].plot(t, np.degrees(c["delta_e"]), label="delta_e")
-    ax[2, 0].plot(t, np.degrees(c["delta_a"]), label="delta_a")
-    ax[2, 0].set(xlabel="t [s]", ylabel="[deg]", title="surfaces")
-    ax[2, 0].legend()
+    # Each panel: its title, y label, whether in degrees, and its (column, label, line style)s.
+    panels = {
+        (0, 1): ("altitude", "h [m]", False, [("h", "h", "-"), ("h_ref", "reference", "--")]),
+        (1, 0): ("attitude", "[deg]", True, [("phi", "roll", "-"), ("theta", "pitch", "-"), ("alpha", "alpha", "-")]),
+        (1, 1): ("airspeed", "[m/s]", False, [("va", "Va", "-"), ("va_ref", "reference", "--")]),
+        (2, 0): ("surfaces", "[deg]", True, [("delta_e", "delta_e", "-"), ("delta_a", "delta_a", "-")]),
+    }
+    for (i, j), (panel, ylabel, degrees, lines) in panels.items():
+        for key, label, style in lines:
+            ax[i, j].plot(t, np.degrees(c[key]) if degrees else c[key], style, label=label)
+        ax[i, j].set(xlabel="t [s]", ylabel=ylabel, title=panel)
+        ax[i, j].legend()
     ax[2, 1].plot(t, c["delta_t"])
     ax[2, 1].set(xlabel="t [s]", ylabel="delta_t", title="throttle", ylim=(-0.05, 1.05))
     fig.suptitle(title)
