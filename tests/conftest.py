@@ -71,3 +71,24 @@ def same_info(a, b):
             assert va.tolist() == vb.tolist(), key
         else:
             assert va.tobytes() == vb.tobytes(), key
+
+
+def noisy_trim_action(trim, rng):
+    """The trim action plus N(0, 0.05) noise, clipped to [-1, 1], as float32."""
+    return np.clip(trim + rng.normal(0.0, 0.05, 3), -1, 1).astype(np.float32)
+
+
+def noisy_trim_episode(env, seed, steps=200):
+    """Observations, rewards and the reset info of one episode of noisy trim actions, the
+    noise drawn from the seed."""
+    obs, info = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    trim = np.asarray(env.unwrapped.trim_action, dtype=np.float32)
+    observations, rewards = [obs], []
+    for _ in range(steps):
+        obs, reward, terminated, truncated, _ = env.step(noisy_trim_action(trim, rng))
+        observations.append(obs)
+        rewards.append(reward)
+        if terminated or truncated:
+            break
+    return np.array(observations), np.array(rewards), info

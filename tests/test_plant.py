@@ -15,6 +15,8 @@ from zagi.rollout import run_episodes
 from zagi.policies import make_policy
 from zagi.vector import ZagiLandingVectorEnv
 
+from conftest import noisy_trim_action, noisy_trim_episode
+
 EVERYTHING = dict(plant="realistic", sensors="typical", action_delay=2, turbulence="light")
 
 
@@ -108,27 +110,12 @@ def test_the_sideslip_limit_ends_the_episode_where_the_unlimited_flight_first_pa
         pytest.fail("the held aileron never passed 10 deg of sideslip")
 
 
-def _episode(env, seed, steps=300):
-    obs, info = env.reset(seed=seed)
-    rng = np.random.default_rng(seed)
-    trim = np.asarray(env.unwrapped.trim_action, dtype=np.float32)
-    observations, rewards = [obs], []
-    for _ in range(steps):
-        action = np.clip(trim + rng.normal(0.0, 0.05, 3), -1, 1).astype(np.float32)
-        obs, reward, terminated, truncated, info = env.step(action)
-        observations.append(obs)
-        rewards.append(reward)
-        if terminated or truncated:
-            break
-    return np.array(observations), np.array(rewards)
-
-
 def test_everything_on_is_deterministic_under_a_seed_single_and_vector():
     env = gym.make("ZagiLanding-v0", **EVERYTHING)
-    a_obs, a_rew = _episode(env, 3)
-    b_obs, b_rew = _episode(env, 3)
+    a_obs, a_rew, _ = noisy_trim_episode(env, 3, steps=300)
+    b_obs, b_rew, _ = noisy_trim_episode(env, 3, steps=300)
     assert a_obs.tobytes() == b_obs.tobytes() and a_rew.tobytes() == b_rew.tobytes()
-    c_obs, _ = _episode(env, 4)
+    c_obs, _, _ = noisy_trim_episode(env, 4, steps=300)
     assert c_obs[1:20].tobytes() != a_obs[1:20].tobytes()
     # The native vector env flies the same episodes as the single envs.
     venv = ZagiLandingVectorEnv(2, **EVERYTHING)
@@ -138,7 +125,7 @@ def test_everything_on_is_deterministic_under_a_seed_single_and_vector():
     trim = np.asarray(env.unwrapped.trim_action, dtype=np.float32)
     rngs = [np.random.default_rng(3), np.random.default_rng(4)]
     for k in range(1, 50):
-        actions = np.stack([np.clip(trim + r.normal(0.0, 0.05, 3), -1, 1) for r in rngs]).astype(np.float32)
+        actions = np.stack([noisy_trim_action(trim, r) for r in rngs])
         obs, *_ = venv.step(actions)
         np.testing.assert_array_equal(obs[0], a_obs[k])
         np.testing.assert_array_equal(obs[1], c_obs[k])

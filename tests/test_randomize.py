@@ -15,6 +15,8 @@ from zagi import _core
 from zagi.env import ZagiLandingEnv, make_task_config
 from zagi.vector import ZagiLandingVectorEnv
 
+from conftest import noisy_trim_action, noisy_trim_episode
+
 AIRFRAME = ("c_prop", "oswald", "c_l_0", "c_l_alpha", "c_l_q", "c_l_delta_e", "c_d_0", "c_d_q", "c_d_delta_e",
             "c_m_0", "c_m_alpha", "c_m_q", "c_m_delta_e", "c_y_0", "c_y_beta", "c_y_p", "c_y_r", "c_y_delta_a",
             "c_ell_0", "c_ell_beta", "c_ell_p", "c_ell_r", "c_ell_delta_a",
@@ -22,21 +24,6 @@ AIRFRAME = ("c_prop", "oswald", "c_l_0", "c_l_alpha", "c_l_q", "c_l_delta_e", "c
 MASS_INERTIA = ("mass", "jx", "jy", "jz", "jxz")
 ACTUATORS = ("natural_frequency", "rate_limit", "throttle_time_constant")
 ZERO = {"airframe": 0.0, "mass_inertia": 0.0, "actuators": 0.0, "sensors": 0.0}
-
-
-def _episode(env, seed, steps=200):
-    """Observations, rewards and the reset info of one episode of noisy trim actions."""
-    obs, info = env.reset(seed=seed)
-    rng = np.random.default_rng(seed)
-    trim = np.asarray(env.unwrapped.trim_action, dtype=np.float32)
-    observations, rewards = [obs], []
-    for _ in range(steps):
-        obs, reward, terminated, truncated, _ = env.step(np.clip(trim + rng.normal(0.0, 0.05, 3), -1, 1).astype(np.float32))
-        observations.append(obs)
-        rewards.append(reward)
-        if terminated or truncated:
-            break
-    return np.array(observations), np.array(rewards), info
 
 
 def _same(a, b):
@@ -59,16 +46,16 @@ def test_the_defaults_are_exported_and_off_is_the_default():
 def test_off_is_bit_identical_to_no_keyword():
     env, off, none = (gym.make("ZagiLanding-v0", turbulence="moderate", **kw) for kw in ({}, {"randomize": False}, {"randomize": None}))
     for seed in (0, 1):
-        a, b, c = _episode(env, seed), _episode(off, seed), _episode(none, seed)
+        a, b, c = noisy_trim_episode(env, seed), noisy_trim_episode(off, seed), noisy_trim_episode(none, seed)
         assert _same(a, b) and _same(a, c)
         assert "plant_variation" not in a[2] and a[2] == b[2] == c[2]
 
 
-def test_zero_widths_fly_the_nominal_episode():
+def test_zero_widths_fly_the_nominalnoisy_trim_episode():
     nominal = gym.make("ZagiLanding-v0", turbulence="moderate")
     zero = gym.make("ZagiLanding-v0", turbulence="moderate", randomize=ZERO)
     for seed in (2, 3):
-        a, b = _episode(nominal, seed), _episode(zero, seed)
+        a, b = noisy_trim_episode(nominal, seed), noisy_trim_episode(zero, seed)
         assert _same(a, b)
         variation = b[2]["plant_variation"]
         assert set(variation) == {*AIRFRAME, *MASS_INERTIA, *ACTUATORS, "typical_sensors", "added_delay"}
@@ -80,13 +67,13 @@ def test_zero_widths_fly_the_nominal_episode():
 
 def test_a_seed_draws_one_plant_and_one_episode_and_seeds_differ():
     env = gym.make("ZagiLanding-v0", randomize=True)
-    a, b, c = _episode(env, 3), _episode(env, 3), _episode(env, 4)
+    a, b, c = noisy_trim_episode(env, 3), noisy_trim_episode(env, 3), noisy_trim_episode(env, 4)
     assert _same(a, b) and a[2] == b[2]
     assert a[2]["plant_variation"] != c[2]["plant_variation"]
     assert a[0][1:20].tobytes() != c[0][1:20].tobytes()
     # The wind and start are the seed's, as without randomization (the dispersion is about
     # the varied trim, so the observation differs but the position does not).
-    nominal = _episode(gym.make("ZagiLanding-v0"), 3)
+    nominal = noisy_trim_episode(gym.make("ZagiLanding-v0"), 3)
     assert {k: v for k, v in a[2].items() if k != "plant_variation"} == nominal[2]
     for name in ("x", "cross_track_error", "h"):
         i = zagi.env.OBSERVATION_NAMES.index(name)
@@ -104,7 +91,7 @@ def test_a_seed_draws_one_plant_and_one_episode_and_seeds_differ():
 def test_the_native_vector_env_flies_the_single_envs_plants():
     kwargs = dict(randomize={"sensors": 0.5}, turbulence="light")
     singles = [gym.make("ZagiLanding-v0", **kwargs) for _ in range(2)]
-    episodes = [_episode(e, s, steps=30) for e, s in zip(singles, (3, 4))]
+    episodes = [noisy_trim_episode(e, s, steps=30) for e, s in zip(singles, (3, 4))]
     venv = ZagiLandingVectorEnv(2, max_episode_steps=30, **kwargs)
     obs, info = venv.reset(seed=[3, 4])
     # The reset info nests the draws as SyncVectorEnv nests a single env's dict info.
@@ -122,7 +109,7 @@ def test_the_native_vector_env_flies_the_single_envs_plants():
     rngs = [np.random.default_rng(3), np.random.default_rng(4)]
     trim = np.asarray(singles[0].unwrapped.trim_action, dtype=np.float32)
     for k in range(1, 31):
-        actions = np.stack([np.clip(trim + r.normal(0.0, 0.05, 3), -1, 1) for r in rngs]).astype(np.float32)
+        actions = np.stack([noisy_trim_action(trim, r) for r in rngs])
         obs, *_ = venv.step(actions)
         for i, (observations, _, _) in enumerate(episodes):
             if k < len(observations):
@@ -177,10 +164,10 @@ def test_a_drawn_delay_is_reported_and_flies_as_the_configured_one():
     env = gym.make("ZagiLanding-v0", turbulence="moderate", action_delay=1, randomize=delays)
     seen = set()
     for seed in range(8):
-        a = _episode(env, seed)
+        a = noisy_trim_episode(env, seed)
         d = a[2]["plant_variation"]["added_delay"]
         seen.add(d)
-        b = _episode(gym.make("ZagiLanding-v0", turbulence="moderate", action_delay=1 + d), seed)
+        b = noisy_trim_episode(gym.make("ZagiLanding-v0", turbulence="moderate", action_delay=1 + d), seed)
         assert _same(a, b), (seed, d)
     assert seen == {0, 1, 2}
 
