@@ -263,6 +263,18 @@ fn throttle_envelope(af: &Airframe, va: f64, sigma: f64) -> Result<()> {
 // 2D models
 // ---------------------------------------------------------------------------------------
 
+/// Checks the speed `v` and the radius of level flight in a 2D model (errors name `v`, or
+/// `radius` as [`TrimTarget::validate`] does).
+fn check_level_flight(v: f64, radius: f64) -> Result<()> {
+    require_positive("v", v)?;
+    TrimTarget {
+        va: v,
+        gamma: 0.0,
+        radius,
+    }
+    .validate()
+}
+
 /// Trim of the 2D coordinated-flight model (thesis §3.2, cases A and B): u1 = 0, u2 = 0,
 /// φ = atan(v² / (R g)) (0 when straight), at the origin heading north.
 pub fn trim_coordinated_2d(
@@ -271,13 +283,7 @@ pub fn trim_coordinated_2d(
     radius: f64,
 ) -> Result<(coordinated_2d::State, coordinated_2d::Controls)> {
     require_positive("gravity", gravity)?;
-    require_positive("v", v)?;
-    let target = TrimTarget {
-        va: v,
-        gamma: 0.0,
-        radius,
-    };
-    target.validate()?;
+    check_level_flight(v, radius)?;
     // ψ̇ = g tan φ / v = v / R; v²/(R g) is 0 for R = ±∞, giving φ = 0 (case A).
     let phi = (v * v / (radius * gravity)).atan();
     Ok((
@@ -295,13 +301,7 @@ pub fn trim_coordinated_2d(
 /// Trim of the 2D point-mass model: a_lon = 0, a_lat = v² / R (signed), at the origin
 /// heading north.
 pub fn trim_point_mass_2d(v: f64, radius: f64) -> Result<(point_mass_2d::State, point_mass_2d::Controls)> {
-    require_positive("v", v)?;
-    let target = TrimTarget {
-        va: v,
-        gamma: 0.0,
-        radius,
-    };
-    target.validate()?;
+    check_level_flight(v, radius)?;
     Ok((
         point_mass_2d::State {
             x: 0.0,
