@@ -778,56 +778,55 @@ mod tests {
         run(&ScenarioConfig::new(kind, controller)).unwrap()
     }
 
+    /// Runs `kind` with both controllers and checks each run given its metrics and, for
+    /// the messages, the controller and the metrics printed (also to stdout).
+    fn check_both(kind: ScenarioKind, check: impl Fn(&ScenarioRun, &Metrics, &str)) {
+        for c in BOTH {
+            let r = run_kind(kind, c);
+            let at = format!("{c:?} {}: {:?}", kind.name(), r.metrics);
+            println!("{at}");
+            check(&r, &r.metrics, &at);
+        }
+    }
+
     #[test]
     fn straight_flight_settles_from_an_offset() {
-        for c in BOTH {
-            let r = run_kind(ScenarioKind::Straight, c);
-            let m = &r.metrics;
-            println!("{c:?} straight: {m:?}");
-            assert!(m.final_altitude_error < 0.1, "{c:?} {m:?}");
-            assert!(m.final_airspeed_error < 0.05, "{c:?} {m:?}");
-            assert!(m.final_path_error < 0.5, "{c:?} {m:?}");
+        check_both(ScenarioKind::Straight, |r, m, at| {
+            assert!(m.final_altitude_error < 0.1, "{at}");
+            assert!(m.final_airspeed_error < 0.05, "{at}");
+            assert!(m.final_path_error < 0.5, "{at}");
             // The lateral LQR starts a turn by rolling the *other* way first (it steers
             // through sideslip and adverse yaw, see `PidAutopilot`): the 10 m offset gives a
             // brief wrong-way roll of about 45°, hence the loose roll bound.
             let max_roll = r.samples.iter().map(|s| s.phi.abs()).fold(0.0, f64::max);
-            println!("{c:?} straight: max |roll| {:.1} deg", max_roll.to_degrees());
+            println!("{at}: max |roll| {:.1} deg", max_roll.to_degrees());
             for s in &r.samples {
                 assert!(
                     s.phi.abs() < 60f64.to_radians() && s.theta.abs() < 25f64.to_radians(),
-                    "{c:?} {s:?}"
+                    "{at} {s:?}"
                 );
                 assert!(
                     (s.h - CRUISE_ALTITUDE).abs() < 8.0 && (s.va - CRUISE_SPEED).abs() < 3.0,
-                    "{c:?} {s:?}"
+                    "{at} {s:?}"
                 );
             }
-        }
+        });
     }
 
     #[test]
     fn the_turn_holds_its_radius_within_two_percent() {
-        for c in BOTH {
-            let r = run_kind(ScenarioKind::Turn, c);
-            let m = &r.metrics;
-            println!("{c:?} turn: {m:?}");
-            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{c:?} {m:?}");
-            assert!(m.final_altitude_error < 0.5, "{c:?} {m:?}");
-        }
+        check_both(ScenarioKind::Turn, |_, m, at| {
+            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{at}");
+            assert!(m.final_altitude_error < 0.5, "{at}");
+        });
     }
 
     #[test]
     fn the_climbing_turn_holds_its_climb_rate_within_two_percent() {
-        for c in BOTH {
-            let r = run_kind(ScenarioKind::ClimbingTurn, c);
-            let m = &r.metrics;
-            println!("{c:?} climbing turn: {m:?}");
-            assert!(
-                (m.mean_climb_rate - CLIMB_RATE).abs() < 0.02 * CLIMB_RATE,
-                "{c:?} {m:?}"
-            );
-            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{c:?} {m:?}");
-        }
+        check_both(ScenarioKind::ClimbingTurn, |_, m, at| {
+            assert!((m.mean_climb_rate - CLIMB_RATE).abs() < 0.02 * CLIMB_RATE, "{at}");
+            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{at}");
+        });
     }
 
     #[test]
