@@ -26,7 +26,7 @@
 
 use std::str::FromStr;
 
-use crate::analysis::trim::{trim_six_dof, TrimTarget};
+use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
 use crate::control::autopilot::Autopilot;
 use crate::control::commands::{Commands, FlightMode};
 use crate::control::flight::Runway;
@@ -584,7 +584,7 @@ impl Guidance {
 /// Initial 6-DoF state: the trim's air-relative velocity and attitude at heading `psi`,
 /// position (north, east, h), the ground velocity including the steady wind.
 fn initial_state(
-    trim_state: &six_dof::EulerState,
+    trim: &SixDofTrim,
     psi: f64,
     north: f64,
     east: f64,
@@ -593,14 +593,8 @@ fn initial_state(
     speed_scale: f64,
 ) -> six_dof::State {
     let x = six_dof::EulerState {
-        pn: north,
-        pe: east,
-        pd: -h,
-        u: trim_state.u * speed_scale,
-        v: trim_state.v * speed_scale,
-        w: trim_state.w * speed_scale,
         psi,
-        ..*trim_state
+        ..trim.state_at(north, east, h, speed_scale)
     };
     x.in_steady_wind(&wind.steady_ned).to_quaternion()
 }
@@ -628,7 +622,7 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
         ScenarioKind::Straight => {
             let line = StraightLine::new(0.0, 0.0, 0.0)?;
             let x0 = initial_state(
-                &trim.state,
+                &trim,
                 crab,
                 0.0,
                 10.0,
@@ -652,7 +646,7 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
             } else {
                 CLIMB_RATE
             };
-            let x0 = initial_state(&trim.state, crab, 0.0, 0.0, CRUISE_ALTITUDE, &wind, 1.0);
+            let x0 = initial_state(&trim, crab, 0.0, 0.0, CRUISE_ALTITUDE, &wind, 1.0);
             (
                 x0,
                 Guidance::Orbit {
@@ -880,7 +874,7 @@ mod tests {
                 ..LqrDesign::default()
             };
             let mut ap = AnyAutopilot::with_designs(controller, &model, &target, &pid, &lqr, 0.01).unwrap();
-            let x0 = initial_state(&trim.state, 0.0, 0.0, 0.0, CRUISE_ALTITUDE, &Wind::calm(), 1.0);
+            let x0 = initial_state(&trim, 0.0, 0.0, 0.0, CRUISE_ALTITUDE, &Wind::calm(), 1.0);
             let mut sim = Simulator::new(model.clone(), x0, Wind::calm(), 0.01, 0).unwrap();
             let goal = CRUISE_ALTITUDE + 20.0;
             let commands = Commands {

@@ -179,6 +179,21 @@ pub struct SixDofTrim {
 }
 
 impl SixDofTrim {
+    /// The trim state at (`north`, `east`) and height `h`, its air-relative velocity scaled
+    /// by `speed_scale` (a start off the trimmed airspeed); attitude and rates the trim's.
+    pub fn state_at(&self, north: f64, east: f64, h: f64, speed_scale: f64) -> EulerState {
+        let t = &self.state;
+        EulerState {
+            pn: north,
+            pe: east,
+            pd: -h,
+            u: t.u * speed_scale,
+            v: t.v * speed_scale,
+            w: t.w * speed_scale,
+            ..*t
+        }
+    }
+
     /// Physical elevon deflections (right, left) at the trim, rad.
     pub fn elevons(&self) -> (f64, f64) {
         self.controls.elevons()

@@ -165,20 +165,14 @@ pub fn draw(seed: u64, c: &TaskConfig, trim: &SixDofTrim, glide: &GlidePath, run
     let h0 = glide.height(x0) + dh;
     let (north, east) = runway.to_ned(x0, dy);
     let t = &trim.state;
-    let speed_scale = va / c.approach_speed;
     let euler = EulerState {
-        pn: north,
-        pe: east,
-        pd: -h0,
-        u: t.u * speed_scale,
-        v: t.v * speed_scale,
-        w: t.w * speed_scale,
         phi: t.phi + dphi,
         theta: t.theta + dtheta,
         psi: runway.heading + crab + dpsi,
         p: t.p + dp,
         q: t.q + dq,
         r: t.r + dr,
+        ..trim.state_at(north, east, h0, va / c.approach_speed)
     };
     // The trim's velocity is air-relative.
     let state = euler.in_steady_wind(&steady).to_quaternion();
