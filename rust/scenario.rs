@@ -26,7 +26,7 @@
 
 use std::str::FromStr;
 
-use crate::analysis::trim::{trim_six_dof, TrimTarget};
+use crate::analysis::trim::{trim_six_dof, SixDofTrim, TrimTarget};
 use crate::control::autopilot::Autopilot;
 use crate::control::commands::{Commands, FlightMode};
 use crate::control::flight::Runway;
@@ -584,7 +584,7 @@ impl Guidance {
 /// Initial 6-DoF state: the trim's air-relative velocity and attitude at heading `psi`,
 /// position (north, east, h), the ground velocity including the steady wind.
 fn initial_state(
-    trim_state: &six_dof::EulerState,
+    trim: &SixDofTrim,
     psi: f64,
     north: f64,
     east: f64,
@@ -593,14 +593,8 @@ fn initial_state(
     speed_scale: f64,
 ) -> six_dof::State {
     let x = six_dof::EulerState {
-        pn: north,
-        pe: east,
-        pd: -h,
-        u: trim_state.u * speed_scale,
-        v: trim_state.v * speed_scale,
-        w: trim_state.w * speed_scale,
         psi,
-        ..*trim_state
+        ..trim.state_at(north, east, h, speed_scale)
     };
     x.in_steady_wind(&wind.steady_ned).to_quaternion()
 }
@@ -628,7 +622,7 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
         ScenarioKind::Straight => {
             let line = StraightLine::new(0.0, 0.0, 0.0)?;
             let x0 = initial_state(
-                &trim.state,
+                &trim,
                 crab,
                 0.0,
                 10.0,
@@ -652,7 +646,7 @@ pub fn run(config: &ScenarioConfig) -> Result<ScenarioRun> {
             } else {
                 CLIMB_RATE
             };
-            let x0 = initial_state(&trim.state, crab, 0.0, 0.0, CRUISE_ALTITUDE, &wind, 1.0);
+            let x0 = initial_state(&trim, crab, 0.0, 0.0, CRUISE_ALTITUDE, &wind, 1.0);
             (
                 x0,
                 Guidance::Orbit {
@@ -778,56 +772,55 @@ mod tests {
         run(&ScenarioConfig::new(kind, controller)).unwrap()
     }
 
+    /// Runs `kind` with both controllers and checks each run given its metrics and, for
+    /// the messages, the controller and the metrics printed (also to stdout).
+    fn check_both(kind: ScenarioKind, check: impl Fn(&ScenarioRun, &Metrics, &str)) {
+        for c in BOTH {
+            let r = run_kind(kind, c);
+            let at = format!("{c:?} {}: {:?}", kind.name(), r.metrics);
+            println!("{at}");
+            check(&r, &r.metrics, &at);
+        }
+    }
+
     #[test]
     fn straight_flight_settles_from_an_offset() {
-        for c in BOTH {
-            let r = run_kind(ScenarioKind::Straight, c);
-            let m = &r.metrics;
-            println!("{c:?} straight: {m:?}");
-            assert!(m.final_altitude_error < 0.1, "{c:?} {m:?}");
-            assert!(m.final_airspeed_error < 0.05, "{c:?} {m:?}");
-            assert!(m.final_path_error < 0.5, "{c:?} {m:?}");
+        check_both(ScenarioKind::Straight, |r, m, at| {
+            assert!(m.final_altitude_error < 0.1, "{at}");
+            assert!(m.final_airspeed_error < 0.05, "{at}");
+            assert!(m.final_path_error < 0.5, "{at}");
             // The lateral LQR starts a turn by rolling the *other* way first (it steers
             // through sideslip and adverse yaw, see `PidAutopilot`): the 10 m offset gives a
             // brief wrong-way roll of about 45°, hence the loose roll bound.
             let max_roll = r.samples.iter().map(|s| s.phi.abs()).fold(0.0, f64::max);
-            println!("{c:?} straight: max |roll| {:.1} deg", max_roll.to_degrees());
+            println!("{at}: max |roll| {:.1} deg", max_roll.to_degrees());
             for s in &r.samples {
                 assert!(
                     s.phi.abs() < 60f64.to_radians() && s.theta.abs() < 25f64.to_radians(),
-                    "{c:?} {s:?}"
+                    "{at} {s:?}"
                 );
                 assert!(
                     (s.h - CRUISE_ALTITUDE).abs() < 8.0 && (s.va - CRUISE_SPEED).abs() < 3.0,
-                    "{c:?} {s:?}"
+                    "{at} {s:?}"
                 );
             }
-        }
+        });
     }
 
     #[test]
     fn the_turn_holds_its_radius_within_two_percent() {
-        for c in BOTH {
-            let r = run_kind(ScenarioKind::Turn, c);
-            let m = &r.metrics;
-            println!("{c:?} turn: {m:?}");
-            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{c:?} {m:?}");
-            assert!(m.final_altitude_error < 0.5, "{c:?} {m:?}");
-        }
+        check_both(ScenarioKind::Turn, |_, m, at| {
+            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{at}");
+            assert!(m.final_altitude_error < 0.5, "{at}");
+        });
     }
 
     #[test]
     fn the_climbing_turn_holds_its_climb_rate_within_two_percent() {
-        for c in BOTH {
-            let r = run_kind(ScenarioKind::ClimbingTurn, c);
-            let m = &r.metrics;
-            println!("{c:?} climbing turn: {m:?}");
-            assert!(
-                (m.mean_climb_rate - CLIMB_RATE).abs() < 0.02 * CLIMB_RATE,
-                "{c:?} {m:?}"
-            );
-            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{c:?} {m:?}");
-        }
+        check_both(ScenarioKind::ClimbingTurn, |_, m, at| {
+            assert!((m.mean_climb_rate - CLIMB_RATE).abs() < 0.02 * CLIMB_RATE, "{at}");
+            assert!(m.path_max < 0.02 * ORBIT_RADIUS, "{at}");
+        });
     }
 
     #[test]
@@ -881,7 +874,7 @@ mod tests {
                 ..LqrDesign::default()
             };
             let mut ap = AnyAutopilot::with_designs(controller, &model, &target, &pid, &lqr, 0.01).unwrap();
-            let x0 = initial_state(&trim.state, 0.0, 0.0, 0.0, CRUISE_ALTITUDE, &Wind::calm(), 1.0);
+            let x0 = initial_state(&trim, 0.0, 0.0, 0.0, CRUISE_ALTITUDE, &Wind::calm(), 1.0);
             let mut sim = Simulator::new(model.clone(), x0, Wind::calm(), 0.01, 0).unwrap();
             let goal = CRUISE_ALTITUDE + 20.0;
             let commands = Commands {

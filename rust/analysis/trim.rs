@@ -179,6 +179,21 @@ pub struct SixDofTrim {
 }
 
 impl SixDofTrim {
+    /// The trim state at (`north`, `east`) and height `h`, its air-relative velocity scaled
+    /// by `speed_scale` (a start off the trimmed airspeed); attitude and rates the trim's.
+    pub fn state_at(&self, north: f64, east: f64, h: f64, speed_scale: f64) -> EulerState {
+        let t = &self.state;
+        EulerState {
+            pn: north,
+            pe: east,
+            pd: -h,
+            u: t.u * speed_scale,
+            v: t.v * speed_scale,
+            w: t.w * speed_scale,
+            ..*t
+        }
+    }
+
     /// Physical elevon deflections (right, left) at the trim, rad.
     pub fn elevons(&self) -> (f64, f64) {
         self.controls.elevons()
@@ -263,6 +278,18 @@ fn throttle_envelope(af: &Airframe, va: f64, sigma: f64) -> Result<()> {
 // 2D models
 // ---------------------------------------------------------------------------------------
 
+/// Checks the speed `v` and the radius of level flight in a 2D model (errors name `v`, or
+/// `radius` as [`TrimTarget::validate`] does).
+fn check_level_flight(v: f64, radius: f64) -> Result<()> {
+    require_positive("v", v)?;
+    TrimTarget {
+        va: v,
+        gamma: 0.0,
+        radius,
+    }
+    .validate()
+}
+
 /// Trim of the 2D coordinated-flight model (thesis §3.2, cases A and B): u1 = 0, u2 = 0,
 /// φ = atan(v² / (R g)) (0 when straight), at the origin heading north.
 pub fn trim_coordinated_2d(
@@ -271,13 +298,7 @@ pub fn trim_coordinated_2d(
     radius: f64,
 ) -> Result<(coordinated_2d::State, coordinated_2d::Controls)> {
     require_positive("gravity", gravity)?;
-    require_positive("v", v)?;
-    let target = TrimTarget {
-        va: v,
-        gamma: 0.0,
-        radius,
-    };
-    target.validate()?;
+    check_level_flight(v, radius)?;
     // ψ̇ = g tan φ / v = v / R; v²/(R g) is 0 for R = ±∞, giving φ = 0 (case A).
     let phi = (v * v / (radius * gravity)).atan();
     Ok((
@@ -295,13 +316,7 @@ pub fn trim_coordinated_2d(
 /// Trim of the 2D point-mass model: a_lon = 0, a_lat = v² / R (signed), at the origin
 /// heading north.
 pub fn trim_point_mass_2d(v: f64, radius: f64) -> Result<(point_mass_2d::State, point_mass_2d::Controls)> {
-    require_positive("v", v)?;
-    let target = TrimTarget {
-        va: v,
-        gamma: 0.0,
-        radius,
-    };
-    target.validate()?;
+    check_level_flight(v, radius)?;
     Ok((
         point_mass_2d::State {
             x: 0.0,
@@ -937,16 +952,20 @@ mod tests {
         }
     }
 
-    /// ‖f − ẋ*‖₂ of the 3D point mass over all seven fields.
-    fn residual_3d(af: &Airframe, target: &TrimTarget, x: &point_mass_3d::State, u: &point_mass_3d::Controls) -> f64 {
-        let f = PointMass3d { airframe: af.clone() }.derivative(x, u, &AirMass::default());
-        let want = desired_3d(target);
-        f.to_vec()
+    /// ‖a − b‖₂ over every field.
+    fn distance<S: StateVector>(a: &S, b: &S) -> f64 {
+        a.to_vec()
             .iter()
-            .zip(want.to_vec())
+            .zip(b.to_vec())
             .map(|(a, b)| (a - b).powi(2))
             .sum::<f64>()
             .sqrt()
+    }
+
+    /// ‖f − ẋ*‖₂ of the 3D point mass over all seven fields.
+    fn residual_3d(af: &Airframe, target: &TrimTarget, x: &point_mass_3d::State, u: &point_mass_3d::Controls) -> f64 {
+        let f = PointMass3d { airframe: af.clone() }.derivative(x, u, &AirMass::default());
+        distance(&f, &desired_3d(target))
     }
 
     #[test]
@@ -1040,13 +1059,7 @@ mod tests {
                     psi: turn_rate,
                     v: 0.0,
                 };
-                let err: f64 = f
-                    .to_vec()
-                    .iter()
-                    .zip(want.to_vec())
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+                let err = distance(&f, &want);
                 assert!(err <= 1e-9, "coordinated {v} {radius}: {f:?}");
                 // Banked into the turn.
                 assert!(
@@ -1064,13 +1077,7 @@ mod tests {
                     v: 0.0,
                     psi: turn_rate,
                 };
-                let err: f64 = f
-                    .to_vec()
-                    .iter()
-                    .zip(want.to_vec())
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+                let err = distance(&f, &want);
                 assert!(err <= 1e-9, "point mass {v} {radius}: {f:?}");
             }
         }

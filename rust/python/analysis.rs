@@ -15,6 +15,7 @@ use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::params::Airframe;
 use crate::dynamics::simulator::ModelKind;
 use crate::error::Error;
+use crate::names::named_fields;
 
 fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
@@ -154,25 +155,12 @@ state_space_methods!(PyLinearization {
     }
     fn transfer_functions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let t = self.inner.transfer_functions();
-        let pairs = [
-            ("a_phi1", t.a_phi1),
-            ("a_phi2", t.a_phi2),
-            ("a_theta1", t.a_theta1),
-            ("a_theta2", t.a_theta2),
-            ("a_theta3", t.a_theta3),
-            ("a_v1", t.a_v1),
-            ("a_v2", t.a_v2),
-            ("a_v3", t.a_v3),
-        ];
-        to_dict(py, &pairs)
+        to_dict(py, &named_fields!(t; a_phi1, a_phi2, a_theta1, a_theta2, a_theta3, a_v1, a_v2, a_v3))
     }
     fn modes<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let mut out = Vec::new();
         for m in self.inner.modes()? {
-            let d = to_dict(
-                py,
-                &[("real", m.real), ("imag", m.imag), ("wn", m.wn), ("zeta", m.zeta)],
-            )?;
+            let d = to_dict(py, &named_fields!(m; real, imag, wn, zeta))?;
             d.set_item("name", m.name)?;
             d.set_item("subsystem", m.subsystem)?;
             d.set_item("time_constant", m.time_constant)?;
@@ -221,39 +209,34 @@ fn riccati<'py>(
     })
 }
 
-/// Stabilizing solution X of the continuous algebraic Riccati equation
-/// AᵀX + XA − XBR⁻¹BᵀX + Q = 0.
-#[pyfunction]
-fn solve_care<'py>(
-    py: Python<'py>,
-    a: PyReadonlyArray2<'py, f64>,
-    b: PyReadonlyArray2<'py, f64>,
-    q: PyReadonlyArray2<'py, f64>,
-    r: PyReadonlyArray2<'py, f64>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    riccati(
-        py,
-        crate::control::lqr::solve_care,
-        [("a", a), ("b", b), ("q", q), ("r", r)],
-    )
+/// The `#[pyfunction]` `$name(a, b, q, r)` of the solver `crate::control::lqr::$name`.
+macro_rules! riccati_function {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[pyfunction]
+        fn $name<'py>(
+            py: Python<'py>,
+            a: PyReadonlyArray2<'py, f64>,
+            b: PyReadonlyArray2<'py, f64>,
+            q: PyReadonlyArray2<'py, f64>,
+            r: PyReadonlyArray2<'py, f64>,
+        ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+            riccati(py, crate::control::lqr::$name, [("a", a), ("b", b), ("q", q), ("r", r)])
+        }
+    };
 }
 
-/// Stabilizing solution X of the discrete algebraic Riccati equation
-/// X = AᵀXA − AᵀXB(R + BᵀXB)⁻¹BᵀXA + Q.
-#[pyfunction]
-fn solve_dare<'py>(
-    py: Python<'py>,
-    a: PyReadonlyArray2<'py, f64>,
-    b: PyReadonlyArray2<'py, f64>,
-    q: PyReadonlyArray2<'py, f64>,
-    r: PyReadonlyArray2<'py, f64>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    riccati(
-        py,
-        crate::control::lqr::solve_dare,
-        [("a", a), ("b", b), ("q", q), ("r", r)],
-    )
-}
+riccati_function!(
+    /// Stabilizing solution X of the continuous algebraic Riccati equation
+    /// AᵀX + XA − XBR⁻¹BᵀX + Q = 0.
+    solve_care
+);
+
+riccati_function!(
+    /// Stabilizing solution X of the discrete algebraic Riccati equation
+    /// X = AᵀXA − AᵀXB(R + BᵀXB)⁻¹BᵀXA + Q.
+    solve_dare
+);
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrim>()?;

@@ -391,6 +391,16 @@ mod tests {
         LandingTask::new(config).unwrap()
     }
 
+    /// Calm air and no dispersion: every episode starts exactly on the trim, on the path.
+    fn calm() -> TaskConfig {
+        TaskConfig {
+            dispersion: 0.0,
+            wind_speed: (0.0, 0.0),
+            turbulence: Turbulence::None,
+            ..TaskConfig::default()
+        }
+    }
+
     use crate::error::field_of;
 
     #[test]
@@ -488,32 +498,25 @@ mod tests {
             }
         }
         // No dispersion, calm: exactly the trim on the glide path, tracking the centreline.
-        let calm = TaskConfig {
-            dispersion: 0.0,
-            wind_speed: (0.0, 0.0),
-            turbulence: Turbulence::None,
-            ..TaskConfig::default()
-        };
-        let mut t = task(calm.clone());
+        let config = calm();
+        let mut t = task(config.clone());
         t.reset(3, &mut obs).unwrap();
         let f = *t.flight();
-        assert_relative_eq!(f.x, -calm.start_distance);
+        assert_relative_eq!(f.x, -config.start_distance);
         assert_relative_eq!(f.y, 0.0);
         assert_relative_eq!(f.h, t.glide_path().height(f.x), epsilon = 1e-9);
-        assert_relative_eq!(f.va, calm.approach_speed, epsilon = 1e-9);
-        assert_relative_eq!(f.h_dot, -calm.approach_speed * calm.glide_slope.sin(), epsilon = 1e-6);
+        assert_relative_eq!(f.va, config.approach_speed, epsilon = 1e-9);
+        assert_relative_eq!(
+            f.h_dot,
+            -config.approach_speed * config.glide_slope.sin(),
+            epsilon = 1e-6
+        );
         assert!(f.course.abs() < 1e-9);
     }
 
     #[test]
     fn trimmed_start_holds_the_glide_path_open_loop() {
-        let calm = TaskConfig {
-            dispersion: 0.0,
-            wind_speed: (0.0, 0.0),
-            turbulence: Turbulence::None,
-            ..TaskConfig::default()
-        };
-        let mut t = task(calm);
+        let mut t = task(calm());
         let mut obs = [0f32; OBSERVATION_SIZE];
         t.reset(0, &mut obs).unwrap();
         let a = controls_to_action(&t.trim().controls, &t.config().airframe);
@@ -563,122 +566,28 @@ mod tests {
 
     #[test]
     fn bad_configurations_name_the_argument() {
-        let cases: Vec<(TaskConfig, &str)> = vec![
-            (
-                TaskConfig {
-                    wind_speed: (3.0, 1.0),
-                    ..TaskConfig::default()
-                },
-                "wind_speed",
-            ),
-            (
-                TaskConfig {
-                    wind_speed: (-1.0, 1.0),
-                    ..TaskConfig::default()
-                },
-                "wind_speed",
-            ),
-            (
-                TaskConfig {
-                    wind_speed: (0.0, 20.0),
-                    ..TaskConfig::default()
-                },
-                "wind_speed",
-            ),
-            (
-                TaskConfig {
-                    wind_direction: (1.0, 0.0),
-                    ..TaskConfig::default()
-                },
-                "wind_direction",
-            ),
-            (
-                TaskConfig {
-                    wind_direction: (f64::NAN, 0.0),
-                    ..TaskConfig::default()
-                },
-                "wind_direction",
-            ),
-            (
-                TaskConfig {
-                    glide_slope: -0.1,
-                    ..TaskConfig::default()
-                },
-                "glide_slope",
-            ),
-            (
-                TaskConfig {
-                    glide_slope: 0.5,
-                    ..TaskConfig::default()
-                },
-                "glide_slope",
-            ),
-            (
-                TaskConfig {
-                    approach_speed: 0.0,
-                    ..TaskConfig::default()
-                },
-                "approach_speed",
-            ),
-            (
-                TaskConfig {
-                    approach_speed: 50.0,
-                    ..TaskConfig::default()
-                },
-                "approach_speed",
-            ),
-            (
-                TaskConfig {
-                    dispersion: -1.0,
-                    ..TaskConfig::default()
-                },
-                "dispersion",
-            ),
-            (
-                TaskConfig {
-                    dispersion: 5.0,
-                    ..TaskConfig::default()
-                },
-                "dispersion",
-            ),
-            (
-                TaskConfig {
-                    control_rate: 0.0,
-                    ..TaskConfig::default()
-                },
-                "control_rate",
-            ),
-            (
-                TaskConfig {
-                    substeps: 0,
-                    ..TaskConfig::default()
-                },
-                "substeps",
-            ),
-            (
-                TaskConfig {
-                    substeps: 1,
-                    ..TaskConfig::default()
-                },
-                "substeps",
-            ),
-            (
-                TaskConfig {
-                    start_distance: 100.0,
-                    dispersion: 3.0,
-                    ..TaskConfig::default()
-                },
-                "start_distance",
-            ),
-            (
-                TaskConfig {
-                    start_distance: 5.0,
-                    ..TaskConfig::default()
-                },
-                "start_distance",
-            ),
+        type Change = fn(&mut TaskConfig);
+        let cases: [(Change, &str); 16] = [
+            (|c| c.wind_speed = (3.0, 1.0), "wind_speed"),
+            (|c| c.wind_speed = (-1.0, 1.0), "wind_speed"),
+            (|c| c.wind_speed = (0.0, 20.0), "wind_speed"),
+            (|c| c.wind_direction = (1.0, 0.0), "wind_direction"),
+            (|c| c.wind_direction = (f64::NAN, 0.0), "wind_direction"),
+            (|c| c.glide_slope = -0.1, "glide_slope"),
+            (|c| c.glide_slope = 0.5, "glide_slope"),
+            (|c| c.approach_speed = 0.0, "approach_speed"),
+            (|c| c.approach_speed = 50.0, "approach_speed"),
+            (|c| c.dispersion = -1.0, "dispersion"),
+            (|c| c.dispersion = 5.0, "dispersion"),
+            (|c| c.control_rate = 0.0, "control_rate"),
+            (|c| c.substeps = 0, "substeps"),
+            (|c| c.substeps = 1, "substeps"),
+            (|c| (c.start_distance, c.dispersion) = (100.0, 3.0), "start_distance"),
+            (|c| c.start_distance = 5.0, "start_distance"),
         ];
-        for (config, name) in cases {
+        for (change, name) in cases {
+            let mut config = TaskConfig::default();
+            change(&mut config);
             assert_eq!(
                 field_of(LandingTask::new(config.clone()).unwrap_err()),
                 name,
@@ -726,12 +635,7 @@ mod tests {
     /// the trimmed descent as on the instant plant.
     #[test]
     fn realistic_plant_starts_on_the_trim() {
-        let config = TaskConfig {
-            turbulence: Turbulence::None,
-            wind_speed: (0.0, 0.0),
-            dispersion: 0.0,
-            ..TaskConfig::default()
-        };
+        let config = calm();
         assert!(config.plant.actuators.is_some());
         let mut t = task(config.clone());
         let mut obs = [0f32; OBSERVATION_SIZE];
@@ -867,19 +771,12 @@ mod tests {
     /// randomization, bit for bit (and so is the trim it starts on).
     #[test]
     fn zero_width_randomization_flies_the_nominal_episode() {
-        let zero = Randomization {
-            airframe: 0.0,
-            mass_inertia: 0.0,
-            actuators: 0.0,
-            sensors: 0.0,
-            action_delay: 0.0,
-        };
         let (mut off, mut on) = (
             task(TaskConfig {
                 turbulence: Turbulence::Moderate,
                 ..TaskConfig::default()
             }),
-            task(randomized(zero)),
+            task(randomized(Randomization::NONE)),
         );
         for seed in [3, 4] {
             assert_eq!(trace(&mut on, seed, 300), trace(&mut off, seed, 300), "seed {seed}");
@@ -894,11 +791,8 @@ mod tests {
     #[test]
     fn a_drawn_delay_flies_as_the_configured_one() {
         let delays = Randomization {
-            airframe: 0.0,
-            mass_inertia: 0.0,
-            actuators: 0.0,
-            sensors: 0.0,
             action_delay: 3.0,
+            ..Randomization::NONE
         };
         let mut on = task(randomized(delays));
         let mut drawn = std::collections::BTreeSet::new();
@@ -966,19 +860,16 @@ mod tests {
     /// airframe's trim action holds the glide path, the airspeed and the wings level.
     #[test]
     fn a_varied_episode_starts_on_its_trim() {
-        let calm = TaskConfig {
-            dispersion: 0.0,
-            wind_speed: (0.0, 0.0),
-            turbulence: Turbulence::None,
+        let config = TaskConfig {
             randomize: Some(Randomization::default()),
-            ..TaskConfig::default()
+            ..calm()
         };
-        let mut t = task(calm.clone());
+        let mut t = task(config.clone());
         let mut obs = [0f32; OBSERVATION_SIZE];
-        let nominal_action = controls_to_action(&t.trim().controls, &calm.airframe);
+        let nominal_action = controls_to_action(&t.trim().controls, &config.airframe);
         for seed in 0..5 {
             t.reset(seed, &mut obs).unwrap();
-            let a = controls_to_action(&t.episode_trim().controls, &calm.airframe);
+            let a = controls_to_action(&t.episode_trim().controls, &config.airframe);
             assert!(
                 (a[0] - nominal_action[0]).abs() > 1e-4,
                 "the varied trim is another: {a:?}"
@@ -992,7 +883,7 @@ mod tests {
                 (f.h - t.glide_path().height(f.x) - h0).abs() < 0.05,
                 "seed {seed}: {f:?}"
             );
-            assert!((f.va - calm.approach_speed).abs() < 0.02, "seed {seed}: {}", f.va);
+            assert!((f.va - config.approach_speed).abs() < 0.02, "seed {seed}: {}", f.va);
             assert!(
                 f.q.abs() < 1e-3 && f.phi.abs() < 1e-3 && f.y.abs() < 1e-6,
                 "seed {seed}: {f:?}"
@@ -1047,13 +938,7 @@ mod tests {
     fn touchdown_is_judged_at_the_interpolated_instant() {
         // Calm, no dispersion, throttle cut and a slightly nose-up elevator from the trim:
         // the aircraft glides into the ground; the record is at h = 0 exactly.
-        let calm = TaskConfig {
-            dispersion: 0.0,
-            wind_speed: (0.0, 0.0),
-            turbulence: Turbulence::None,
-            ..TaskConfig::default()
-        };
-        let mut t = task(calm);
+        let mut t = task(calm());
         let mut obs = [0f32; OBSERVATION_SIZE];
         t.reset(0, &mut obs).unwrap();
         let mut a = controls_to_action(&t.trim().controls, &t.config().airframe);
