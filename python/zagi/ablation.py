@@ -50,6 +50,7 @@ from zagi.policies import (
     model_folder,
     shipped_models,
 )
+from zagi.results import parse_positive
 from zagi.rollout import Cell, cell_kwargs, run_episodes
 
 __all__ = ["CONDITIONS", "ROBUSTNESS", "STEPS", "ablation", "markdown"]
@@ -186,9 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.episodes < 1:
-        parser.error("--episodes: expected a positive integer")
+    args = parse_positive(parser, argv, "episodes")
     shipped = {"ppo": SHIPPED_MODEL, "residual": SHIPPED_RESIDUAL} if args.robustness else {"ppo": SHIPPED_IDEAL}
     learned = {**shipped, **dict(args.model)}
     out = Path(args.out)

@@ -38,7 +38,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .policies import LqrPolicy, PidPolicy
-from .results import replace_marked, update_page
+from .results import add_update_option, generator_parser, parse_generator_args, update_page
 
 SEED = 910000
 #: The airframes and policies flown, in the table's order; one figure each (``figure_name``).
@@ -245,26 +245,17 @@ def run(episodes: int, figures: Path | None, airframes: Sequence[str] = AIRFRAME
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m zagi.anatomy``."""
-    parser = argparse.ArgumentParser(prog="python -m zagi.anatomy", description=(__doc__ or "").split("\n\n")[0])
+    parser = generator_parser("anatomy", __doc__)
     parser.add_argument("--episodes", type=int, default=60)
     parser.add_argument("--seed", type=int, default=SEED)
     parser.add_argument("--figures", type=Path, default=None, help="folder for anatomy_*.png (e.g. docs/figures)")
-    parser.add_argument("--update", type=Path, default=None, metavar="PAGE",
-                        help="also rewrite PAGE's generated anatomy table (e.g. docs/gusts.md, between its markers)")
+    add_update_option(parser, "anatomy")
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> str:
     """Command line: prints the table and returns it (``--figures``, ``--update``: also writes them)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.episodes < 1:
-        parser.error("--episodes: expected a positive integer")
-    if args.update is not None:
-        try:
-            replace_marked(args.update.read_text(), BEGIN, END_MARK, "")
-        except (OSError, ValueError) as exc:
-            parser.error(f"--update: {exc}")
+    args = parse_generator_args(build_parser(), argv, BEGIN, END_MARK, "episodes")
     table = markdown(run(args.episodes, args.figures, seed=args.seed))
     print(table)
     if args.update is not None:

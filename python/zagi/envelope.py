@@ -36,7 +36,7 @@ import scipy.linalg as sl  # type: ignore[import-untyped, unused-ignore]  # scip
 
 from . import _core
 from .metrics import wilson_interval
-from .results import replace_marked, update_page
+from .results import add_update_option, generator_parser, parse_generator_args, update_page
 
 #: Turbulence levels of the analysis.
 LEVELS: tuple[str, ...] = ("light", "moderate", "severe")
@@ -224,26 +224,17 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m zagi.envelope``."""
-    parser = argparse.ArgumentParser(prog="python -m zagi.envelope", description=(__doc__ or "").split("\n\n")[0])
+    parser = generator_parser("envelope", __doc__)
     parser.add_argument("--runs", type=int, default=2000, help="approaches per cell (default 2000)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--figure", type=Path, default=None, help="write the figure here (e.g. docs/figures/envelope.png)")
-    parser.add_argument("--update", type=Path, default=None, metavar="PAGE",
-                        help="also rewrite PAGE's generated envelope table (e.g. docs/gusts.md, between its markers)")
+    add_update_option(parser, "envelope")
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> str:
     """Command line: prints the table and returns it (``--figure``, ``--update``: also writes them)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.runs < 1:
-        parser.error("--runs: expected a positive integer")
-    if args.update is not None:
-        try:
-            replace_marked(args.update.read_text(), BEGIN, END_MARK, "")
-        except (OSError, ValueError) as exc:
-            parser.error(f"--update: {exc}")
+    args = parse_generator_args(build_parser(), argv, BEGIN, END_MARK, "runs")
     rows = grid(runs=args.runs, seed=args.seed)
     table = markdown(rows)
     print(table)

@@ -58,7 +58,7 @@ import scipy.linalg as sl  # type: ignore[import-untyped, unused-ignore]  # scip
 from scipy import stats  # type: ignore[import-untyped, unused-ignore]
 
 from . import _core
-from .results import replace_marked, update_page
+from .results import add_update_option, generator_parser, parse_generator_args, update_page
 
 LEVELS: tuple[str, ...] = ("light", "moderate", "severe")
 #: The flare's touchdown sink target (m/s): ArduPlane TECS_LAND_SINK, PX4 FW_LND_FL_SINK.
@@ -321,22 +321,15 @@ def markdown(rows: Sequence[dict[str, Any]]) -> str:
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m zagi.lq_bound``."""
-    parser = argparse.ArgumentParser(prog="python -m zagi.lq_bound", description=(__doc__ or "").split("\n\n")[0])
+    parser = generator_parser("lq_bound", __doc__)
     parser.add_argument("--height", type=float, default=TOUCHDOWN_HEIGHT, help="gust height (m, default 3)")
-    parser.add_argument("--update", type=Path, default=None, metavar="PAGE",
-                        help="also rewrite PAGE's generated bound table (e.g. docs/gusts.md, between its markers)")
+    add_update_option(parser, "bound")
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> str:
     """Command line: prints the table and returns it (``--update``: also writes it)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.update is not None:
-        try:
-            replace_marked(args.update.read_text(), BEGIN, END_MARK, "")
-        except (OSError, ValueError) as exc:
-            parser.error(f"--update: {exc}")
+    args = parse_generator_args(build_parser(), argv, BEGIN, END_MARK)
     rows = [bound(af, level, args.height, limited) for af in ("zagi", "x8") for level in LEVELS for limited in (False, True)]
     table = markdown(rows)
     print(table)

@@ -161,6 +161,45 @@ def update_page(page: Path, begin: str, end: str, text: str) -> None:
     page.write_text(replace_marked(page.read_text(), begin, end, text))
 
 
+def generator_parser(module: str, doc: str | None) -> argparse.ArgumentParser:
+    """The parser of ``python -m zagi.MODULE``, described by its docstring's first paragraph."""
+    return argparse.ArgumentParser(prog=f"python -m zagi.{module}", description=(doc or "").split("\n\n")[0])
+
+
+def parse_positive(parser: argparse.ArgumentParser, argv: Sequence[str] | None, *names: str) -> argparse.Namespace:
+    """``argv`` parsed, with a usage error when an option of ``names`` is below 1."""
+    args = parser.parse_args(argv)
+    for name in names:
+        if getattr(args, name) < 1:
+            parser.error(f"--{name}: expected a positive integer")
+    return args
+
+
+def parse_generator_args(parser: argparse.ArgumentParser, argv: Sequence[str] | None, begin: str, end: str,
+                         *positive: str) -> argparse.Namespace:
+    """A page generator's arguments: ``parse_positive`` over ``positive``, then
+    ``check_update`` of ``--update``'s page for the ``begin`` … ``end`` part."""
+    args = parse_positive(parser, argv, *positive)
+    check_update(parser, args.update, begin, end)
+    return args
+
+
+def add_update_option(parser: argparse.ArgumentParser, table: str) -> None:
+    """A generator's ``--update PAGE`` option: it also rewrites PAGE's generated ``table``."""
+    parser.add_argument("--update", type=Path, default=None, metavar="PAGE",
+                        help=f"also rewrite PAGE's generated {table} table (e.g. docs/gusts.md, between its markers)")
+
+
+def check_update(parser: argparse.ArgumentParser, page: Path | None, begin: str, end: str) -> None:
+    """Stops with a usage error before anything is computed when ``--update``'s page is
+    missing or has no generated part between ``begin`` and ``end``."""
+    if page is not None:
+        try:
+            replace_marked(page.read_text(), begin, end, "")
+        except (OSError, ValueError) as exc:
+            parser.error(f"--update: {exc}")
+
+
 def included(text: str) -> list[str]:
     """The paths of ``text``'s include blocks, in order."""
     return [m["path"] for m in INCLUDE.finditer(text)]
