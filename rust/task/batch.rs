@@ -25,7 +25,6 @@
 //! flies its own plant, the one a single task reset with that seed flies.
 
 use std::panic::AssertUnwindSafe;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 
 use crate::error::{Error, Result};
@@ -471,9 +470,6 @@ struct Pool {
 
 struct Shared {
     state: Mutex<State>,
-    /// `State::generation`, readable without the lock: a helper that has just left a job
-    /// watches it for a while before it sleeps (see [`SPIN`]).
-    generation: AtomicU64,
     /// Signalled when a job is posted or on shutdown.
     posted: Condvar,
     /// Signalled when a helper leaves a job.
@@ -522,7 +518,6 @@ impl Helpers {
             let mut state = pool.shared.lock();
             state.job = Some(erased);
             state.generation += 1;
-            pool.shared.generation.store(state.generation, Ordering::Release);
         }
         pool.shared.posted.notify_all();
         let _withdraw = Withdraw(&pool.shared);
@@ -548,7 +543,6 @@ impl Pool {
     fn start(count: usize) -> Pool {
         let shared = Arc::new(Shared {
             state: Mutex::new(State::default()),
-            generation: AtomicU64::new(0),
             posted: Condvar::new(),
             left: Condvar::new(),
         });
@@ -566,27 +560,10 @@ impl Pool {
     }
 }
 
-/// How long a helper that has left a job watches for the next one before it sleeps. The
-/// caller posts a step's job every few hundred µs (N × ~1 µs of work per thread, plus the
-/// Python between steps); a sleeping helper takes 10–50 µs to wake, a watching one joins at
-/// once. Bounded, so an idle batch costs nothing.
-const SPIN: std::time::Duration = std::time::Duration::from_micros(200);
-
-fn spin_time() -> std::time::Duration {
-    std::env::var("ZAGI_SPIN_US")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .map_or(SPIN, std::time::Duration::from_micros)
-}
-
 /// A helper's life: wait for a job it has not joined yet, join it, leave it, repeat.
 fn helper(shared: &Shared) {
     let mut joined = 0;
     loop {
-        let spin_until = std::time::Instant::now() + SPIN;
-        while shared.generation.load(Ordering::Acquire) == joined && std::time::Instant::now() < spin_until {
-            std::hint::spin_loop();
-        }
         let job = {
             let mut state = shared.lock();
             loop {
