@@ -261,6 +261,8 @@ def test_env_throughput_prints_measured_figures_not_targets():
     rows = [line for line in out.stdout.splitlines() if line.startswith(("Pendulum", "ZagiLanding", "native", "SB3"))]
     assert len(rows) >= 8
     for line in rows:
+        # steps/s, x Pendulum-v1, (range), threads, µs/step/core, x 2 ref, then a note
         figures = line[48:].split()
         if figures and figures[0] != "-":
-            assert math.isfinite(float(figures[0].replace(",", ""))) and float(figures[-1]) > 0
+            assert math.isfinite(float(figures[0].replace(",", ""))) and float(figures[4]) > 0
+    assert "reference step" in out.stdout and "two threads over one" in out.stdout
