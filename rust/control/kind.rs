@@ -1,5 +1,5 @@
 //! The autopilot of a kind: [`ControllerKind`] names the family, [`AnyAutopilot`] holds
-//! either designed autopilot behind one [`Autopilot`] interface.
+//! any designed autopilot behind one [`Autopilot`] interface.
 
 use crate::analysis::trim::TrimTarget;
 use crate::control::autopilot::Autopilot;
@@ -8,6 +8,7 @@ use crate::control::design::{operating_point, ClosedLoops};
 use crate::control::lqr_autopilot::{LqrAutopilot, LqrDesign};
 use crate::control::pid_autopilot::{PidAutopilot, PidDesign};
 use crate::control::schedule::TrimSchedule;
+use crate::control::tecs::{TecsAutopilot, TecsDesign};
 use crate::control::Flight;
 use crate::dynamics::models::six_dof::{Controls, SixDof};
 use crate::error::{Error, Result};
@@ -21,17 +22,23 @@ pub enum ControllerKind {
     Pid,
     /// LQR with integral action.
     Lqr,
+    /// Total energy control with L1 lateral guidance, as ArduPlane and PX4 fly it.
+    Tecs,
 }
 
 impl ControllerKind {
-    /// Both families.
-    pub const ALL: [ControllerKind; 2] = [ControllerKind::Pid, ControllerKind::Lqr];
+    /// Every family.
+    pub const ALL: [ControllerKind; 3] = [ControllerKind::Pid, ControllerKind::Lqr, ControllerKind::Tecs];
+
+    /// The thesis' two families, which fly its simulations (`zagi simulate`).
+    pub const THESIS: [ControllerKind; 2] = [ControllerKind::Pid, ControllerKind::Lqr];
 
     /// The lower-case name that [`std::str::FromStr`] accepts.
     pub fn name(&self) -> &'static str {
         match self {
             ControllerKind::Pid => "pid",
             ControllerKind::Lqr => "lqr",
+            ControllerKind::Tecs => "tecs",
         }
     }
 }
@@ -43,12 +50,17 @@ impl std::str::FromStr for ControllerKind {
         ControllerKind::ALL
             .into_iter()
             .find(|k| k.name() == wanted)
-            .ok_or_else(|| Error::invalid("controller", format!("unknown controller '{s}'; expected pid or lqr")))
+            .ok_or_else(|| {
+                Error::invalid(
+                    "controller",
+                    format!("unknown controller '{s}'; expected pid, lqr or tecs"),
+                )
+            })
     }
 }
 
-/// Either autopilot, built by kind.
-// Both variants are about 1 kB; boxing would add an indirection to every step for nothing.
+/// Any autopilot, built by kind.
+// The variants are about 1 kB; boxing would add an indirection to every step for nothing.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum AnyAutopilot {
@@ -56,6 +68,8 @@ pub enum AnyAutopilot {
     Pid(PidAutopilot),
     /// LQR.
     Lqr(LqrAutopilot),
+    /// TECS with L1.
+    Tecs(TecsAutopilot),
 }
 
 impl AnyAutopilot {
@@ -65,7 +79,9 @@ impl AnyAutopilot {
     }
 
     /// Designs the autopilot of `kind` at `target` with the given design choices (the PID
-    /// autopilot's lateral law uses `lqr`'s lateral weights).
+    /// autopilot's lateral law uses `lqr`'s lateral weights; TECS takes its pitch loop and
+    /// roll dynamics from `pid`'s design, its bank tracker's weights from `lqr`'s, and the
+    /// default [`TecsDesign`]).
     pub fn with_designs(
         kind: ControllerKind,
         model: &SixDof,
@@ -74,10 +90,24 @@ impl AnyAutopilot {
         lqr: &LqrDesign,
         dt: f64,
     ) -> Result<AnyAutopilot> {
+        Self::with_tecs(kind, model, target, pid, lqr, &TecsDesign::default(), dt)
+    }
+
+    /// As [`AnyAutopilot::with_designs`] with the TECS design choices `tecs`.
+    pub fn with_tecs(
+        kind: ControllerKind,
+        model: &SixDof,
+        target: &TrimTarget,
+        pid: &PidDesign,
+        lqr: &LqrDesign,
+        tecs: &TecsDesign,
+        dt: f64,
+    ) -> Result<AnyAutopilot> {
         let lin = operating_point(model, target)?;
         Ok(match kind {
             ControllerKind::Pid => AnyAutopilot::Pid(PidAutopilot::with_lateral(&lin, *pid, lqr, dt)?),
             ControllerKind::Lqr => AnyAutopilot::Lqr(LqrAutopilot::from_linearization(&lin, *lqr, dt)?),
+            ControllerKind::Tecs => AnyAutopilot::Tecs(TecsAutopilot::from_linearization(&lin, pid, lqr, *tecs, dt)?),
         })
     }
 
@@ -85,6 +115,7 @@ impl AnyAutopilot {
         match self {
             AnyAutopilot::Pid(a) => a,
             AnyAutopilot::Lqr(a) => a,
+            AnyAutopilot::Tecs(a) => a,
         }
     }
 
@@ -92,6 +123,7 @@ impl AnyAutopilot {
         match self {
             AnyAutopilot::Pid(a) => a,
             AnyAutopilot::Lqr(a) => a,
+            AnyAutopilot::Tecs(a) => a,
         }
     }
 }

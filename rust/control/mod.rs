@@ -10,8 +10,10 @@
 //! - [`pid_autopilot`], [`lqr_autopilot`]: the two inner-law families (PID by successive
 //!   loop closure, LQR with integral action), both designed from the airframe's trim and
 //!   linear model at an operating point.
-//! - [`autopilot`]: the [`autopilot::Autopilot`] interface both families implement.
-//! - [`kind`]: [`kind::ControllerKind`] and [`kind::AnyAutopilot`], either family by name.
+//! - [`tecs`]: the TECS autopilot (total energy control, as ArduPlane and PX4 fly it) with
+//!   [`l1`] lateral guidance, its gains derived from the same trim and linear model.
+//! - [`autopilot`]: the [`autopilot::Autopilot`] interface the families implement.
+//! - [`kind`]: [`kind::ControllerKind`] and [`kind::AnyAutopilot`], any family by name.
 //! - [`navigation`]: [`navigation::Navigator`], the [`Flight`] record estimated from the raw
 //!   sensors of [`crate::dynamics::sensors`] (α and β included).
 
@@ -21,12 +23,14 @@ pub mod commands;
 pub mod design;
 pub mod flight;
 pub mod kind;
+pub mod l1;
 pub mod lqr;
 pub mod lqr_autopilot;
 pub mod navigation;
 pub mod pid;
 pub mod pid_autopilot;
 pub mod schedule;
+pub mod tecs;
 pub mod wind_estimate;
 
 pub use flight::Flight;

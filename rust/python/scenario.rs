@@ -64,7 +64,8 @@ fn run_scenario<'py>(
     })
 }
 
-/// The PID or LQR autopilot with landing guidance, acting on `ZagiLanding-v0` observations.
+/// The PID, LQR or TECS autopilot with landing guidance, acting on `ZagiLanding-v0`
+/// observations.
 #[pyclass(name = "ReferencePolicy", module = "zagi._core")]
 pub struct PyReferencePolicy {
     inner: crate::task::policy::ReferencePolicy,
@@ -108,6 +109,10 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add(
         "CONTROLLERS",
+        pyo3::types::PyTuple::new(m.py(), crate::control::kind::ControllerKind::THESIS.map(|c| c.name()))?,
+    )?;
+    m.add(
+        "AUTOPILOTS",
         pyo3::types::PyTuple::new(m.py(), crate::control::kind::ControllerKind::ALL.map(|c| c.name()))?,
     )?;
     Ok(())

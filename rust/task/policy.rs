@@ -1,8 +1,9 @@
-//! The reference policies of the landing task: the PID and LQR autopilots with the landing
-//! guidance, seeing only the observation — exactly what a learned policy sees.
+//! The reference policies of the landing task: the PID, LQR and TECS autopilots with the
+//! landing guidance, seeing only the observation — exactly what a learned policy sees.
 //!
-//! Each step: observation → [`decode_observation`] → [`LandingGuidance`] commands →
-//! autopilot controls → [`controls_to_action`] (normalized, as the env expects).
+//! Each step: observation → [`decode_observation`] → [`LandingGuidance`] commands (TECS
+//! flies the flare on a sink-rate demand, [`sink_flare`]) → autopilot controls →
+//! [`controls_to_action`] (normalized, as the env expects).
 
 use crate::analysis::trim::TrimTarget;
 use crate::control::autopilot::Autopilot;
@@ -15,6 +16,7 @@ use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::params::Airframe;
 use crate::error::Result;
 use crate::guidance::landing::{LandingConfig, LandingGuidance};
+use crate::guidance::sink_flare::{self, TouchdownZone};
 use crate::task::action::{controls_to_action, ACTION_SIZE};
 use crate::task::config::TaskConfig;
 use crate::task::observation::decode_observation;
@@ -24,6 +26,9 @@ use crate::task::observation::decode_observation;
 pub struct ReferencePolicy {
     autopilot: AnyAutopilot,
     guidance: LandingGuidance,
+    /// The touchdown zone where the flare is flown on a sink-rate demand (TECS), None where
+    /// it follows the guidance's path.
+    sink_rate_flare: Option<TouchdownZone>,
     airframe: Airframe,
     dt: f64,
     steps: u64,
@@ -49,7 +54,8 @@ impl ReferencePolicy {
         Self::with_designs(kind, config, config.guidance(), &pid, &config.lqr_design())
     }
 
-    /// As [`ReferencePolicy::new`] with the given guidance settings and design choices.
+    /// As [`ReferencePolicy::new`] with the given guidance settings and design choices (TECS
+    /// with the task's own, [`TaskConfig::tecs_design`]).
     pub fn with_designs(
         kind: ControllerKind,
         config: &TaskConfig,
@@ -62,8 +68,9 @@ impl ReferencePolicy {
         let model = SixDof::new(config.airframe.clone());
         let target = TrimTarget::straight(config.approach_speed, -config.glide_slope);
         Ok(ReferencePolicy {
-            autopilot: AnyAutopilot::with_designs(kind, &model, &target, pid, lqr, dt)?,
+            autopilot: AnyAutopilot::with_tecs(kind, &model, &target, pid, lqr, &config.tecs_design(), dt)?,
             guidance: LandingGuidance::new(guidance)?,
+            sink_rate_flare: (kind == ControllerKind::Tecs).then(|| config.touchdown_zone()),
             airframe: config.airframe.clone(),
             dt,
             steps: 0,
@@ -82,7 +89,10 @@ impl ReferencePolicy {
     /// The normalized action for one observation.
     pub fn act(&mut self, observation: &[f32]) -> Result<[f64; ACTION_SIZE]> {
         let flight = decode_observation(observation, self.steps as f64 * self.dt)?;
-        let commands = self.guidance.update(&flight);
+        let mut commands = self.guidance.update(&flight);
+        if let Some(zone) = &self.sink_rate_flare {
+            commands = sink_flare::on_sink_rate(commands, self.guidance.flare(), &flight, zone);
+        }
         let controls = self.autopilot.update(&flight, &commands);
         self.steps += 1;
         self.commands = Some(commands);

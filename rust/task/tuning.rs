@@ -3,9 +3,13 @@
 //! behind them, each with its reason.
 
 use crate::control::lqr_autopilot::LqrDesign;
+use crate::control::tecs::TecsDesign;
 use crate::dynamics::aero::stall_speed;
+use crate::dynamics::wind::gust_params;
 use crate::error::{Error, Result};
 use crate::guidance::landing::{FlareThrottle, LandingConfig};
+use crate::guidance::sink_flare::TouchdownZone;
+use crate::guidance::touchdown::Criteria;
 use crate::task::config::{GlidePath, TaskConfig};
 use crate::task::plant::SensorSuite;
 
@@ -30,7 +34,43 @@ pub const LANDING_PATH_ROLL_RATE: f64 = 0.3;
 /// Bryson's maximum course error of that law, deg (the default design's is 10°).
 pub const LANDING_PATH_COURSE_ERROR: f64 = 30.0;
 
+/// The gust factor (peak gust less the steady wind) that the TECS reference policy's gust
+/// additive is half of, in standard deviations σ_u of the along-track gust: the Dryden gust
+/// is Gaussian, and a 2σ_u gust is one that the wing meets 2.3 % of the time.
+pub const GUST_FACTOR_SIGMAS: f64 = 2.0;
+
 impl TaskConfig {
+    /// The TECS design of the task's reference policy: ArduPlane's speed weight and rate
+    /// filter ([`TecsDesign::default`]) with the gust additive of manned practice, the normal
+    /// approach speed plus one half of the gust factor (FAA Airplane Flying Handbook,
+    /// FAA-H-8083-3, "Turbulent air approach and landing"), the gust factor
+    /// [`GUST_FACTOR_SIGMAS`] × σ_u of the task's
+    /// turbulence at the ground (MIL-F-8785C's σ_u at its 10 ft floor; 1.5 m/s in light
+    /// turbulence, 0 in calm air). The speed weight slides to 0 from the glide path's height
+    /// at the start ([`TecsDesign::speed_weight_height`]).
+    pub fn tecs_design(&self) -> TecsDesign {
+        let sigma_u = gust_params(self.turbulence, self.gust_model, 0.0).sigma_u;
+        let guidance = self.guidance();
+        let start_height = guidance.glide_path_height() + self.start_distance * self.glide_slope.tan();
+        TecsDesign {
+            speed_weight_height: start_height,
+            gust_additive: 0.5 * GUST_FACTOR_SIGMAS * sigma_u,
+            ..TecsDesign::default()
+        }
+    }
+
+    /// The touchdown zone of the TECS policy's sink-rate flare
+    /// ([`crate::guidance::sink_flare`]): it ends at the far edge of the good along-track band
+    /// (+15 m), and the sink it may demand is the acceptable touchdown sink (1 m/s;
+    /// `docs/landing.md`).
+    pub fn touchdown_zone(&self) -> TouchdownZone {
+        let criteria = Criteria::for_airframe(&self.airframe);
+        TouchdownZone {
+            end: criteria.good_along.1,
+            sink: criteria.max_sink,
+        }
+    }
+
     /// The glide path of the landing guidance (h_aim from [`LandingConfig::glide_path_height`]);
     /// a guidance setting that does not validate is blamed on `glide_slope`.
     pub fn glide_path(&self) -> Result<GlidePath> {
