@@ -31,6 +31,7 @@ __all__ = [
     "run_scenario",
     "_provoke_panic",
     "CONTROLLERS",
+    "AUTOPILOTS",
     "SCENARIOS",
     "solve_care",
     "solve_dare",
@@ -67,8 +68,10 @@ class ResetNeeded(RuntimeError):
 
 #: The thesis' simulations ``run_scenario`` flies, by name.
 SCENARIOS: tuple[str, ...]
-#: The autopilot families, by name.
+#: The autopilot families of the thesis' simulations, by name.
 CONTROLLERS: tuple[str, ...]
+#: Every autopilot family ``ReferencePolicy`` flies, by name (CONTROLLERS and "tecs").
+AUTOPILOTS: tuple[str, ...]
 
 #: The shipped airframes, by name (one TOML file each, every value with its source).
 AIRFRAMES: tuple[str, ...]
@@ -540,8 +543,9 @@ def run_scenario(
 
 @final
 class ReferencePolicy:
-    """The "pid" or "lqr" autopilot with the landing guidance, acting on one env's
-    ZagiLanding-v0 observations (see zagi.policies)."""
+    """The "pid", "lqr" or "tecs" autopilot with the landing guidance, acting on one env's
+    ZagiLanding-v0 observations (see zagi.policies); ``ValueError`` naming ``controller``
+    for another name."""
 
     def __new__(cls, controller: str, config: LandingTaskConfig) -> Self: ...
     def reset(self) -> None:

@@ -329,10 +329,11 @@ def demo_summary(documents: dict[str, dict[str, Any]], folders: dict[str, Path],
 
 
 def _default_policies(args: argparse.Namespace, airframe: str) -> str:
-    """Every policy on the Zagi, whose learned models ship; on another airframe the
-    autopilots (designed for any airframe), and a learned one only when its model is given."""
+    """The default policies on the Zagi, whose learned models ship; on another airframe the
+    PID and LQR autopilots (designed for any airframe), and a learned one only when its model
+    is given."""
     if airframe == "zagi":
-        return ",".join(evaluate.POLICIES)
+        return ",".join(evaluate.DEFAULT_POLICIES)
     learned = [name for name, given in (("ppo", args.model), ("residual", args.residual_model)) if given is not None]
     return ",".join(["pid", "lqr", *learned])
 
@@ -360,8 +361,9 @@ def _randomize(text: str | None) -> Any:
 def _add_evaluate_arguments(ev: argparse.ArgumentParser, episodes: int, out: str, airframe: str | None) -> None:
     """The options of ``zagi evaluate`` (and ``zagi demo``, with its own defaults)."""
     ev.add_argument("--policies", default=None,
-                    help=f"comma-separated: {', '.join(evaluate.POLICIES)} (default: all on the Zagi, whose learned models "
-                         "ship; pid,lqr and any learned policy whose model is given on another airframe)")
+                    help=f"comma-separated: {', '.join(evaluate.POLICIES)} (default: {','.join(evaluate.DEFAULT_POLICIES)} on "
+                         "the Zagi, whose learned models ship; pid,lqr and any learned policy whose model is given on "
+                         "another airframe)")
     ev.add_argument("--episodes", type=int, default=episodes, help=f"episodes per cell and policy (default {episodes})")
     ev.add_argument("--turbulence", default=",".join(evaluate.TURBULENCE),
                     help=f"level(s), comma-separated: {', '.join(zagi.TURBULENCE_LEVELS)}")

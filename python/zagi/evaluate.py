@@ -1,6 +1,7 @@
 """``zagi evaluate``: runs PID, LQR, PPO and residual PPO (a learned correction on the LQR
-autopilot, ``zagi.policies.ResidualPolicy``) on identical seeded landings over a grid of
-turbulence and crosswind and writes the results (JSON, Markdown table, CSV, plots).
+autopilot, ``zagi.policies.ResidualPolicy``), and on request TECS, on identical seeded
+landings over a grid of turbulence and crosswind and writes the results (JSON, Markdown
+table, CSV, plots).
 
 Every policy flies exactly the same episodes: in each cell of the grid the env has the same
 keyword arguments and episode k is reset with seed ``seed + k`` for every policy (and, as
@@ -57,6 +58,7 @@ from zagi.rollout import Cell, Episodes, cell_kwargs, run_episodes, touchdown_va
 __all__ = [
     "CROSSWINDS",
     "MAX_SEED",
+    "DEFAULT_POLICIES",
     "POLICIES",
     "TURBULENCE",
     "check_grid",
@@ -73,8 +75,11 @@ __all__ = [
 #: four crosswinds (m/s).
 TURBULENCE: tuple[str, ...] = _core.TURBULENCE_LEVELS[: _core.TURBULENCE_LEVELS.index("moderate") + 1]
 CROSSWINDS: tuple[float, ...] = (0.0, 2.0, 4.0, 6.0)
-#: The policies a grid can score (by default all): ``zagi.policies.NAMES``.
+#: The policies a grid can score: ``zagi.policies.NAMES``.
 POLICIES: tuple[str, ...] = NAMES
+#: The policies a grid scores by default: every one but TECS, which the published tables
+#: (README, docs/results.md) do not carry yet.
+DEFAULT_POLICIES: tuple[str, ...] = tuple(name for name in POLICIES if name != "tecs")
 #: The largest seed: the core's episode seeds are u64.
 MAX_SEED = 2**64 - 1
 #: The figures ``evaluate`` writes beside results.json, results.md and episodes.csv.
@@ -213,7 +218,7 @@ def _run_grid(policies: list[str], cells: list[Cell], seeds: list[int], folders:
 def evaluate(
     out: Path,
     *,
-    policies: Sequence[str] = POLICIES,
+    policies: Sequence[str] = DEFAULT_POLICIES,
     turbulence: Sequence[str] = TURBULENCE,
     crosswinds: Sequence[float] = CROSSWINDS,
     episodes: int = 100,

@@ -39,7 +39,7 @@ __all__ = [
 ]
 
 _OUTCOME_COLORS = {"good": "tab:green", "success": "tab:blue", "fail": "tab:orange", "crash": "tab:red"}
-_POLICY_COLORS = {"pid": "tab:blue", "lqr": "tab:orange", "ppo": "tab:green", "residual": "tab:purple"}
+_POLICY_COLORS = {"pid": "tab:blue", "lqr": "tab:orange", "tecs": "tab:red", "ppo": "tab:green", "residual": "tab:purple"}
 
 
 def _figure(width: float, height: float, layout: Literal["constrained"] | None = "constrained") -> Any:

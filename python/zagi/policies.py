@@ -1,4 +1,4 @@
-"""The policies that fly ``ZagiLanding-v0``: the PID and LQR reference autopilots, the
+"""The policies that fly ``ZagiLanding-v0``: the PID, LQR and TECS reference autopilots, the
 learned PPO policy and the residual policy (a learned, bounded correction added to an
 autopilot's action), all with stable-baselines3's ``predict`` protocol (:class:`Policy`),
 so one evaluation path scores them alike.
@@ -50,11 +50,13 @@ __all__ = [
     "SHIPPED_IDEAL",
     "SHIPPED_MODEL",
     "SHIPPED_RESIDUAL",
+    "AUTOPILOTS",
     "LqrPolicy",
     "PidPolicy",
     "Policy",
     "PpoPolicy",
     "ResidualPolicy",
+    "TecsPolicy",
     "check_model_dir",
     "learned_kind",
     "load_learned",
@@ -80,8 +82,10 @@ SHIPPED_RESIDUAL = Path(str(resources.files("zagi") / "data" / "residual_lqr_zag
 #: A model folder's files: the SB3 model and its VecNormalize statistics.
 MODEL_FILE = "model.zip"
 NORMALIZE_FILE = "vecnormalize.pkl"
+#: The reference autopilots by name (the core's, ``ReferencePolicy``'s controllers).
+AUTOPILOTS: tuple[str, ...] = _core.AUTOPILOTS
 #: The policies by name, as ``zagi evaluate --policies`` takes them.
-NAMES: tuple[str, ...] = ("pid", "lqr", "ppo", "residual")
+NAMES: tuple[str, ...] = (*AUTOPILOTS, "ppo", "residual")
 #: What a training config's ``run.policy`` can train: plain PPO, or PPO's bounded correction
 #: added to the action of the reference after the colon (:class:`ResidualPolicy`): an
 #: autopilot, or ``hold``, the previous action (:class:`HoldPolicy`), which makes PPO's
@@ -241,6 +245,17 @@ class LqrPolicy(_ReferencePolicy):
     controller = "lqr"
 
 
+class TecsPolicy(_ReferencePolicy):
+    """Total energy control (throttle on the energy rate, pitch on its distribution) with L1
+    lateral guidance, as ArduPlane and PX4 fly a landing: the landing guidance's glide path,
+    a flare on a sink-rate demand from the measured height and a gust additive on the
+    airspeed from the task's turbulence; gains derived from the airframe's linear model
+    (``rust/control/tecs.rs``). On the Zagi, whose lateral dynamics do not let a bank-to-turn
+    L1 loop settle, the lateral law is the LQR path law, as for PidPolicy."""
+
+    controller = "tecs"
+
+
 def check_model_dir(path: Path, name: str = "model") -> None:
     """ValueError naming the argument ``name`` unless ``path`` holds a trained model."""
     if not (Path(path) / MODEL_FILE).is_file():
@@ -344,16 +359,17 @@ def residual_action(reference: npt.NDArray[np.float32], correction: npt.NDArray[
     return np.clip(reference + np.float32(scale) * correction, -1.0, 1.0).astype(np.float32)
 
 
-def reference_policy(name: str, **task_kwargs: Any) -> PidPolicy | LqrPolicy | HoldPolicy:
-    """The reference ``name`` ("pid" or "lqr": the autopilot designed for the task of
-    ``task_kwargs``; "hold": the previous action, :class:`HoldPolicy`)."""
-    if name == "pid":
-        return PidPolicy(**task_kwargs)
-    if name == "lqr":
-        return LqrPolicy(**task_kwargs)
+_AUTOPILOT_CLASSES: dict[str, type[_ReferencePolicy]] = {"pid": PidPolicy, "lqr": LqrPolicy, "tecs": TecsPolicy}
+
+
+def reference_policy(name: str, **task_kwargs: Any) -> _ReferencePolicy | HoldPolicy:
+    """The reference ``name`` (one of :data:`AUTOPILOTS`: the autopilot designed for the task
+    of ``task_kwargs``; "hold": the previous action, :class:`HoldPolicy`)."""
+    if name in _AUTOPILOT_CLASSES:
+        return _AUTOPILOT_CLASSES[name](**task_kwargs)
     if name == "hold":
         return HoldPolicy(**task_kwargs)
-    raise ValueError(f"unknown reference policy {name!r}; expected one of pid, lqr, hold")
+    raise ValueError(f"unknown reference policy {name!r}; expected one of {', '.join(AUTOPILOTS)}, hold")
 
 
 class ResidualPolicy:
@@ -425,11 +441,11 @@ def load_learned(path: Path, env_kwargs: dict[str, Any] | None = None) -> PpoPol
 
 
 def make_policy(name: str, env_kwargs: dict[str, Any], model: Path | None = None) -> Policy:
-    """``pid`` and ``lqr`` designed for the task of ``env_kwargs``; ``ppo`` and ``residual``
-    loaded from the model folder ``model`` (default: the shipped one of each,
+    """The autopilots (:data:`AUTOPILOTS`) designed for the task of ``env_kwargs``; ``ppo`` and
+    ``residual`` loaded from the model folder ``model`` (default: the shipped one of each,
     :data:`SHIPPED_MODEL` and :data:`SHIPPED_RESIDUAL`), a residual one on its autopilot
     designed for that task."""
-    if name in ("pid", "lqr"):
+    if name in AUTOPILOTS:
         return reference_policy(name, **env_kwargs)
     if name in ("ppo", "residual"):
         shipped = SHIPPED_MODEL if name == "ppo" else SHIPPED_RESIDUAL
