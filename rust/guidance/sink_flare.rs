@@ -16,9 +16,11 @@
 //! ground would instead ask for the height back at the path's own rate.
 //!
 //! **Floating.** A wing with energy to spare floats over the ground at the gentle sink of
-//! the flare's end (in turbulence the X8 gains the equivalent of 1–2° of glide path from
-//! the vertical gusts, Phillips' gust propulsion, and its idle throttle takes away only
-//! 0.5°). ArduPlane answers with `TECS_LAND_SRC`, a sink demand that grows with the
+//! the flare's end. In light turbulence the X8 has energy to spare: at idle on the
+//! realistic plant it steepens its 3° path by only 1.8°, and the lift's response to the
+//! vertical gusts pushes it on (Phillips' gust propulsion; ½ρS C_Lα σ_w² / (m g), a rough
+//! estimate, is about 2° of path near the ground), so it reaches the flare at the gust
+//! additive's speed or faster. ArduPlane answers with `TECS_LAND_SRC`, a sink demand that grows with the
 //! distance flown past the land point. Here the demand is at least the sink that reaches the
 //! ground at the end of the touchdown zone x_z at the current ground speed, but never more
 //! than the sink a touchdown may have ḣ_z:
