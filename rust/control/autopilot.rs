@@ -29,3 +29,18 @@ pub trait Autopilot {
     /// The trim the design is built on.
     fn schedule(&self) -> &TrimSchedule;
 }
+
+/// The [`Autopilot`] accessors of a design that keeps its closed loops in `closed` and its
+/// trim in `schedule`.
+macro_rules! design_accessors {
+    () => {
+        fn closed_loops(&self) -> &$crate::control::design::ClosedLoops {
+            &self.closed
+        }
+
+        fn schedule(&self) -> &$crate::control::schedule::TrimSchedule {
+            &self.schedule
+        }
+    };
+}
+pub(crate) use design_accessors;

@@ -36,7 +36,7 @@ use nalgebra::DMatrix;
 
 use crate::analysis::linearize::Linearization;
 use crate::analysis::trim::TrimTarget;
-use crate::control::autopilot::Autopilot;
+use crate::control::autopilot::{design_accessors, Autopilot};
 use crate::control::commands::Commands;
 use crate::control::design::{
     augment, eigenvalues, lateral_tracking, longitudinal_tracking, operating_point, require_stable, ClosedLoops,
@@ -588,13 +588,7 @@ impl Autopilot for LqrAutopilot {
         self.int_v = 0.0;
     }
 
-    fn closed_loops(&self) -> &ClosedLoops {
-        &self.closed
-    }
-
-    fn schedule(&self) -> &TrimSchedule {
-        &self.schedule
-    }
+    design_accessors!();
 }
 
 #[cfg(test)]

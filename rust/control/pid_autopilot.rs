@@ -31,7 +31,7 @@ use nalgebra::DMatrix;
 use crate::analysis::linearize::{Linearization, TransferFunctions};
 use crate::analysis::trim::{SixDofTrim, TrimTarget};
 use crate::control::actuated::{closed_loop_through, least_damping, InputDynamics};
-use crate::control::autopilot::Autopilot;
+use crate::control::autopilot::{design_accessors, Autopilot};
 use crate::control::commands::Commands;
 use crate::control::design::{
     augment, eigenvalues, lateral_tracking, longitudinal_tracking, operating_point, require_stable, ClosedLoops,
@@ -498,13 +498,7 @@ impl Autopilot for PidAutopilot {
         self.lateral.reset();
     }
 
-    fn closed_loops(&self) -> &ClosedLoops {
-        &self.closed
-    }
-
-    fn schedule(&self) -> &TrimSchedule {
-        &self.schedule
-    }
+    design_accessors!();
 }
 
 #[cfg(test)]

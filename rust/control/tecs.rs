@@ -74,7 +74,7 @@ use nalgebra::DMatrix;
 use crate::analysis::linearize::Linearization;
 use crate::analysis::trim::TrimTarget;
 use crate::control::actuated::{closed_loop_through, InputDynamics};
-use crate::control::autopilot::Autopilot;
+use crate::control::autopilot::{design_accessors, Autopilot};
 use crate::control::commands::{Commands, FlightMode};
 use crate::control::design::{eigenvalues, longitudinal_tracking, operating_point, require_stable, ClosedLoops};
 use crate::control::l1::L1Lateral;
@@ -454,13 +454,7 @@ impl Autopilot for TecsAutopilot {
         self.last_ground = None;
     }
 
-    fn closed_loops(&self) -> &ClosedLoops {
-        &self.closed
-    }
-
-    fn schedule(&self) -> &TrimSchedule {
-        &self.schedule
-    }
+    design_accessors!();
 }
 
 #[cfg(test)]

@@ -315,7 +315,8 @@ impl Batch {
         let (max_steps, autoreset) = (self.max_steps, self.autoreset);
         let threads = self.threads_used();
         if threads <= 1 {
-            return step_guarded(&mut self.tasks, &mut self.lanes, buffers, max_steps, autoreset);
+            let (tasks, lanes) = (&mut self.tasks, &mut self.lanes);
+            return guarded(|| step_chunk(tasks, lanes, buffers, max_steps, autoreset));
         }
         let pending = Mutex::new(Pending {
             tasks: &mut self.tasks,
@@ -364,22 +365,16 @@ fn step_blocks(pending: &Mutex<Pending<'_>>, max_steps: Option<u64>, autoreset: 
             p.buffers = rest;
             (tasks, lanes, buffers)
         };
-        if let Err(e) = step_guarded(tasks, lanes, buffers, max_steps, autoreset) {
+        if let Err(e) = guarded(|| step_chunk(tasks, lanes, buffers, max_steps, autoreset)) {
             lock().failure.get_or_insert(e);
         }
     }
 }
 
-/// [`step_chunk`], with a panic (a bug) turned into an error: it must not unwind into
-/// Python, nor end a helper thread.
-fn step_guarded(
-    tasks: &mut [LandingTask],
-    lanes: &mut [Lane],
-    b: StepBuffers<'_>,
-    max_steps: Option<u64>,
-    autoreset: AutoReset,
-) -> Result<()> {
-    std::panic::catch_unwind(AssertUnwindSafe(|| step_chunk(tasks, lanes, b, max_steps, autoreset)))
+/// `step`, with a panic (a bug) turned into an error: it must not unwind into Python, nor
+/// end a helper thread.
+fn guarded(step: impl FnOnce() -> Result<()>) -> Result<()> {
+    std::panic::catch_unwind(AssertUnwindSafe(step))
         .unwrap_or_else(|_| Err(Error::Numerical("an env step panicked (a bug)".into())))
 }
 
