@@ -95,7 +95,22 @@
 //! noise drawn here (a simplification: in a real estimator they are correlated).
 //!
 //! Not modelled: GPS latency, scale-factor and misalignment errors, magnetometer readings
-//! (the AHRS heading stands for them), quantization and dropouts.
+//! (the AHRS heading stands for them), quantization.
+//!
+//! # Faults ([`SensorFaults`], the env's `sensor_faults`)
+//!
+//! ```text
+//! GNSS outage      no fresh fix for start < t ≤ start + duration: the last fix is held, its age grows
+//! range dropout    each range sample is None with probability p_d
+//! range spike      each range sample reads U(0, range_max) with probability p_s (an early or
+//!                  false return), in range or not
+//! blocked pitot    for start ≤ t < start + duration: Δp = σ_Δp ξ (ram port blocked, drain
+//!                  hole open: the pressure leaks to static and the airspeed reads about zero,
+//!                  as the FAA Pilot's Handbook of Aeronautical Knowledge, FAA-H-8083-25,
+//!                  ch. 8, describes for a clogged pitot tube with a clear drain hole)
+//! ```
+//! t is the simulator's clock. The faults draw from their own stream (the seed mixed with
+//! [`FAULT_STREAM`]), so configuring none leaves every reading as it was.
 //!
 //! The noise has its own random stream (the seed mixed with [`STREAM`]), so switching
 //! sensors on leaves the gusts' random numbers as they were. The draws follow a fixed order
@@ -116,6 +131,9 @@ use crate::math::wrap_angle;
 /// Mixed into the episode seed for the sensor noise stream (SplitMix64's second
 /// multiplier; the rotational gusts use the golden-ratio constant).
 pub const STREAM: u64 = 0x94D0_49BB_1331_11EB;
+
+/// Mixed into the episode seed for the fault stream (SplitMix64's first multiplier).
+pub const FAULT_STREAM: u64 = 0xBF58_476D_1CE4_E5B9;
 
 /// Radians per degree.
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -235,6 +253,104 @@ impl SensorConfig {
 impl Default for SensorConfig {
     fn default() -> Self {
         SensorConfig::typical()
+    }
+}
+
+/// Sensor faults (module docs); all zero: none.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct SensorFaults {
+    /// Time the GNSS outage starts, s.
+    pub gnss_outage_start: f64,
+    /// GNSS outage duration, s (0: none).
+    pub gnss_outage: f64,
+    /// Probability that a range sample is a spike, U(0, range_max).
+    pub range_spike_rate: f64,
+    /// Probability that a range sample is missing.
+    pub range_dropout_rate: f64,
+    /// Time the pitot becomes blocked, s.
+    pub pitot_block_start: f64,
+    /// Blocked-pitot duration, s (0: none).
+    pub pitot_block: f64,
+}
+
+impl SensorFaults {
+    /// The field names, in [`SensorFaults::values`] order.
+    pub const NAMES: [&'static str; 6] = [
+        "gnss_outage_start",
+        "gnss_outage",
+        "range_spike_rate",
+        "range_dropout_rate",
+        "pitot_block_start",
+        "pitot_block",
+    ];
+
+    /// The fields by name.
+    pub fn values(&self) -> [(&'static str, f64); 6] {
+        let v = [
+            self.gnss_outage_start,
+            self.gnss_outage,
+            self.range_spike_rate,
+            self.range_dropout_rate,
+            self.pitot_block_start,
+            self.pitot_block,
+        ];
+        [0, 1, 2, 3, 4, 5].map(|i| (Self::NAMES[i], v[i]))
+    }
+
+    /// Sets field `name`; an unknown one is an error naming `sensor_faults.<name>`.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
+        let field = match name {
+            "gnss_outage_start" => &mut self.gnss_outage_start,
+            "gnss_outage" => &mut self.gnss_outage,
+            "range_spike_rate" => &mut self.range_spike_rate,
+            "range_dropout_rate" => &mut self.range_dropout_rate,
+            "pitot_block_start" => &mut self.pitot_block_start,
+            "pitot_block" => &mut self.pitot_block,
+            _ => {
+                return Err(Error::invalid(
+                    format!("sensor_faults.{name}"),
+                    format!("unknown field; expected {}", Self::NAMES.join(", ")),
+                ))
+            }
+        };
+        *field = value;
+        Ok(())
+    }
+
+    /// Whether any fault is configured.
+    pub fn any(&self) -> bool {
+        self.gnss_outage > 0.0 || self.range_spike_rate > 0.0 || self.range_dropout_rate > 0.0 || self.pitot_block > 0.0
+    }
+
+    /// Checks every field: times finite and ≥ 0, probabilities in [0, 1]. Errors name the
+    /// field as `sensor_faults.<field>`.
+    pub fn validate(&self) -> Result<()> {
+        for (name, value) in self.values() {
+            let ok = match name {
+                "range_spike_rate" | "range_dropout_rate" => (0.0..=1.0).contains(&value),
+                _ => value.is_finite() && value >= 0.0,
+            };
+            if !ok {
+                let expected = if name.ends_with("rate") {
+                    "a probability in [0, 1]"
+                } else {
+                    "finite and non-negative, s"
+                };
+                return Err(Error::invalid(
+                    format!("sensor_faults.{name}"),
+                    format!("must be {expected}, got {value}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn gnss_out(&self, t: f64) -> bool {
+        self.gnss_outage > 0.0 && t > self.gnss_outage_start && t <= self.gnss_outage_start + self.gnss_outage
+    }
+
+    fn pitot_blocked(&self, t: f64) -> bool {
+        self.pitot_block > 0.0 && t >= self.pitot_block_start && t < self.pitot_block_start + self.pitot_block
     }
 }
 
@@ -367,6 +483,8 @@ pub struct Sensors {
     range_clock: SampleClock,
     range: Option<f64>,
     motion: Option<Motion>,
+    faults: SensorFaults,
+    fault_rng: ChaCha8Rng,
 }
 
 impl Sensors {
@@ -385,9 +503,23 @@ impl Sensors {
             range_clock: SampleClock::new(config.range_rate),
             range: None,
             motion: None,
+            faults: SensorFaults::default(),
+            fault_rng: ChaCha8Rng::seed_from_u64(seed ^ FAULT_STREAM),
         };
         sensors.reset(seed);
         Ok(sensors)
+    }
+
+    /// The same suite with `faults` (validated).
+    pub fn with_faults(mut self, faults: SensorFaults) -> Result<Sensors> {
+        faults.validate()?;
+        self.faults = faults;
+        Ok(self)
+    }
+
+    /// The configured faults.
+    pub fn faults(&self) -> &SensorFaults {
+        &self.faults
     }
 
     /// Starts an episode: reseeds the noise stream from `seed`, draws new biases, starts
@@ -396,6 +528,7 @@ impl Sensors {
     pub fn reset(&mut self, seed: u64) {
         let c = self.config;
         self.rng = ChaCha8Rng::seed_from_u64(seed ^ STREAM);
+        self.fault_rng = ChaCha8Rng::seed_from_u64(seed ^ FAULT_STREAM);
         self.gyro_bias = c.gyro_bias_sigma * self.normal3();
         self.baro_bias = c.baro_bias_sigma * self.normal();
         let gps = self.normal3();
@@ -440,7 +573,12 @@ impl Sensors {
             self.specific_force(sim.time(), &rotation, &velocity_ned, af.gravity) + c.accel_sigma * self.normal3();
         let baro_height = h + self.baro_bias + c.static_pressure_sigma * self.normal() / (af.rho * af.gravity);
         let va = sim.model.air_data(x, sim.air()).va;
-        let diff_pressure = 0.5 * af.rho * va * va + c.diff_pressure_sigma * self.normal();
+        let dynamic = if self.faults.pitot_blocked(sim.time()) {
+            0.0
+        } else {
+            0.5 * af.rho * va * va
+        };
+        let diff_pressure = dynamic + c.diff_pressure_sigma * self.normal();
         let airspeed = (2.0 * diff_pressure.max(0.0) / af.rho).sqrt();
 
         let (phi, theta, psi) = x.euler();
@@ -450,7 +588,13 @@ impl Sensors {
             self.ahrs_error[i] = gauss_markov(self.ahrs_error[i], sigma[i], c.ahrs_time_constant, dt, ahrs_noise[i]);
         }
 
-        if let Some(elapsed) = self.gps_clock.tick(dt) {
+        let gps_due = self.gps_clock.tick(dt);
+        let outage = self.faults.gnss_out(sim.time());
+        if let (Some(elapsed), true) = (gps_due, outage) {
+            // No fix: the held one ages on (the clock keeps its schedule).
+            self.gps_clock.age = elapsed;
+        }
+        if let Some(elapsed) = gps_due.filter(|_| !outage) {
             let noise = self.normal3();
             let sigma = Vector3::new(c.gps_horizontal_sigma, c.gps_horizontal_sigma, c.gps_vertical_sigma);
             for i in 0..3 {
@@ -469,6 +613,18 @@ impl Sensors {
             let tilt = rotation[(2, 2)];
             let slant = h.max(0.0) / tilt;
             self.range = (tilt > 0.0 && slant <= c.range_max).then(|| (slant + noise).max(0.0));
+            if self.faults.range_dropout_rate > 0.0 || self.faults.range_spike_rate > 0.0 {
+                let (dropout, spike, level) = (
+                    self.fault_rng.random::<f64>(),
+                    self.fault_rng.random::<f64>(),
+                    self.fault_rng.random::<f64>(),
+                );
+                if dropout < self.faults.range_dropout_rate {
+                    self.range = None;
+                } else if spike < self.faults.range_spike_rate {
+                    self.range = Some(level * c.range_max);
+                }
+            }
         }
 
         SensorReadings {
@@ -869,5 +1025,95 @@ mod tests {
             "sensors.ahrs_heading_sigma"
         );
         assert!(t.validate().is_ok());
+    }
+
+    /// Faults configured as none leave every reading as it was; each fault does what the
+    /// module docs say, and the readings stay finite.
+    #[test]
+    fn faults_act_as_described_and_none_changes_nothing() {
+        let c = SensorConfig::typical();
+        let controls = crate::dynamics::models::six_dof::Controls::default();
+        let run = |faults: SensorFaults| {
+            let mut sim = sim_at(5.0);
+            let mut s = Sensors::new(c, 3).unwrap().with_faults(faults).unwrap();
+            (0..150)
+                .map(|_| {
+                    for _ in 0..2 {
+                        let _ = sim.step(&controls);
+                    }
+                    (sim.time(), s.read(&sim, DT))
+                })
+                .collect::<Vec<_>>()
+        };
+        let clean = run(SensorFaults::default());
+        let zero_windows = SensorFaults {
+            gnss_outage_start: 1.0,
+            pitot_block_start: 1.0,
+            ..SensorFaults::default()
+        };
+        assert_eq!(run(zero_windows), clean);
+        let outage = run(SensorFaults {
+            gnss_outage_start: 1.0,
+            gnss_outage: 1.0,
+            ..SensorFaults::default()
+        });
+        for ((t, r), (_, c)) in outage.iter().zip(&clean) {
+            if *t > 1.2 && *t <= 2.0 {
+                assert!(
+                    r.gps_age > t - 1.0 - 1e-9 && r.gps_north == outage[49].1.gps_north,
+                    "t {t}: {r:?}"
+                );
+            } else if *t <= 1.0 {
+                assert_eq!(r, c);
+            }
+        }
+        assert!(outage.last().unwrap().1.gps_age < 0.2, "fixes resume");
+        let blocked = run(SensorFaults {
+            pitot_block_start: 0.5,
+            pitot_block: 10.0,
+            ..SensorFaults::default()
+        });
+        assert!(blocked.iter().filter(|(t, _)| *t >= 0.5).all(|(_, r)| r.airspeed < 3.0));
+        assert!(blocked.iter().filter(|(t, _)| *t < 0.5).all(|(_, r)| r.airspeed > 10.0));
+        let range = run(SensorFaults {
+            range_spike_rate: 0.3,
+            range_dropout_rate: 0.3,
+            ..SensorFaults::default()
+        });
+        let missing = range.iter().filter(|(_, r)| r.range.is_none()).count();
+        let spikes = range
+            .iter()
+            .zip(&clean)
+            .filter(|((_, r), (_, c))| r.range.is_some() && r.range != c.range)
+            .count();
+        // 150 samples: 30 % missing (45 ± 6), 30 % of the rest spiked (31 ± 5).
+        assert!(
+            (25..65).contains(&missing) && (15..50).contains(&spikes),
+            "{missing} {spikes}"
+        );
+        assert!(range
+            .iter()
+            .all(|(_, r)| r.range.is_none_or(|x| (0.0..=c.range_max).contains(&x))));
+    }
+
+    #[test]
+    fn bad_faults_name_the_field() {
+        for (name, value) in [
+            ("gnss_outage", -1.0),
+            ("range_spike_rate", 1.1),
+            ("pitot_block_start", f64::NAN),
+        ] {
+            let mut f = SensorFaults::default();
+            f.set(name, value).unwrap();
+            let err = Sensors::new(SensorConfig::typical(), 0)
+                .unwrap()
+                .with_faults(f)
+                .unwrap_err();
+            assert!(
+                matches!(err, Error::InvalidInput { ref field, .. } if field == &format!("sensor_faults.{name}")),
+                "{err:?}"
+            );
+        }
+        assert!(SensorFaults::default().set("gps", 1.0).is_err());
     }
 }
