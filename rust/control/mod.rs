@@ -14,11 +14,14 @@
 //! - [`kind`]: [`kind::ControllerKind`] and [`kind::AnyAutopilot`], either family by name.
 //! - [`navigation`]: [`navigation::Navigator`], the [`Flight`] record estimated from the raw
 //!   sensors of [`crate::dynamics::sensors`] (α and β included).
+//! - [`ekf`]: [`ekf::Ekf`], the same record from an extended Kalman filter (INS, GNSS, air
+//!   data, rangefinder, gating and resets).
 
 pub mod actuated;
 pub mod autopilot;
 pub mod commands;
 pub mod design;
+pub mod ekf;
 pub mod flight;
 pub mod kind;
 pub mod lqr;
