@@ -709,6 +709,7 @@ pub fn landing_task(config: &ScenarioConfig) -> TaskConfig {
         plant: config.plant.unwrap_or_else(|| Plant::Ideal.config()),
         randomize: None,
         reward_weights: crate::task::reward_weights::RewardWeights::default(),
+        sensor_faults: Default::default(),
     }
 }
 

@@ -333,11 +333,12 @@ class _TaskDefaults(TypedDict):
     randomize: bool | dict[str, float] | None
     action_penalty: float
     reward_weights: dict[str, float]
+    sensor_faults: dict[str, float]
 
 PLANTS: tuple[str, ...]
 """The plant presets: ("ideal", "realistic") (``docs/plant.md``)."""
 SENSOR_SUITES: tuple[str, ...]
-"""The sensors behind the observation: ("ideal", "typical")."""
+"""The sensors behind the observation: ("ideal", "typical", "ekf") (``docs/sensors.md``)."""
 PLANT_PRESETS: dict[str, dict[str, object]]
 """Each preset's items: actuators (False for instant surfaces, else the servo and motor
 figures natural_frequency rad/s, damping, rate_limit rad/s, throttle_time_constant s),
@@ -418,6 +419,7 @@ class LandingTaskConfig:
         randomize: bool | Mapping[str, float] | None = None,
         action_penalty: float | None = None,
         reward_weights: Mapping[str, float] | None = None,
+        sensor_faults: Mapping[str, float] | None = None,
     ) -> Self: ...
     def to_dict(self) -> dict[str, object]:
         """Every setting by name."""

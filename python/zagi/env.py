@@ -355,10 +355,11 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       those figures (natural_frequency, damping, rate_limit, throttle_time_constant).
     - ``rotational_gusts=None``: the preset's; True adds MIL-F-8785C p_g, q_g, r_g.
     - ``deflection_drag=None``: the preset's; "linear" or "absolute" (replaces the airframe's).
-    - ``sensors=None``: the preset's; "ideal" (the observation is the true state) or
+    - ``sensors=None``: the preset's; "ideal" (the observation is the true state),
       "typical" (gyros, accelerometers, pitot, barometer, GPS, rangefinder, AHRS with noise,
-      bias and rates; alpha and beta estimated; ``docs/sensors.md``). The outcome, the reward
-      and ``flight()`` are the truth.
+      bias and rates, behind a complementary filter; alpha and beta estimated;
+      ``docs/sensors.md``) or "ekf" (the same sensors behind an extended Kalman filter with
+      innovation gating and resets). The outcome, the reward and ``flight()`` are the truth.
     - ``action_delay=None``: the preset's (0); whole control steps from action to servo.
     - ``sideslip_limit=None``: the preset's; |beta| (rad, 1 to 90 deg) past which the
       episode ends in the air (outcome "crash", reason "sideslip"): the realistic plant's is
@@ -380,6 +381,12 @@ class ZagiLandingEnv(gym.Env[npt.NDArray[np.float32], npt.NDArray[np.float32]]):
       cross_track, airspeed and course (1, 1, 0.5, 0.5), and the terminal crash (-10, <= 0),
       contact (2), sink (3), lateral, along, roll (1 each), success and good (5 each); each
       >= 0 but crash.
+    - ``sensor_faults=None``: none; a dict over ``zagi.TASK_DEFAULTS["sensor_faults"]`` (all
+      0) for the typical or EKF sensors: gnss_outage_start and gnss_outage (s; no fresh fix
+      in that window), range_spike_rate and range_dropout_rate (probabilities per sample),
+      pitot_block_start and pitot_block (s; the pitot reads about zero). The estimate gates
+      and bounds them and the episode carries on (``docs/sensors.md``); with ideal sensors
+      any fault is a ``ValueError``.
     Unknown names raise ``TypeError``; bad values raise ``ValueError`` naming the argument.
 
     ## Seeding

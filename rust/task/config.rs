@@ -12,6 +12,7 @@
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::params::Airframe;
 use crate::dynamics::params::DeflectionDrag;
+use crate::dynamics::sensors::SensorFaults;
 use crate::dynamics::wind::{GustModel, Turbulence};
 use crate::error::{require_finite, require_positive, Error, Result};
 use crate::task::approach::{derived_approach, derived_approach_speed, realistic_airframe};
@@ -76,6 +77,8 @@ pub struct TaskConfig {
     /// of the squared change of the normalized action (dithering), is the env's
     /// `action_penalty` keyword ([`ACTION_PENALTY`] by default).
     pub reward_weights: RewardWeights,
+    /// Sensor faults ([`SensorFaults`]; none by default), for the typical or EKF sensors.
+    pub sensor_faults: SensorFaults,
 }
 
 /// Settings over the defaults: the env's keyword arguments, `None` keeping the default
@@ -109,6 +112,7 @@ pub struct TaskOptions {
     pub action_penalty: Option<f64>,
     /// The weights over the defaults but `action_change` (`action_penalty` above).
     pub reward_weights: Option<RewardWeights>,
+    pub sensor_faults: Option<SensorFaults>,
 }
 
 impl TaskOptions {
@@ -160,6 +164,7 @@ impl TaskOptions {
                 action_change: self.action_penalty.unwrap_or(ACTION_PENALTY),
                 ..self.reward_weights.unwrap_or(d.reward_weights)
             },
+            sensor_faults: self.sensor_faults.unwrap_or_default(),
         };
         config.validate()?;
         Ok(config)
@@ -195,6 +200,7 @@ impl Default for TaskConfig {
             plant: PlantConfig::default(),
             randomize: None,
             reward_weights: RewardWeights::default(),
+            sensor_faults: SensorFaults::default(),
         }
     }
 }
@@ -231,6 +237,14 @@ impl TaskConfig {
             r.validate_for(&self.airframe, self.plant.actuators.as_ref())?;
         }
         self.reward_weights.validate()?;
+        self.sensor_faults.validate()?;
+        let sensors_drawn = self.randomize.as_ref().is_some_and(|r| r.sensors > 0.0);
+        if self.sensor_faults.any() && self.plant.sensors == SensorSuite::Ideal && !sensors_drawn {
+            return Err(Error::invalid(
+                "sensor_faults",
+                "act on the sensors: set sensors='typical' or 'ekf' (the ideal sensors have none)",
+            ));
+        }
         self.validate_wind()?;
         self.validate_approach()?;
         self.validate_rates()

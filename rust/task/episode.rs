@@ -26,6 +26,7 @@
 use std::collections::VecDeque;
 
 use crate::analysis::trim::{SixDofTrim, TrimTarget};
+use crate::control::ekf::{Ekf, SideslipFusion};
 use crate::control::flight::Runway;
 use crate::control::navigation::Navigator;
 use crate::control::Flight;
@@ -65,7 +66,14 @@ pub struct StepOutcome {
 #[derive(Debug, Clone)]
 struct Sensing {
     sensors: Sensors,
-    navigator: Navigator,
+    estimator: Estimator,
+}
+
+/// The onboard estimator behind the sensors.
+#[derive(Debug, Clone)]
+enum Estimator {
+    Complementary(Navigator),
+    Ekf(Box<Ekf>),
 }
 
 /// One landing: configuration, simulator and episode bookkeeping.
@@ -229,11 +237,24 @@ impl LandingTask {
         self.variation = varied.map(|v| v.variation);
         self.wind = start.record;
         self.flight = Flight::measure(&sim, &self.runway);
-        self.sensing = match sensors {
+        let dt_control = 1.0 / self.config.control_rate;
+        let estimator = match sensors {
             SensorSuite::Ideal => None,
-            SensorSuite::Typical => Some(Sensing {
-                sensors: Sensors::new(SensorConfig::typical(), start.record.gust_seed)?,
-                navigator: Navigator::new(1.0 / self.config.control_rate),
+            SensorSuite::Typical => Some(Estimator::Complementary(Navigator::new(dt_control))),
+            SensorSuite::Ekf => Some(Estimator::Ekf(Box::new(Ekf::new(
+                &SensorConfig::typical(),
+                &self.config.airframe,
+                self.config.approach_speed,
+                dt_control,
+                SideslipFusion::for_airframe(&self.config.airframe),
+            )))),
+        };
+        self.sensing = match estimator {
+            None => None,
+            Some(estimator) => Some(Sensing {
+                sensors: Sensors::new(SensorConfig::typical(), start.record.gust_seed)?
+                    .with_faults(self.config.sensor_faults)?,
+                estimator,
             }),
         };
         self.sim = Some(sim);
@@ -321,7 +342,10 @@ impl LandingTask {
             return;
         };
         let readings = sensing.sensors.read(sim, 1.0 / self.config.control_rate);
-        self.observed = sensing.navigator.estimate(&readings, &self.runway, sim.time());
+        self.observed = match &mut sensing.estimator {
+            Estimator::Complementary(navigator) => navigator.estimate(&readings, &self.runway, sim.time()),
+            Estimator::Ekf(ekf) => ekf.estimate(&readings, &self.runway, sim.time()),
+        };
     }
 
     fn measure(&self) -> Flight {

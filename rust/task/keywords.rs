@@ -13,6 +13,7 @@ use toml::Value;
 
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::params::Airframe;
+use crate::dynamics::sensors::SensorFaults;
 use crate::dynamics::wind::GustModel;
 use crate::error::{Error, Result};
 use crate::task::config::{TaskConfig, TaskOptions};
@@ -31,7 +32,7 @@ pub const PLANT_ITEMS: [&str; 6] = [
 ];
 
 /// The task's keywords, in the order the env documents them.
-pub const KEYWORDS: [&str; 21] = [
+pub const KEYWORDS: [&str; 22] = [
     "turbulence",
     "gust_model",
     "wind_speed",
@@ -53,6 +54,7 @@ pub const KEYWORDS: [&str; 21] = [
     "randomize",
     "action_penalty",
     "reward_weights",
+    "sensor_faults",
 ];
 
 /// What kind of value `value` is, for error messages.
@@ -176,6 +178,10 @@ impl TaskOptions {
                 let set = RewardWeights::set;
                 self.reward_weights = Some(fields(name, value, RewardWeights::default(), set)?);
             }
+            "sensor_faults" => {
+                let set = SensorFaults::set;
+                self.sensor_faults = Some(fields(name, value, SensorFaults::default(), set)?);
+            }
             _ => {
                 return Err(Error::invalid(
                     name,
@@ -227,6 +233,7 @@ impl TaskConfig {
                     "randomize" => return (name, self.randomize.as_ref().map(|r| table(&r.values()))),
                     "action_penalty" => Value::Float(self.reward_weights.action_change),
                     "reward_weights" => table(&self.reward_weights.values()),
+                    "sensor_faults" => table(&self.sensor_faults.values()),
                     other => unreachable!("keyword {other} has no value"),
                 };
                 (name, Some(value))
@@ -283,6 +290,15 @@ mod tests {
             ("substeps", Some(Value::Integer(4))),
         ]);
         assert_eq!(built(config.keyword_values()), config);
+        let faulty = built(vec![
+            ("sensors", Some(Value::String("ekf".into()))),
+            (
+                "sensor_faults",
+                Some(table(&[("gnss_outage", 5.0), ("range_spike_rate", 0.1)])),
+            ),
+        ]);
+        assert_eq!(faulty.sensor_faults.gnss_outage, 5.0);
+        assert_eq!(built(faulty.keyword_values()), faulty);
         let x8 = built(vec![("airframe", Some(Value::String("x8".into())))]);
         assert_eq!(built(x8.keyword_values()), x8);
         let names: Vec<&str> = config.keyword_values().iter().map(|(n, _)| *n).collect();
@@ -301,6 +317,8 @@ mod tests {
             ("actuators", Value::String("fast".into()), "actuators"),
             ("reward_weights", table(&[("heigth", 1.0)]), "reward_weights.heigth"),
             ("airframe", Value::String("cessna".into()), "airframe"),
+            ("sensor_faults", table(&[("pitot", 1.0)]), "sensor_faults.pitot"),
+            ("sensor_faults", Value::Float(1.0), "sensor_faults"),
         ];
         for (name, value, field) in cases {
             assert_eq!(field_of(o.set(name, &value).unwrap_err()), field, "{name}");

@@ -7,7 +7,7 @@
 //! | `actuators` | none: commands act at once | PyFly's servos and motor lag ([`ActuatorConfig::pyfly`]) |
 //! | `rotational_gusts` | off | MIL-F-8785C p_g, q_g, r_g ([`crate::dynamics::rotational_gusts`]) |
 //! | `deflection_drag` | linear C_D,δe δe (thesis eq. 2.58) | \|δe\|: deflection never lowers drag |
-//! | `sensors` | ideal: the true state | ideal (`typical` adds noise, bias, GPS error) |
+//! | `sensors` | ideal: the true state | ideal (`typical` adds noise, bias, GPS error; `ekf` the same sensors behind an EKF) |
 //! | `action_delay` | 0 control steps | 0 control steps |
 //! | `sideslip_limit` | none | 25°: the episode ends past it ([`SIDESLIP_LIMIT`]) |
 //!
@@ -101,19 +101,23 @@ impl FromStr for Plant {
 pub enum SensorSuite {
     /// The true state.
     Ideal,
-    /// Noise, bias and sample rates of a small UAV's sensors, α and β estimated.
+    /// Noise, bias and sample rates of a small UAV's sensors, α and β estimated by the
+    /// complementary filter ([`crate::control::navigation`]).
     Typical,
+    /// The same sensors behind the extended Kalman filter ([`crate::control::ekf`]).
+    Ekf,
 }
 
 impl SensorSuite {
     /// Every suite.
-    pub const ALL: [SensorSuite; 2] = [SensorSuite::Ideal, SensorSuite::Typical];
+    pub const ALL: [SensorSuite; 3] = [SensorSuite::Ideal, SensorSuite::Typical, SensorSuite::Ekf];
 
     /// The name that [`FromStr`] accepts.
     pub fn name(&self) -> &'static str {
         match self {
             SensorSuite::Ideal => "ideal",
             SensorSuite::Typical => "typical",
+            SensorSuite::Ekf => "ekf",
         }
     }
 }
