@@ -10,7 +10,7 @@
 //! the GNSS height error e_gps and the AHRS heading error e_ψ. The filter carries the
 //! covariance of the 20-element error state
 //! `δx = (δθ, δv, δp, δb_g, δb_a, δw, δb_baro, δe_gps, δe_ψ)`, δθ the attitude error as a small rotation in NED
-//! axes (R = (I + [δθ]×) R̂), as EKF2's error-state formulation does. After each
+//! axes (R = (I + \[δθ\]×) R̂), as EKF2's error-state formulation does. After each
 //! correction the error is folded into the nominal state.
 //!
 //! # Propagation (once per read, Δt = the control period)
@@ -140,8 +140,9 @@ pub enum SideslipFusion {
 impl SideslipFusion {
     /// The fusion this project flies on `airframe`: the side force on both shipped
     /// airframes (measured over the landing grid, `docs/sensors.md`: with β = 0 the Zagi,
-    /// whose C_n_β ≈ 0 keeps the sideslip a gust gives it, had a β̂ error of 8° RMS and
-    /// landed none of 40 approaches; the X8's β̂ error doubled).
+    /// whose C_n_β ≈ 0 keeps the sideslip a gust gives it, had a β̂ error of 7.9° RMS
+    /// against 1.1° and landed 0–2 % of calm approaches against 57–71 %; the X8's β̂ error
+    /// was 2.2° against 0.8°, its landings the same).
     pub fn for_airframe(_airframe: &Airframe) -> SideslipFusion {
         SideslipFusion::SideForce
     }
