@@ -7,7 +7,7 @@
 //! | `actuators` | none: commands act at once | PyFly's servos and motor lag ([`ActuatorConfig::pyfly`]) |
 //! | `rotational_gusts` | off | MIL-F-8785C p_g, q_g, r_g ([`crate::dynamics::rotational_gusts`]) |
 //! | `deflection_drag` | linear C_D,δe δe (thesis eq. 2.58) | \|δe\|: deflection never lowers drag |
-//! | `sensors` | ideal: the true state | ideal (`typical` adds noise, bias, GPS error) |
+//! | `sensors` | ideal: the true state | ideal (`typical` adds noise, bias, GPS error; `ekf` the same sensors behind an EKF) |
 //! | `action_delay` | 0 control steps | 0 control steps |
 //! | `sideslip_limit` | none | 25°: the episode ends past it ([`SIDESLIP_LIMIT`]) |
 //!
@@ -90,8 +90,11 @@ impl Plant {
 pub enum SensorSuite {
     /// The true state.
     Ideal,
-    /// Noise, bias and sample rates of a small UAV's sensors, α and β estimated.
+    /// Noise, bias and sample rates of a small UAV's sensors, α and β estimated by the
+    /// complementary filter ([`crate::control::navigation`]).
     Typical,
+    /// The same sensors behind the extended Kalman filter ([`crate::control::ekf`]).
+    Ekf,
 }
 
 named_enum! {
@@ -99,6 +102,7 @@ named_enum! {
     SensorSuite, from_str: by_name("sensors") {
         Ideal => "ideal",
         Typical => "typical",
+        Ekf => "ekf",
     }
 }
 
