@@ -89,6 +89,15 @@ pub fn require_finite(field: &str, value: f64) -> Result<f64> {
     }
 }
 
+/// `Ok` when `holds`, else an invalid-input error naming `field` with `reason()`.
+pub fn require(holds: bool, field: &str, reason: impl FnOnce() -> String) -> Result<()> {
+    if holds {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, reason()))
+    }
+}
+
 /// Checks that `value` is finite and strictly positive, naming `field` otherwise.
 pub fn require_positive(field: &str, value: f64) -> Result<f64> {
     require_finite(field, value)?;

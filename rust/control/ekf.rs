@@ -77,10 +77,14 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::control::flight::Runway;
+use crate::control::navigation::wind_sample;
 use crate::control::Flight;
 use crate::dynamics::params::Airframe;
 use crate::dynamics::sensors::{SensorConfig, SensorReadings};
 use crate::math::{atan2, wrap_angle};
+
+mod transition;
+use transition::apply_transition;
 
 /// Error-state size: δθ, δv, δp, δb_g, δb_a (3 each), the NE wind (2), the barometer's
 /// bias, the GNSS height error and the AHRS heading error (1 each).
@@ -768,67 +772,14 @@ impl Ekf {
     }
 }
 
-/// m ← F m for F = I + A Δt (module docs), using rows of the old m only: the position
-/// rows first (from the velocity rows), then the velocity rows (from the attitude and
-/// accelerometer-bias rows), then the attitude rows (from the gyro-bias rows).
-fn apply_transition(m: &mut Cov, rotation: &Matrix3<f64>, force: &Vector3<f64>, dt: f64, decay: (f64, f64)) {
-    {
-        let mut row = m.row_mut(GNSS_HEIGHT_ERROR);
-        row *= decay.0;
-    }
-    {
-        let mut row = m.row_mut(HEADING_ERROR);
-        row *= decay.1;
-    }
-    for i in 0..3 {
-        let row = m.row(VEL + i) * dt;
-        let mut target = m.row_mut(POS + i);
-        target += row;
-    }
-    // −[f]× δθ: row i of −[f]× is −(e_i × f)ᵀ.
-    let skew = Matrix3::new(0.0, force.z, -force.y, -force.z, 0.0, force.x, force.y, -force.x, 0.0);
-    for i in 0..3 {
-        let mut add = SMatrix::<f64, 1, STATES>::zeros();
-        for j in 0..3 {
-            if skew[(i, j)] != 0.0 {
-                add += m.row(THETA + j) * (skew[(i, j)] * dt);
-            }
-            add -= m.row(ACCEL_BIAS + j) * (rotation[(i, j)] * dt);
-        }
-        let mut target = m.row_mut(VEL + i);
-        target += add;
-    }
-    for i in 0..3 {
-        let mut add = SMatrix::<f64, 1, STATES>::zeros();
-        for j in 0..3 {
-            add -= m.row(GYRO_BIAS + j) * (rotation[(i, j)] * dt);
-        }
-        let mut target = m.row_mut(THETA + i);
-        target += add;
-    }
-}
-
 /// The wind that makes the pitot and the GNSS velocity agree with no sideslip and no
-/// vertical wind (the first guess; [`crate::control::navigation`] uses the same sample).
+/// vertical wind (the first guess: [`crate::control::navigation`]'s wind sample), zero
+/// below [`MIN_AIRSPEED`] or where the attitude leaves α undetermined.
 fn wind_guess(airspeed: f64, rotation: &Matrix3<f64>, velocity: &Vector3<f64>) -> Vector3<f64> {
     if airspeed < MIN_AIRSPEED {
         return Vector3::zeros();
     }
-    let (body_x, body_z) = (rotation.column(0), rotation.column(2));
-    let (a, b) = (airspeed * body_x.z, airspeed * body_z.z);
-    let norm = a.hypot(b);
-    if norm.is_nan() || norm <= 1e-9 {
-        return Vector3::zeros();
-    }
-    let limit = std::f64::consts::FRAC_PI_4;
-    let alpha = wrap_angle(atan2(b, a) - (velocity.z / norm).clamp(-1.0, 1.0).acos()).clamp(-limit, limit);
-    let mut wind = velocity - airspeed * (alpha.cos() * body_x + alpha.sin() * body_z);
-    wind.z = 0.0;
-    if wind.iter().all(|w| w.is_finite()) {
-        wind
-    } else {
-        Vector3::zeros()
-    }
+    wind_sample(airspeed, rotation, velocity).unwrap_or_else(Vector3::zeros)
 }
 
 #[cfg(test)]
@@ -1024,23 +975,9 @@ mod tests {
 
     const DT: f64 = 0.02;
 
-    /// Sensors with every σ zero, sampled at every read.
+    /// Sensors with every σ zero.
     fn exact_sensors() -> SensorConfig {
-        SensorConfig {
-            gyro_sigma: 0.0,
-            gyro_bias_sigma: 0.0,
-            accel_sigma: 0.0,
-            static_pressure_sigma: 0.0,
-            baro_bias_sigma: 0.0,
-            diff_pressure_sigma: 0.0,
-            gps_horizontal_sigma: 0.0,
-            gps_vertical_sigma: 0.0,
-            gps_velocity_sigma: 0.0,
-            range_sigma: 0.0,
-            ahrs_tilt_sigma: 0.0,
-            ahrs_heading_sigma: 0.0,
-            ..SensorConfig::typical()
-        }
+        SensorConfig::noise_free()
     }
 
     /// What one run of [`hold_level`] leaves: the filter and the per-step errors
@@ -1270,30 +1207,41 @@ mod tests {
             accel_z: (rot.transpose() * Vector3::new(0.0, 0.0, -9.81)).z,
             ..clean
         };
-        let before = *ekf.stats();
-        let bad_baro = SensorReadings {
-            baro_height: clean.baro_height + 50.0,
-            ..clean
-        };
-        let h0 = ekf.estimate(&clean, &runway, 0.0).h;
-        let h1 = ekf.estimate(&bad_baro, &runway, 0.0).h;
-        assert_eq!(
-            ekf.stats()[Channel::Baro as usize].rejected,
-            before[Channel::Baro as usize].rejected + 1
-        );
-        assert!((h1 - h0).abs() < 0.5, "{h0} → {h1}");
-        let jump = SensorReadings {
-            gps_north: clean.gps_north + 100.0,
-            gps_age: 0.0,
-            ..clean
-        };
-        let x0 = ekf.estimate(&clean, &runway, 0.0).x;
-        let x1 = ekf.estimate(&jump, &runway, 0.0).x;
-        assert_eq!(
-            ekf.stats()[Channel::GnssPosition as usize].rejected,
-            before[Channel::GnssPosition as usize].rejected + 1
-        );
-        assert!((x1 - x0).abs() < 1.0, "{x0} → {x1}");
+        // Each outlier, read after a clean sample: one more rejection on its channel, and
+        // the figure it would move moves less than `tolerance`.
+        let outliers = [
+            (
+                Channel::Baro,
+                SensorReadings {
+                    baro_height: clean.baro_height + 50.0,
+                    ..clean
+                },
+                0.5,
+            ),
+            (
+                Channel::GnssPosition,
+                SensorReadings {
+                    gps_north: clean.gps_north + 100.0,
+                    gps_age: 0.0,
+                    ..clean
+                },
+                1.0,
+            ),
+        ];
+        for (channel, outlier, tolerance) in outliers {
+            let before = ekf.stats()[channel as usize].rejected;
+            let (h0, x0) = {
+                let f = ekf.estimate(&clean, &runway, 0.0);
+                (f.h, f.x)
+            };
+            let (h1, x1) = {
+                let f = ekf.estimate(&outlier, &runway, 0.0);
+                (f.h, f.x)
+            };
+            assert_eq!(ekf.stats()[channel as usize].rejected, before + 1, "{channel:?}");
+            let moved = if channel == Channel::Baro { h1 - h0 } else { x1 - x0 };
+            assert!(moved.abs() < tolerance, "{channel:?}: moved {moved}");
+        }
     }
 
     /// A 20 s GNSS outage: the filter dead-reckons on the air data within a few metres and

@@ -209,7 +209,7 @@ impl Navigator {
 
 /// One wind sample from the pitot, the GPS velocity and the attitude, assuming no vertical
 /// wind and no sideslip (module docs); None where the attitude leaves α undetermined.
-fn wind_sample(airspeed: f64, rotation: &Matrix3<f64>, velocity_ned: &Vector3<f64>) -> Option<Vector3<f64>> {
+pub(crate) fn wind_sample(airspeed: f64, rotation: &Matrix3<f64>, velocity_ned: &Vector3<f64>) -> Option<Vector3<f64>> {
     let (body_x, body_z) = (rotation.column(0), rotation.column(2));
     let (a, b) = (airspeed * body_x.z, airspeed * body_z.z);
     let norm = a.hypot(b);
@@ -244,21 +244,9 @@ mod tests {
     /// Sensors with every σ zero, sampled at every read.
     fn exact_sensors() -> SensorConfig {
         SensorConfig {
-            gyro_sigma: 0.0,
-            gyro_bias_sigma: 0.0,
-            accel_sigma: 0.0,
-            static_pressure_sigma: 0.0,
-            baro_bias_sigma: 0.0,
-            diff_pressure_sigma: 0.0,
-            gps_horizontal_sigma: 0.0,
-            gps_vertical_sigma: 0.0,
-            gps_velocity_sigma: 0.0,
             gps_rate: 1.0 / DT,
-            range_sigma: 0.0,
             range_rate: 1.0 / DT,
-            ahrs_tilt_sigma: 0.0,
-            ahrs_heading_sigma: 0.0,
-            ..SensorConfig::typical()
+            ..SensorConfig::noise_free()
         }
     }
 

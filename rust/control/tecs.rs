@@ -84,7 +84,7 @@ use crate::control::schedule::{SurfaceLimits, TrimSchedule};
 use crate::control::Flight;
 use crate::dynamics::actuators::ActuatorConfig;
 use crate::dynamics::models::six_dof::{rotation_from_euler, Controls, SixDof};
-use crate::error::{require_finite, require_positive, Error, Result};
+use crate::error::{require, require_finite, require_positive, Error, Result};
 
 /// ArduPlane's `TECS_SPDWEIGHT` default: speed and height weighted alike.
 pub const SPEED_WEIGHT: f64 = 1.0;
@@ -125,29 +125,18 @@ impl TecsDesign {
     /// Checks the fields, naming the bad one.
     pub fn validate(&self) -> Result<()> {
         require_finite("tecs.speed_weight", self.speed_weight)?;
-        if !(0.0..=2.0).contains(&self.speed_weight) {
-            return Err(Error::invalid(
-                "tecs.speed_weight",
-                format!("must lie in [0, 2], got {}", self.speed_weight),
-            ));
-        }
+        require((0.0..=2.0).contains(&self.speed_weight), "tecs.speed_weight", || {
+            format!("must lie in [0, 2], got {}", self.speed_weight)
+        })?;
         require_positive("tecs.rate_filter", self.rate_filter)?;
-        if self.speed_weight_height.is_nan() || self.speed_weight_height <= 0.0 {
-            return Err(Error::invalid(
-                "tecs.speed_weight_height",
-                format!(
-                    "must be positive (infinite: a constant weight), got {}",
-                    self.speed_weight_height
-                ),
-            ));
-        }
+        let height = self.speed_weight_height;
+        require(!height.is_nan() && height > 0.0, "tecs.speed_weight_height", || {
+            format!("must be positive (infinite: a constant weight), got {height}")
+        })?;
         require_finite("tecs.gust_additive", self.gust_additive)?;
-        if self.gust_additive < 0.0 {
-            return Err(Error::invalid(
-                "tecs.gust_additive",
-                format!("must not be negative, got {}", self.gust_additive),
-            ));
-        }
+        require(self.gust_additive >= 0.0, "tecs.gust_additive", || {
+            format!("must not be negative, got {}", self.gust_additive)
+        })?;
         Ok(())
     }
 }
@@ -436,11 +425,7 @@ impl Autopilot for TecsAutopilot {
             }
             s.throttle(sigma, va)
         };
-        Controls {
-            delta_e,
-            delta_a,
-            delta_t,
-        }
+        Controls::new(delta_e, delta_a, delta_t)
     }
 
     fn reset(&mut self) {

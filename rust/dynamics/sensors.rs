@@ -207,6 +207,26 @@ impl SensorConfig {
         }
     }
 
+    /// [`SensorConfig::typical`] with every noise and bias σ zero (the sample rates kept):
+    /// the sensors read the truth, for checking an estimator's equations.
+    pub fn noise_free() -> SensorConfig {
+        SensorConfig {
+            gyro_sigma: 0.0,
+            gyro_bias_sigma: 0.0,
+            accel_sigma: 0.0,
+            static_pressure_sigma: 0.0,
+            baro_bias_sigma: 0.0,
+            diff_pressure_sigma: 0.0,
+            gps_horizontal_sigma: 0.0,
+            gps_vertical_sigma: 0.0,
+            gps_velocity_sigma: 0.0,
+            range_sigma: 0.0,
+            ahrs_tilt_sigma: 0.0,
+            ahrs_heading_sigma: 0.0,
+            ..SensorConfig::typical()
+        }
+    }
+
     /// Checks every field: the σ finite and ≥ 0, rates, time constants and the maximum
     /// range finite and > 0. Errors name the field as `sensors.<field>`.
     pub fn validate(&self) -> Result<()> {

@@ -132,6 +132,15 @@ named_vector!(Controls {
 });
 
 impl Controls {
+    /// Controls of elevator `delta_e`, aileron `delta_a` (rad) and throttle `delta_t`.
+    pub const fn new(delta_e: f64, delta_a: f64, delta_t: f64) -> Controls {
+        Controls {
+            delta_e,
+            delta_a,
+            delta_t,
+        }
+    }
+
     /// Physical elevon deflections (right, left), rad: δer = (δe − δa)/2, δel = (δe + δa)/2.
     pub fn elevons(&self) -> (f64, f64) {
         (0.5 * (self.delta_e - self.delta_a), 0.5 * (self.delta_e + self.delta_a))
