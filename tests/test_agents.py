@@ -7,12 +7,13 @@ import re
 from pathlib import Path
 
 from zagi import sweep
+from zagi.policies import servo_residual_scale
 
 ROOT = Path(__file__).resolve().parents[1]
 AGENTS = ROOT / "agents"
 ARCHIVE = AGENTS / "archive"
 #: The top-level configs: the shipped models' sweeps and the example.
-TOP_LEVEL = {"realistic_centreline10.toml", "realistic_residual.toml", "sweep.toml"}
+TOP_LEVEL = {"realistic_centreline10.toml", "realistic_residual.toml", "sweep.toml", "x8_ekf.toml"}
 #: A path under agents/ as the docs and the code write it.
 AGENTS_PATH = re.compile(r"agents/[A-Za-z0-9_./-]*[A-Za-z0-9_]\.(?:toml|py|md)")
 
@@ -83,3 +84,22 @@ def test_the_realistic_seed_sweeps_load():
 WEIGHTED = {"realistic_centreline": {"cross_track": 4.0}, "realistic_centreline10": {"cross_track": 10.0},
             "realistic_centreline10_sensors": {"cross_track": 10.0},
             "realistic_centreline_lateral": {"cross_track": 4.0, "lateral": 5.0}}
+
+
+def test_the_x8_sweep_trains_and_scores_the_x8_behind_the_ekf_at_its_servos_rate():
+    loaded = sweep.load_sweep(AGENTS / "x8_ekf.toml")
+    assert len(loaded.trials) == 5 and {t.config.policy for t in loaded.trials} == {"residual:hold"}
+    for t in loaded.trials:
+        env = t.config.env
+        assert (env["airframe"], env["sensors"], env["plant"], env["sideslip_limit"]) == ("x8", "ekf", "realistic", True)
+        # The hold policy's increments move the elevons at the X8's servo rate, not the Zagi's.
+        assert abs(t.config.residual_scale - servo_residual_scale(**env)) < 1e-4
+        assert abs(servo_residual_scale(**env) - servo_residual_scale(airframe="zagi", plant="realistic")) > 0.01
+    assert loaded.cells is not None and (loaded.cells.airframe, loaded.cells.sensors) == ("x8", "ekf")
+    assert loaded.cells.crosswind == (4.0, 6.0)
+
+
+def test_the_shipped_zagi_config_moves_the_elevons_at_the_servos_rate():
+    loaded = sweep.load_sweep(AGENTS / "realistic_centreline10.toml")
+    for t in loaded.trials:
+        assert abs(t.config.residual_scale - servo_residual_scale(**t.config.env)) < 1e-4

@@ -67,3 +67,12 @@ def test_train_and_sweep_take_the_airframe_as_an_env_override():
     assert cli._airframe_override(parser.parse_args(["train"])) == []
     with pytest.raises(ValueError, match="env.airframe"):
         train.load_config(train.DEFAULT_CONFIG, ['env.airframe="cessna"'])
+
+
+def test_evaluate_refuses_a_learned_policy_that_ships_for_no_airframe_given(tmp_path):
+    """The residual ships for the Zagi alone: on the X8 it needs its model named, and the
+    error says which argument."""
+    with pytest.raises(ValueError, match="residual_model: no residual model ships for the x8"):
+        zagi.evaluate.check_grid(["pid", "residual"], ["none"], [0.0], 1, 0, 0, airframe="x8")
+    assert set(zagi.evaluate.shipped_folders("zagi")) == {"ppo", "residual"}
+    assert zagi.evaluate.shipped_folders("x8") == {"ppo": zagi.policies.SHIPPED_X8}

@@ -21,8 +21,8 @@ pytest.importorskip("stable_baselines3")
 
 PNG = b"\x89PNG\r\n\x1a\n"
 STAT_KEYS = {"n", "mean", "std", "p5", "p50", "p95", "abs_mean", "abs_p95"}
-POLICY_KEYS = {"episodes", "success_rate", "good_rate", "touchdown_rate", "outcomes", "reasons", "touchdown",
-               "control_effort", "control_variation", "return", "steps"}
+POLICY_KEYS = {"episodes", "success_rate", "good_rate", "touchdown_rate", "success_ci95", "good_ci95", "touchdown_ci95",
+               "outcomes", "reasons", "touchdown", "control_effort", "control_variation", "return", "steps"}
 
 
 class ConstantPolicy:
@@ -79,8 +79,11 @@ def test_the_json_schema(grid):
         for r in cell["policies"].values():
             assert set(r) == POLICY_KEYS
             assert r["episodes"] == 3 and sum(r["outcomes"].values()) == 3 and sum(r["reasons"].values()) == 3
-            for key in ("success_rate", "good_rate", "touchdown_rate"):
-                assert 0.0 <= r[key] <= 1.0
+            for key in ("success", "good", "touchdown"):
+                assert 0.0 <= r[f"{key}_rate"] <= 1.0
+                # Each rate's 95 % Wilson interval over the cell's episodes, as the table prints it.
+                assert r[f"{key}_ci95"] == list(wilson_interval(round(r[f"{key}_rate"] * 3), 3))
+                assert r[f"{key}_ci95"][0] <= r[f"{key}_rate"] <= r[f"{key}_ci95"][1]
             assert r["good_rate"] <= r["success_rate"] <= r["touchdown_rate"]
             assert set(r["touchdown"]) == set(TOUCHDOWN_FIGURES)
             landed = round(r["touchdown_rate"] * 3)

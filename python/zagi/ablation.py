@@ -40,7 +40,7 @@ import numpy as np
 
 from zagi.env import make_task_config
 from zagi.evaluate import model_record
-from zagi.metrics import DitherSignature, SideslipSignature, format_rate
+from zagi.metrics import DitherSignature, SideslipSignature, format_rate, wilson_interval
 from zagi.policies import (
     SHIPPED_IDEAL,
     SHIPPED_MODEL,
@@ -90,11 +90,13 @@ def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], learned: dict[st
     reasons = Counter(str(r) for r in e.end["reason"])
     landed = np.asarray(e.end["touchdown"], dtype=bool)
     lateral = np.asarray(e.end["lateral"])[landed]
+    counts = {"success": int(np.sum(e.end["success"])), "good": int(np.sum(e.end["good_landing"])),
+              "hard": reasons.get("hard", 0) + reasons.get("sink", 0)}
     return {
         "episodes": n,
-        "success": int(np.sum(e.end["success"])),
-        "good": int(np.sum(e.end["good_landing"])),
-        "hard": reasons.get("hard", 0) + reasons.get("sink", 0),
+        **counts,
+        # Each count's rate's 95 % Wilson interval over the n episodes.
+        **{f"{name}_ci95": list(wilson_interval(k, n)) for name, k in counts.items()},
         "lateral_std": float(np.std(lateral)) if lateral.size > 1 else None,
         "elevon_rate_p95": signature.elevon_rate_p95,
         "mean_pq": signature.mean_pq,

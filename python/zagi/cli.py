@@ -47,7 +47,7 @@ import zagi
 from zagi import evaluate, simulate
 from zagi.evaluate import MAX_SEED
 from zagi.metrics import count, format_rate
-from zagi.policies import model_folder, shipped_models
+from zagi.policies import AUTOPILOTS, model_folder, shipped_models
 
 T = TypeVar("T")
 
@@ -293,7 +293,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                  "airframe": airframe}
         evaluate.plant_keywords(**plant)
         # The grid's arguments are checked before the folder is made, the folder before any flying.
-        evaluate.check_grid(**grid)
+        evaluate.check_grid(**grid, airframe=airframe)
         runs.append((airframe, grid, plant))
     evaluate.check_ray(args.ray, args.block)
     out = writable_folder(args.out, "--out")
@@ -329,13 +329,13 @@ def demo_summary(documents: dict[str, dict[str, Any]], folders: dict[str, Path],
 
 
 def _default_policies(args: argparse.Namespace, airframe: str) -> str:
-    """The default policies on the Zagi, whose learned models ship; on another airframe the
-    PID and LQR autopilots (designed for any airframe), and a learned one only when its model
-    is given."""
-    if airframe == "zagi":
-        return ",".join(evaluate.DEFAULT_POLICIES)
-    learned = [name for name, given in (("ppo", args.model), ("residual", args.residual_model)) if given is not None]
-    return ",".join(["pid", "lqr", *learned])
+    """The default policies: on each airframe the autopilots (designed for any airframe) and
+    the learned policies whose model ships for it (``evaluate.shipped_folders``: on the Zagi
+    its PPO and residual, on the X8 its PPO) or is given."""
+    shipped = evaluate.shipped_folders(airframe)
+    flown = {*AUTOPILOTS, *shipped, *(name for name, given in (("ppo", args.model), ("residual", args.residual_model))
+                                      if given is not None)}
+    return ",".join(name for name in evaluate.DEFAULT_POLICIES if name in flown)
 
 
 def _sideslip_limit(degrees: float | None) -> bool | float | None:

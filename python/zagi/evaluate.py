@@ -51,8 +51,8 @@ import numpy as np
 
 from zagi import _core, plots
 from zagi.env import make_task_config
-from zagi.metrics import count, distribution, format_rate
-from zagi.policies import NAMES, SHIPPED_MODEL, SHIPPED_RESIDUAL, check_model_dir, make_policy
+from zagi.metrics import count, distribution, format_rate, rate_interval
+from zagi.policies import NAMES, SHIPPED_MODEL, SHIPPED_PPO, SHIPPED_RESIDUAL, check_model_dir, make_policy
 from zagi.rollout import Cell, Episodes, cell_kwargs, run_episodes, touchdown_values
 
 __all__ = [
@@ -89,11 +89,16 @@ FIGURES: tuple[str, ...] = ("touchdowns.png", "success_rate.png", "sink_rate.png
 def summarize(e: Episodes) -> dict[str, Any]:
     """The JSON record of one policy in one cell."""
     touchdown = touchdown_values(e)
+    n = len(e.seeds)
     return {
-        "episodes": len(e.seeds),
+        "episodes": n,
         "success_rate": e.success_rate,
         "good_rate": e.good_rate,
         "touchdown_rate": e.touchdown_rate,
+        # Each rate's 95 % Wilson interval over the n episodes, as the tables print it.
+        "success_ci95": rate_interval(e.success_rate, n),
+        "good_ci95": rate_interval(e.good_rate, n),
+        "touchdown_ci95": rate_interval(e.touchdown_rate, n),
         "outcomes": dict(sorted(Counter(str(o) for o in e.end["outcome"]).items())),
         "reasons": dict(sorted(Counter(str(r) for r in e.end["reason"]).items())),
         "touchdown": {name: distribution(values) for name, values in touchdown.items()},
@@ -109,18 +114,28 @@ def _either(names: Sequence[str]) -> str:
     return ", ".join(names[:-1]) + " or " + names[-1]
 
 
-#: The learned policies of a grid and the model folder each loads by default.
-SHIPPED: dict[str, Path] = {"ppo": SHIPPED_MODEL, "residual": SHIPPED_RESIDUAL}
+#: The learned policies of a grid, as the arguments that name their model folders.
+LEARNED_ARGUMENTS: dict[str, str] = {"ppo": "model", "residual": "residual_model"}
 
 
-def model_folders(model: Path | None = None, residual_model: Path | None = None) -> dict[str, Path]:
-    """The model folder of each learned policy: the one given, else the shipped one."""
-    return {"ppo": SHIPPED["ppo"] if model is None else Path(model),
-            "residual": SHIPPED["residual"] if residual_model is None else Path(residual_model)}
+def shipped_folders(airframe: str = "zagi") -> dict[str, Path]:
+    """The shipped model folder of each learned policy on ``airframe``: its PPO
+    (``zagi.policies.SHIPPED_PPO``) and, on the Zagi, the residual on the LQR."""
+    shipped = {"ppo": SHIPPED_PPO[airframe]} if airframe in SHIPPED_PPO else {}
+    return shipped | ({"residual": SHIPPED_RESIDUAL} if airframe == "zagi" else {})
+
+
+def model_folders(model: Path | None = None, residual_model: Path | None = None,
+                  airframe: str = "zagi") -> dict[str, Path]:
+    """The model folder of each learned policy: the one given, else the airframe's shipped
+    one (none where it ships none)."""
+    given = {"ppo": model, "residual": residual_model}
+    return shipped_folders(airframe) | {name: Path(folder) for name, folder in given.items() if folder is not None}
 
 
 def check_grid(policies: Sequence[str], turbulence: Sequence[str], crosswinds: Sequence[float], episodes: int, seed: int,
-               tracks: int, model: Path | None = None, residual_model: Path | None = None) -> None:
+               tracks: int, model: Path | None = None, residual_model: Path | None = None,
+               airframe: str = "zagi") -> None:
     """ValueError naming the argument (as the command line calls it) of a bad grid; flies nothing."""
     _check_policies(policies)
     for level in turbulence:
@@ -136,10 +151,12 @@ def check_grid(policies: Sequence[str], turbulence: Sequence[str], crosswinds: S
     if seed + episodes - 1 > MAX_SEED:
         raise ValueError(f"seed: the episodes fly seeds seed ... seed + episodes - 1, at most 2**64 - 1; "
                          f"got seed {seed} with {episodes} episodes")
-    folders = model_folders(model, residual_model)
-    for name in SHIPPED:
+    folders = model_folders(model, residual_model, airframe)
+    for name, argument in LEARNED_ARGUMENTS.items():
+        if name in policies and name not in folders:
+            raise ValueError(f"{argument}: no {name} model ships for the {airframe}; name a trained one")
         if name in policies:
-            check_model_dir(folders[name], "model" if name == "ppo" else "residual_model")
+            check_model_dir(folders[name], argument)
 
 
 def check_ray(ray: str | None, block: int | None) -> None:
@@ -245,7 +262,7 @@ def evaluate(
     (default ``zagi.distributed.DEFAULT_BLOCK``), with the same results (``zagi.distributed``).
 
     ``model`` and ``residual_model``: the model folders of ``ppo`` and ``residual`` (default:
-    the shipped ones, ``zagi.policies.SHIPPED_MODEL`` and ``SHIPPED_RESIDUAL``).
+    the airframe's shipped ones, ``shipped_folders``).
 
     ``plant`` (a preset of ``zagi.PLANTS``) and ``sensors`` (None: the preset's; one of
     ``zagi.SENSOR_SUITES``) are the plant keywords of every env (``docs/plant.md``);
@@ -256,8 +273,8 @@ def evaluate(
     (a name of ``zagi.AIRFRAMES``) is every env's airframe.
     """
     policies = list(policies)
-    check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model, residual_model)
-    folders = model_folders(model, residual_model)
+    check_grid(policies, turbulence, crosswinds, episodes, seed, tracks, model, residual_model, airframe)
+    folders = model_folders(model, residual_model, airframe)
     plant_kwargs = plant_keywords(plant, sensors, randomize, action_delay, sideslip_limit, airframe)
     check_ray(ray, block)
     out.mkdir(parents=True, exist_ok=True)

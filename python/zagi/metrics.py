@@ -50,6 +50,7 @@ __all__ = [
     "count",
     "distribution",
     "format_rate",
+    "rate_interval",
     "iqm",
     "rate",
     "smoothed_fall",
@@ -168,6 +169,12 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, floa
     lo = 0.0 if successes == 0 else max(centre - half, 0.0)
     hi = 1.0 if successes == n else min(centre + half, 1.0)
     return lo, hi
+
+
+def rate_interval(share: float, n: int) -> list[float]:
+    """``[lo, hi]``: the 95 % Wilson interval of a rate ``share`` of ``n`` episodes, as the
+    JSON files carry it beside the rate."""
+    return list(wilson_interval(count(share, n), n))
 
 
 def format_rate(successes: int, n: int) -> str:

@@ -49,7 +49,9 @@ __all__ = [
     "NORMALIZE_FILE",
     "SHIPPED_IDEAL",
     "SHIPPED_MODEL",
+    "SHIPPED_PPO",
     "SHIPPED_RESIDUAL",
+    "SHIPPED_X8",
     "AUTOPILOTS",
     "LqrPolicy",
     "PidPolicy",
@@ -65,6 +67,7 @@ __all__ = [
     "reference_of",
     "reference_policy",
     "residual_action",
+    "servo_residual_scale",
     "shipped_models",
 ]
 
@@ -79,6 +82,12 @@ SHIPPED_MODEL = Path(str(resources.files("zagi") / "data" / "ppo_zagi_landing"))
 SHIPPED_IDEAL = Path(str(resources.files("zagi") / "data" / "ppo_ideal_zagi_landing"))
 #: The shipped residual model's folder: PPO's correction to the LQR autopilot.
 SHIPPED_RESIDUAL = Path(str(resources.files("zagi") / "data" / "residual_lqr_zagi_landing"))
+#: The shipped X8 model's folder: a ``"residual:hold"`` PPO trained on the Skywalker X8
+#: behind the EKF's estimate (agents/x8_ekf.toml, its median seed).
+SHIPPED_X8 = Path(str(resources.files("zagi") / "data" / "ppo_x8_landing"))
+#: The shipped PPO model of each airframe: the one ``zagi evaluate --airframe A`` flies as
+#: ``ppo`` unless ``--model`` names another.
+SHIPPED_PPO: dict[str, Path] = {"zagi": SHIPPED_MODEL, "x8": SHIPPED_X8}
 #: A model folder's files: the SB3 model and its VecNormalize statistics.
 MODEL_FILE = "model.zip"
 NORMALIZE_FILE = "vecnormalize.pkl"
@@ -339,6 +348,18 @@ class HoldPolicy:
         actions = batch[:, _LAST_ACTION].astype(np.float32)
         actions[_episode_starts(episode_start, len(batch))] = self.trim_action
         return (actions[0] if single else actions), None
+
+
+def servo_residual_scale(**task_kwargs: Any) -> float:
+    """The ``ppo.residual_scale`` at which a ``"residual:hold"`` policy's elevon commands
+    move at the servos' rate limit: the rate over the control rate, as a share of the
+    action's [-1, 1] range (twice the airframe's elevon limit, ``rust/task/action.rs``):
+    ``rate_limit / control_rate / (2 elevon_limit)``, for the task of ``task_kwargs``
+    (without servos, those of the realistic preset). 0.08 for the Zagi, 0.0667 for the X8."""
+    config = make_task_config(**task_kwargs).to_dict()
+    servos = config["actuators"] or _core.PLANT_PRESETS["realistic"]["actuators"]
+    rate_limit, elevon_limit = float(servos["rate_limit"]), float(config["airframe"].to_dict()["elevon_limit"])
+    return rate_limit / float(config["control_rate"]) / (2.0 * elevon_limit)
 
 
 def reference_of(kind: str) -> str | None:

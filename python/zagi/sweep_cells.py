@@ -11,7 +11,11 @@ interval, ``zagi.metrics``), with the median seed named: the one to ship, not th
 - ``seed``: the first episode seed (default 0: ``zagi evaluate``'s);
 - ``plant``: the plant preset of every cell (default ``"realistic"``);
 - ``sideslip_limit``: the env's ``sideslip_limit`` of every cell (true, false or rad;
-  default: the preset's).
+  default: the preset's);
+- ``airframe``: the airframe of every cell (a name of ``zagi.AIRFRAMES``; default
+  ``"zagi"``): the one the sweep trained on (``env.airframe``);
+- ``sensors``: the sensor suite every cell flies behind (a name of
+  ``zagi.SENSOR_SUITES``; default: the preset's, the true state).
 
 Each trial's grid goes to ``OUT/trials/<trial>/cells/`` (``zagi evaluate``'s files); the
 summary to ``OUT/cells.json`` and ``OUT/cells.md``. The median seed of a configuration is
@@ -29,11 +33,11 @@ from typing import Any
 
 from zagi import evaluate
 from zagi.env import make_task_config
-from zagi.metrics import BOOTSTRAP_REPS, bootstrap_interval, format_rate, iqm
+from zagi.metrics import BOOTSTRAP_REPS, bootstrap_interval, format_rate, iqm, rate_interval
 
 __all__ = ["Cells", "cells_from_table", "markdown_cells", "score_cells"]
 
-_KEYS = {"turbulence", "crosswind", "episodes", "seed", "plant", "sideslip_limit"}
+_KEYS = {"turbulence", "crosswind", "episodes", "seed", "plant", "sideslip_limit", "airframe", "sensors"}
 
 
 @dataclass(frozen=True)
@@ -46,6 +50,13 @@ class Cells:
     seed: int = 0
     plant: str = "realistic"
     sideslip_limit: bool | float | None = None
+    airframe: str = "zagi"
+    sensors: str | None = None
+
+    def plant_keywords(self) -> dict[str, Any]:
+        """The env keywords every cell flies (``zagi.evaluate.plant_keywords``)."""
+        return evaluate.plant_keywords(self.plant, self.sensors, sideslip_limit=self.sideslip_limit,
+                                       airframe=self.airframe)
 
 
 def cells_from_table(table: Any) -> Cells:
@@ -64,10 +75,12 @@ def cells_from_table(table: Any) -> Cells:
         seed=table.get("seed", d.seed),
         plant=table.get("plant", d.plant),
         sideslip_limit=table.get("sideslip_limit", d.sideslip_limit),
+        airframe=table.get("airframe", d.airframe),
+        sensors=table.get("sensors", d.sensors),
     )
     try:
         evaluate.check_grid(["pid"], cells.turbulence, cells.crosswind, cells.episodes, cells.seed, 0)
-        evaluate.plant_keywords(cells.plant, None, sideslip_limit=cells.sideslip_limit)
+        cells.plant_keywords()
     except ValueError as e:
         raise ValueError(f"cells.{e}") from e
     if not cells.turbulence or not cells.crosswind:
@@ -97,8 +110,8 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
             document = evaluate.evaluate(folder / "cells", policies=[name], turbulence=cells.turbulence,
                                          crosswinds=cells.crosswind, episodes=cells.episodes, seed=cells.seed,
                                          tracks=0, progress=progress, ray=ray, plant=cells.plant,
-                                         sideslip_limit=cells.sideslip_limit,
-                                         model=folder if name == "ppo" else None,
+                                         sideslip_limit=cells.sideslip_limit, airframe=cells.airframe,
+                                         sensors=cells.sensors, model=folder if name == "ppo" else None,
                                          residual_model=folder if name == "residual" else None)
             per_seed[t["seed"]] = {f"{c['turbulence']} + {c['crosswind']:g} m/s": c["policies"][name]["success_rate"]
                                    for c in document["cells"]}
@@ -108,7 +121,9 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
             values = [per_seed[s][cell] for s in per_seed]
             lo, hi = bootstrap_interval(values)
             across[cell] = {"iqm": iqm(values), "ci95": [float(lo), float(hi)],
-                            "per_seed": {str(s): per_seed[s][cell] for s in per_seed}}
+                            "per_seed": {str(s): per_seed[s][cell] for s in per_seed},
+                            # Each seed's rate's 95 % Wilson interval over its episodes.
+                            "per_seed_ci95": {str(s): rate_interval(per_seed[s][cell], cells.episodes) for s in per_seed}}
         order = list(per_seed)
         means = sorted(order, key=lambda s: (sum(per_seed[s].values()) / len(names), order.index(s)))
         median = means[(len(means) - 1) // 2]
@@ -119,9 +134,10 @@ def score_cells(out: Path, cells: Cells, trials: list[dict[str, Any]], *, ray: s
         "episodes_per_cell": cells.episodes,
         "episode_seeds": [cells.seed, cells.seed + cells.episodes - 1],
         "plant": cells.plant,
+        "airframe": cells.airframe,
+        "sensors": cells.sensors,
         # The limit the cells flew, in rad (False: none), as zagi evaluate records it.
-        "sideslip_limit": make_task_config(**evaluate.plant_keywords(cells.plant, None, sideslip_limit=cells.sideslip_limit))
-        .to_dict()["sideslip_limit"],
+        "sideslip_limit": make_task_config(**cells.plant_keywords()).to_dict()["sideslip_limit"],
         "statistic": ("success rate of each seed's kept model per cell, across seeds: interquartile mean and 95 % "
                       f"percentile-bootstrap interval over the seeds ({BOOTSTRAP_REPS} resamples); the median seed by "
                       "mean success over the cells"),
@@ -139,9 +155,12 @@ def markdown_cells(summary: dict[str, Any]) -> str:
     n = summary["episodes_per_cell"]
     # Summaries scored before the plant had a sideslip limit record none.
     plant = evaluate.plant_text(summary["plant"], summary.get("sideslip_limit"))
+    # Summaries scored before the cells named an airframe and sensors flew the Zagi on the true state.
+    sensors = {None: "", "ideal": "", "typical": ", behind the typical sensors", "ekf": ", behind the EKF's estimate"}
+    flown = f"the {summary.get('airframe', 'zagi').capitalize()}, {plant}{sensors[summary.get('sensors')]}"
     lines = [
         f"{n} episodes per cell and seed (episode seeds {summary['episode_seeds'][0]}–{summary['episode_seeds'][1]}), "
-        f"{plant}.",
+        f"{flown}.",
         "",
         "| config | cell | success IQM across seeds (95 % CI) | per seed (95 % Wilson interval) |",
         "|---|---|---|---|",
