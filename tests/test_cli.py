@@ -212,17 +212,18 @@ def test_demo_is_the_main_evaluation_and_fly_the_flight(tmp_path, monkeypatch, c
     assert "every cell's table" not in out
     head, figures = out.split("\nFigures:\n")
     rows = [line for line in head.splitlines() if line.startswith("| zagi") or line.startswith("| x8")]
-    assert len(rows) == 6 and rows[0] == "| zagi | pid | 50 % (30–70) | 50 % (30–70) | 50 % (30–70) |"
+    assert len(rows) == 7 and rows[0] == "| zagi | pid | 50 % (30–70) | 50 % (30–70) | 50 % (30–70) |"
     assert figures.split() == [str(Path("out/demo/evaluate") / name / figure)
                                for name in zagi.AIRFRAMES for figure in zagi.evaluate.FIGURES]
     # As `zagi evaluate --episodes 20 --out out/demo/evaluate/<airframe>` for each airframe,
-    # the Makefile's `make demo`: every policy on the Zagi, the autopilots on the X8.
+    # the Makefile's `make demo`: on each airframe the autopilots and the models it ships
+    # (the Zagi's PPO and residual, the X8's PPO).
     assert set(seen) == set(zagi.AIRFRAMES)
     for name, call in seen.items():
         assert call["out"] == Path("out/demo/evaluate") / name and call["episodes"] == 20 and call["seed"] == 0
         assert (tmp_path / "out" / "demo" / "evaluate" / name).is_dir()
     assert seen["zagi"]["policies"] == ["pid", "lqr", "ppo", "residual"]
-    assert seen["x8"]["policies"] == ["pid", "lqr"]
+    assert seen["x8"]["policies"] == ["pid", "lqr", "ppo"]
     seen.clear()
     assert cli.main(["evaluate", "--no-progress", "--episodes", "2"]) == 0
     assert list(seen) == ["zagi"] and seen["zagi"]["out"] == Path("out/evaluate")

@@ -76,3 +76,20 @@ def test_evaluate_refuses_a_learned_policy_that_ships_for_no_airframe_given(tmp_
         zagi.evaluate.check_grid(["pid", "residual"], ["none"], [0.0], 1, 0, 0, airframe="x8")
     assert set(zagi.evaluate.shipped_folders("zagi")) == {"ppo", "residual"}
     assert zagi.evaluate.shipped_folders("x8") == {"ppo": zagi.policies.SHIPPED_X8}
+
+
+def test_the_ppo_of_each_airframe_is_its_own_shipped_model():
+    """``ppo`` on the X8 is the X8's model (trained on it behind the EKF), holding the X8's
+    trim at an episode start; on the Zagi the Zagi's."""
+    pytest.importorskip("stable_baselines3")
+    from zagi.policies import SHIPPED_PPO, learned_kind, make_policy
+    from zagi.train import load_config
+
+    for airframe in zagi.AIRFRAMES:
+        config = load_config(SHIPPED_PPO[airframe] / "config.toml")
+        assert config.env.get("airframe", "zagi") == airframe
+        assert learned_kind(SHIPPED_PPO[airframe])[0] == "residual:hold"
+    x8, default = make_policy("ppo", {"airframe": "x8"}), make_policy("ppo", {})
+    assert x8.correction is not default.correction
+    assert not (x8.reference.trim_action == default.reference.trim_action).all()
+    assert load_config(SHIPPED_PPO["x8"] / "config.toml").env["sensors"] == "ekf"

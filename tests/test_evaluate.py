@@ -250,3 +250,23 @@ def test_the_robustness_table_flies_each_imperfection_for_each_policy(tiny_model
     assert "| action_delay=1 (20 ms) | light, 4 m/s | tiny |" in (tmp_path / "robustness.md").read_text()
     with pytest.raises(SystemExit):
         ablation.main(["--robustness", "--model", "lqr=somewhere"])
+
+
+def test_the_x8_robustness_table_flies_its_ppo_outside_its_training(tmp_path):
+    """``--robustness --airframe x8``: behind the EKF, then a longer delay, slower servos,
+    another approach speed and glide slope and a wider start, each past what the X8's PPO
+    trained on; PID, LQR and TECS beside it; calm, light 4 and light 6 m/s."""
+    from zagi import ablation
+
+    assert ablation.main(["--robustness", "--airframe", "x8", "--episodes", "1", "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "robustness_x8.json").read_text())
+    assert len(doc["rows"]) == 6 * 3
+    assert all(list(r["policies"]) == ["pid", "lqr", "tecs", "ppo"] for r in doc["rows"])
+    assert all(r["keywords"]["airframe"] == "x8" and r["keywords"]["sensors"] == "ekf" for r in doc["rows"])
+    assert [r["condition"] for r in doc["rows"][:3]] == ["none, 4 m/s", "light, 4 m/s", "light, 6 m/s"]
+    slow = doc["rows"][6]["keywords"]["actuators"]["rate_limit"]
+    assert slow == pytest.approx(0.6 * zagi.PLANT_PRESETS["realistic"]["actuators"]["rate_limit"])
+    assert doc["models"]["ppo"]["path"] == "zagi/data/ppo_x8_landing"
+    assert "the condition's crosswind from the right" in (tmp_path / "robustness_x8.md").read_text()
+    with pytest.raises(SystemExit):
+        ablation.main(["--airframe", "x8"])

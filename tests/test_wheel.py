@@ -31,7 +31,9 @@ import zagi, zagi.policies, zagi.train
 env = gym.make("ZagiLanding-v0")
 obs, _ = env.reset(seed=0)
 obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-for folder in (zagi.policies.SHIPPED_MODEL, zagi.policies.SHIPPED_RESIDUAL, zagi.policies.SHIPPED_IDEAL):
+for folder in zagi.policies.SHIPPED_PPO.values():
+    assert folder.is_dir(), folder
+for folder in (*zagi.policies.SHIPPED_PPO.values(), zagi.policies.SHIPPED_RESIDUAL, zagi.policies.SHIPPED_IDEAL):
     policy = zagi.policies.load_learned(folder)
     action, _ = policy.predict(obs)
     assert action.shape == (3,) and np.isfinite(action).all()

@@ -18,6 +18,12 @@ the sideslip limit (what a policy's landings owe to flying past it), with the
 shipped PPO and residual models beside the autopilots (``--model name=folder`` adds or
 replaces a learned policy, e.g. a training run's).
 
+``--robustness --airframe x8`` (``x8_robustness``) flies the X8 behind the EKF's estimate, its
+shipped PPO (``zagi.policies.SHIPPED_X8``) beside PID, LQR and TECS, then one condition at
+a time that its training never met: a longer delay, slower servos, another approach speed and
+glide slope, a wider start; in calm air, light turbulence with a 4 and a 6 m/s crosswind
+(``robustness_x8.json``, ``.md``).
+
 Reported per (row, condition, policy): success and good-landing rates with their 95 % Wilson
 intervals, the share of touchdowns failed as hard (``hard`` or ``sink``), the lateral
 touchdown spread (std, m), the pumping signature (``zagi.metrics.DitherSignature``:
@@ -45,6 +51,7 @@ from zagi.policies import (
     SHIPPED_IDEAL,
     SHIPPED_MODEL,
     SHIPPED_RESIDUAL,
+    SHIPPED_X8,
     load_learned,
     make_policy,
     model_folder,
@@ -53,7 +60,7 @@ from zagi.policies import (
 from zagi.results import parse_positive
 from zagi.rollout import Cell, cell_kwargs, run_episodes
 
-__all__ = ["CONDITIONS", "ROBUSTNESS", "STEPS", "ablation", "markdown"]
+__all__ = ["CONDITIONS", "ROBUSTNESS", "STEPS", "X8_CONDITIONS", "ablation", "markdown", "x8_robustness"]
 
 #: The rows: a name and the env keywords that make its plant.
 STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
@@ -75,6 +82,37 @@ ROBUSTNESS: tuple[tuple[str, dict[str, Any]], ...] = (
 #: The conditions: calm air and light turbulence, 4 m/s crosswind from the right.
 CONDITIONS: tuple[Cell, ...] = (Cell("none", 4.0), Cell("light", 4.0))
 AUTOPILOTS = ("pid", "lqr")
+#: The X8 table's conditions and autopilots: a 6 m/s crosswind too (its PPO trained on 0-4 m/s).
+X8_CONDITIONS: tuple[Cell, ...] = (*CONDITIONS, Cell("light", 6.0))
+X8_AUTOPILOTS = ("pid", "lqr", "tecs")
+#: How far outside the X8 PPO's training each of its rows goes: servos at 0.6 of the
+#: preset's natural frequency and rate (training drew them within +-30 %), one control step
+#: of delay past its 0-2, 1 m/s over the approach speed, 1 deg steeper, twice the start's
+#: dispersion.
+SLOW_SERVOS = 0.6
+EXTRA_SPEED = 1.0
+STEEPER = math.radians(1.0)
+
+
+def x8_robustness() -> tuple[tuple[str, dict[str, Any]], ...]:
+    """The X8 table's rows: behind the EKF, then one condition at a time outside its PPO's
+    training, each derived from the X8's own task (its servos, approach speed and glide
+    slope as ``make_task_config`` derives them)."""
+    base: dict[str, Any] = {"plant": "realistic", "airframe": "x8", "sensors": "ekf"}
+    task: dict[str, Any] = make_task_config(**base).to_dict()
+    servos = dict(task["actuators"])
+    slow = {**servos, "natural_frequency": SLOW_SERVOS * servos["natural_frequency"],
+            "rate_limit": SLOW_SERVOS * servos["rate_limit"],
+            "throttle_time_constant": servos["throttle_time_constant"] / SLOW_SERVOS}
+    speed, slope = task["approach_speed"] + EXTRA_SPEED, task["glide_slope"] + STEEPER
+    return (
+        ("ekf", base),
+        ("action_delay=3 (60 ms)", {**base, "action_delay": 3}),
+        (f"servos x{SLOW_SERVOS:g} ({math.degrees(slow['rate_limit']):.0f} deg/s)", {**base, "actuators": slow}),
+        (f"approach_speed={speed:g} m/s", {**base, "approach_speed": speed}),
+        (f"glide_slope={math.degrees(slope):g} deg", {**base, "glide_slope": slope}),
+        ("dispersion=2", {**base, "dispersion": 2.0}),
+    )
 
 
 def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], learned: dict[str, Path]) -> dict[str, Any]:
@@ -107,21 +145,22 @@ def _row(policy: str, kwargs: dict[str, Any], seeds: list[int], learned: dict[st
 
 
 def ablation(episodes: int = 100, seed: int = 0, steps: tuple[tuple[str, dict[str, Any]], ...] = STEPS,
-             learned: dict[str, Path] | None = None) -> dict[str, Any]:
+             learned: dict[str, Path] | None = None, conditions: tuple[Cell, ...] = CONDITIONS,
+             autopilots: tuple[str, ...] = AUTOPILOTS) -> dict[str, Any]:
     """Every (row of ``steps``, condition, policy) on seeds seed … seed + episodes − 1; the
-    policies are PID, LQR and the model folders of ``learned`` by name (default: ``ppo``,
-    the ideal-plant model)."""
+    policies are the ``autopilots`` and the model folders of ``learned`` by name (default:
+    ``ppo``, the ideal-plant model)."""
     seeds = list(range(seed, seed + episodes))
     models = {"ppo": SHIPPED_IDEAL} if learned is None else dict(learned)
     rows = []
     for name, plant in steps:
-        for cell in CONDITIONS:
+        for cell in conditions:
             kwargs = cell_kwargs(cell, plant)
             rows.append({
                 "plant": name,
                 "keywords": plant,
                 "condition": cell.label,
-                "policies": {p: _row(p, kwargs, seeds, models) for p in (*AUTOPILOTS, *models)},
+                "policies": {p: _row(p, kwargs, seeds, models) for p in (*autopilots, *models)},
             })
     return {"episodes": episodes, "seeds": [seeds[0], seeds[-1]], "rows": rows,
             "models": {name: model_record(Path(folder)) for name, folder in models.items()}}
@@ -133,8 +172,10 @@ def _fmt(value: float | None, digits: int) -> str:
 
 def markdown(document: dict[str, Any]) -> str:
     """The table: one line per (row, condition, policy)."""
+    winds = sorted({row["condition"].partition(", ")[2] for row in document["rows"]})
+    wind = f"{winds[0]} crosswind" if len(winds) == 1 else "the condition's crosswind from the right"
     lines = [
-        f"{document['episodes']} episodes per line (seeds {document['seeds'][0]}–{document['seeds'][1]}), 4 m/s crosswind; "
+        f"{document['episodes']} episodes per line (seeds {document['seeds'][0]}–{document['seeds'][1]}), {wind}; "
         "rates with 95 % Wilson intervals.",
         "",
         "| plant | condition | policy | success | good | hard | lateral σ (m) | elevon rate p95 (°/s) | mean p·q (rad²/s²) "
@@ -181,6 +222,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="a learned policy by name, its model a shipped model's name "
                              f"({', '.join(shipped_models())}) or a model folder (repeatable); the default: ppo, "
                              "the ideal-plant model, and with --robustness ppo and residual, the shipped ones")
+    parser.add_argument("--airframe", choices=("zagi", "x8"), default="zagi",
+                        help="with --robustness: x8 flies the X8's table (robustness_x8.json, .md: behind the EKF, "
+                             "its shipped PPO beside PID, LQR and TECS; default zagi)")
     parser.add_argument("--out", default="docs/evaluation",
                         help="folder for ablation.json and ablation.md (robustness.json and .md with --robustness; "
                              "default docs/evaluation)")
@@ -190,12 +234,24 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parse_positive(parser, argv, "episodes")
-    shipped = {"ppo": SHIPPED_MODEL, "residual": SHIPPED_RESIDUAL} if args.robustness else {"ppo": SHIPPED_IDEAL}
+    x8 = args.airframe == "x8"
+    if x8 and not args.robustness:
+        parser.error("--airframe x8: only with --robustness (the ablation flies the Zagi)")
+    if x8:
+        shipped = {"ppo": SHIPPED_X8}
+    elif args.robustness:
+        shipped = {"ppo": SHIPPED_MODEL, "residual": SHIPPED_RESIDUAL}
+    else:
+        shipped = {"ppo": SHIPPED_IDEAL}
     learned = {**shipped, **dict(args.model)}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    name = "robustness" if args.robustness else "ablation"
-    document = ablation(args.episodes, steps=ROBUSTNESS if args.robustness else STEPS, learned=learned)
+    name = "robustness_x8" if x8 else "robustness" if args.robustness else "ablation"
+    if x8:
+        document = ablation(args.episodes, steps=x8_robustness(), learned=learned, conditions=X8_CONDITIONS,
+                            autopilots=X8_AUTOPILOTS)
+    else:
+        document = ablation(args.episodes, steps=ROBUSTNESS if args.robustness else STEPS, learned=learned)
     (out / f"{name}.json").write_text(json.dumps(document, indent=1) + "\n")
     (out / f"{name}.md").write_text(markdown(document))
     print(markdown(document))

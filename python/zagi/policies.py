@@ -356,10 +356,10 @@ def servo_residual_scale(**task_kwargs: Any) -> float:
     action's [-1, 1] range (twice the airframe's elevon limit, ``rust/task/action.rs``):
     ``rate_limit / control_rate / (2 elevon_limit)``, for the task of ``task_kwargs``
     (without servos, those of the realistic preset). 0.08 for the Zagi, 0.0667 for the X8."""
-    config = make_task_config(**task_kwargs).to_dict()
-    servos = config["actuators"] or _core.PLANT_PRESETS["realistic"]["actuators"]
-    rate_limit, elevon_limit = float(servos["rate_limit"]), float(config["airframe"].to_dict()["elevon_limit"])
-    return rate_limit / float(config["control_rate"]) / (2.0 * elevon_limit)
+    config: dict[str, Any] = make_task_config(**task_kwargs).to_dict()
+    servos: Any = config["actuators"] or _core.PLANT_PRESETS["realistic"]["actuators"]
+    elevon_limit = float(config["airframe"].to_dict()["elevon_limit"])
+    return float(servos["rate_limit"]) / float(config["control_rate"]) / (2.0 * elevon_limit)
 
 
 def reference_of(kind: str) -> str | None:
@@ -464,11 +464,13 @@ def load_learned(path: Path, env_kwargs: dict[str, Any] | None = None) -> PpoPol
 def make_policy(name: str, env_kwargs: dict[str, Any], model: Path | None = None) -> Policy:
     """The autopilots (:data:`AUTOPILOTS`) designed for the task of ``env_kwargs``; ``ppo`` and
     ``residual`` loaded from the model folder ``model`` (default: the shipped one of each,
-    :data:`SHIPPED_MODEL` and :data:`SHIPPED_RESIDUAL`), a residual one on its autopilot
-    designed for that task."""
+    the airframe's PPO of :data:`SHIPPED_PPO` and :data:`SHIPPED_RESIDUAL`), a residual one
+    on its autopilot designed for that task."""
     if name in AUTOPILOTS:
         return reference_policy(name, **env_kwargs)
     if name in ("ppo", "residual"):
-        shipped = SHIPPED_MODEL if name == "ppo" else SHIPPED_RESIDUAL
+        airframe = env_kwargs.get("airframe", "zagi")  # a name, or an Airframe
+        airframe = airframe if isinstance(airframe, str) else airframe.name
+        shipped = SHIPPED_PPO.get(airframe, SHIPPED_MODEL) if name == "ppo" else SHIPPED_RESIDUAL
         return load_learned(shipped if model is None else model, env_kwargs)
     raise ValueError(f"policies: unknown policy {name!r}; expected one of {', '.join(NAMES)}")
