@@ -245,13 +245,11 @@ def test_the_shipped_ppo_is_said_to_load_as_a_residual_policy_on_hold():
 
 # -- 7. the help texts ---------------------------------------------------------------------------
 def _parsers() -> dict[str, argparse.ArgumentParser]:
-    from zagi import ablation, airframe_report, headline, results
+    from zagi import ablation, airframe_report, anatomy, envelope, headline, lq_bound, results
 
     found = {f"zagi {name}": sub for name, sub in _subparsers(cli.build_parser()).items()}
-    found["python -m zagi.ablation"] = ablation.build_parser()
-    found["python -m zagi.airframe_report"] = airframe_report.build_parser()
-    found["python -m zagi.headline"] = headline.build_parser()
-    found["python -m zagi.results"] = results.build_parser()
+    for module in (ablation, airframe_report, anatomy, envelope, headline, lq_bound, results):
+        found[f"python -m {module.__name__}"] = module.build_parser()
     return found
 
 
@@ -266,7 +264,7 @@ def test_every_module_with_a_parser_is_checked():
     # The modules that run as ``python -m zagi.<module>`` with argparse: all in _parsers().
     package = ROOT / "python" / "zagi"
     runnable = {p.stem for p in package.glob("*.py") if "__main__" in p.read_text() and "argparse" in p.read_text()}
-    assert runnable == {"cli", "ablation", "airframe_report", "headline", "results"}
+    assert {f"python -m zagi.{stem}" for stem in runnable - {"cli"}} == {name for name in _parsers() if name.startswith("python")}
 
 
 def test_the_ablation_help_gives_its_whole_description():

@@ -246,8 +246,9 @@ def run(episodes: int, figures: Path | None, airframes: Sequence[str] = AIRFRAME
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m zagi.anatomy``."""
     parser = generator_parser("anatomy", __doc__)
-    parser.add_argument("--episodes", type=int, default=60)
-    parser.add_argument("--seed", type=int, default=SEED)
+    parser.add_argument("--episodes", type=int, default=60,
+                        help="episodes per (airframe, autopilot), seeds SEED ... SEED + EPISODES - 1 (default 60)")
+    parser.add_argument("--seed", type=int, default=SEED, help=f"the first episode seed (default {SEED})")
     parser.add_argument("--figures", type=Path, default=None, help="folder for anatomy_*.png (e.g. docs/figures)")
     add_update_option(parser, "anatomy")
     return parser

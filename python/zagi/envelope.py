@@ -226,7 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m zagi.envelope``."""
     parser = generator_parser("envelope", __doc__)
     parser.add_argument("--runs", type=int, default=2000, help="approaches per cell (default 2000)")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=0,
+                        help="the gust draws' base seed; each cell draws from its own offset of it (default 0)")
     parser.add_argument("--figure", type=Path, default=None, help="write the figure here (e.g. docs/figures/envelope.png)")
     add_update_option(parser, "envelope")
     return parser
