@@ -439,3 +439,42 @@ def test_randomize_false_is_the_config_without_it():
     assert base.env["randomize"]["action_delay"] == 2
     off = load_config(DEFAULT_CONFIG, ["env.randomize=false"])
     assert off.env == {k: v for k, v in base.env.items() if k != "randomize"}
+
+
+def test_recurrent_ppo_trains_saves_and_flies_with_its_memory(tmp_path):
+    """``run.algorithm = "recurrent_ppo"``: sb3-contrib's RecurrentPPO trains through the same
+    path, its folder loads with its own class, and its LSTM state makes an action depend on
+    the observations before it, reset at an episode start."""
+    pytest.importorskip("sb3_contrib")
+    from sb3_contrib import RecurrentPPO
+
+    from zagi.policies import learned_algorithm
+
+    out = tmp_path / "model"
+    assert train_cli(out, tmp_path / "logs", ["run.algorithm=recurrent_ppo", "ppo.lstm_hidden_size=16"]) == 0
+    assert learned_algorithm(out) == "recurrent_ppo"
+    assert json.loads((out / "training.json").read_text())["config"]["algorithm"] == "recurrent_ppo"
+    policy = load_learned(out)
+    assert isinstance(policy.model, RecurrentPPO)
+    assert policy.model.policy.lstm_actor.hidden_size == 16
+    rng = np.random.default_rng(0)
+    history = rng.normal(size=(20, 3, 23)).astype(np.float32)
+    state, start = None, np.ones(3, dtype=bool)
+    for obs in history:
+        actions, state = policy.predict(obs, state=state, episode_start=start)
+        start = np.zeros(3, dtype=bool)
+    fresh, _ = policy.predict(history[-1], state=None, episode_start=np.ones(3, dtype=bool))
+    assert actions.shape == (3, 3) and np.all(np.abs(actions) <= 1.0)
+    assert not np.allclose(actions, fresh), "the LSTM state carries the earlier observations"
+    again, _ = policy.predict(history[-1], state=state, episode_start=np.ones(3, dtype=bool))
+    np.testing.assert_allclose(again, fresh, atol=1e-6)  # an episode start forgets them
+    first = run_episodes(policy, [0, 1], {"start_distance": 150.0})
+    second = run_episodes(policy, [0, 1], {"start_distance": 150.0})
+    np.testing.assert_array_equal(first.returns, second.returns)
+
+
+def test_an_unknown_algorithm_is_an_error_naming_it():
+    with pytest.raises(ValueError, match=r"run\.algorithm must be one of ppo, recurrent_ppo, got 'sac'"):
+        load_config(DEFAULT_CONFIG, ["run.algorithm=sac"])
+    with pytest.raises(ValueError, match=r"ppo\.lstm_hidden_size must be an integer >= 1"):
+        load_config(DEFAULT_CONFIG, ["ppo.lstm_hidden_size=0"])

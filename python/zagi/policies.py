@@ -59,7 +59,9 @@ __all__ = [
     "PpoPolicy",
     "ResidualPolicy",
     "TecsPolicy",
+    "algorithm_class",
     "check_model_dir",
+    "learned_algorithm",
     "learned_kind",
     "load_learned",
     "make_policy",
@@ -294,14 +296,14 @@ class PpoPolicy:
 
     @classmethod
     def _network(cls, path: Path, device: str = "cpu") -> PpoPolicy:
-        """The network of the model folder ``path``, whatever its kind."""
-        from stable_baselines3 import PPO
-
+        """The network of the model folder ``path``, whatever its kind, loaded by the class
+        of its ``run.algorithm`` (``learned_algorithm``)."""
         check_model_dir(path)
+        algorithm, _ = algorithm_class(learned_algorithm(Path(path)))
         # The schedules are only for training; replacing them avoids unpickling closures
         # that may not load across Python versions.
         custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
-        model = PPO.load(Path(path) / MODEL_FILE, device=device, custom_objects=custom)
+        model = algorithm.load(Path(path) / MODEL_FILE, device=device, custom_objects=custom)
         normalizer = None
         stats = Path(path) / NORMALIZE_FILE
         if stats.is_file():
@@ -418,19 +420,42 @@ class ResidualPolicy:
         return residual_action(reference, correction, self.scale), state
 
 
-def learned_kind(path: Path) -> tuple[str, float]:
-    """(``run.policy``, ``ppo.residual_scale``) of the model folder ``path``, from its
-    ``config.toml``; ("ppo", 0.0) for a folder without one or a config from before residual
-    policies."""
+def _saved_config(path: Path) -> dict[str, Any]:
+    """The TOML tables of the model folder ``path``'s ``config.toml``; none without one."""
     try:
         import tomllib
     except ModuleNotFoundError:  # Python 3.10
         import tomli as tomllib  # type: ignore[no-redef, import-not-found, unused-ignore]
 
     file = Path(path) / _CONFIG_FILE
-    if not file.is_file():
-        return "ppo", 0.0
-    data = tomllib.loads(file.read_text())
+    return tomllib.loads(file.read_text()) if file.is_file() else {}
+
+
+def algorithm_class(algorithm: str) -> tuple[Any, str]:
+    """The model class of a ``run.algorithm`` (``zagi.train_config.ALGORITHMS``) and the
+    name of its policy: (PPO, "MlpPolicy"), or sb3-contrib's (RecurrentPPO, "MlpLstmPolicy")."""
+    if algorithm == "recurrent_ppo":
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO, "MlpLstmPolicy"
+    if algorithm != "ppo":
+        raise ValueError(f"run.algorithm: expected ppo or recurrent_ppo, got {algorithm!r}")
+    from stable_baselines3 import PPO
+
+    return PPO, "MlpPolicy"
+
+
+def learned_algorithm(path: Path) -> str:
+    """The ``run.algorithm`` that trained the model folder ``path``, from its
+    ``config.toml``; "ppo" for a folder without one or a config from before the field."""
+    return str(_saved_config(path).get("run", {}).get("algorithm", "ppo"))
+
+
+def learned_kind(path: Path) -> tuple[str, float]:
+    """(``run.policy``, ``ppo.residual_scale``) of the model folder ``path``, from its
+    ``config.toml``; ("ppo", 0.0) for a folder without one or a config from before residual
+    policies."""
+    data = _saved_config(path)
     kind = data.get("run", {}).get("policy", "ppo")
     reference_of(kind)
     return kind, float(data.get("ppo", {}).get("residual_scale", 0.0))

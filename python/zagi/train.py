@@ -31,6 +31,11 @@ the correction's last layer starts at zero, so training starts from the autopilo
 (``zagi.policies.HoldPolicy``): PPO commands increments of at most ``ppo.residual_scale``
 per control step, a rate limit on its output, starting from the approach trim.
 
+The algorithm (``run.algorithm``): ``"ppo"``, stable-baselines3's PPO on the MLPs of
+``[ppo]``, or ``"recurrent_ppo"``, sb3-contrib's RecurrentPPO, whose actor and critic each
+read the observations through an LSTM of ``ppo.lstm_hidden_size`` units before those MLPs
+(its state is reset at every episode start), with the same ``[ppo]`` settings.
+
 Steps: PPO trains whole rollouts, so ``run.total_timesteps`` is rounded up to a multiple of
 ``vec.n_envs x ppo.n_steps`` (a printed notice says so where it is not one); the progress
 bar counts to that number and ``training.json`` records it (``timesteps``, the steps
@@ -70,6 +75,7 @@ from zagi.policies import (
     NORMALIZE_FILE,
     PpoPolicy,
     ResidualPolicy,
+    algorithm_class,
     check_model_dir,
     reference_of,
     reference_policy,
@@ -224,13 +230,15 @@ def _write_curve(path: Path, rows: list[dict[str, float]]) -> None:
 
 def _versions() -> dict[str, str]:
     import gymnasium
+    import sb3_contrib
     import stable_baselines3
     import torch
 
     import zagi
 
     return {"python": platform.python_version(), "torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__,
-            "gymnasium": gymnasium.__version__, "numpy": np.__version__, "zagi": zagi.__version__}
+            "sb3_contrib": sb3_contrib.__version__, "gymnasium": gymnasium.__version__, "numpy": np.__version__,
+            "zagi": zagi.__version__}
 
 
 def default_logs(out: Path) -> Path:
@@ -343,15 +351,24 @@ def _monitored_vec_env(config: TrainConfig) -> Any:
 
 
 def _make_ppo(config: TrainConfig, venv: Any, logs: Path) -> Any:
-    """A fresh SB3 PPO model of the config on ``venv`` (seeded with ``run.seed``)."""
+    """A fresh model of ``run.algorithm`` with the config's settings on ``venv`` (seeded with
+    ``run.seed``): SB3's PPO, or sb3-contrib's RecurrentPPO with an LSTM of
+    ``ppo.lstm_hidden_size`` units before the actor's and the critic's MLPs."""
     import torch
-    from stable_baselines3 import PPO
 
     lr: Any = config.learning_rate
     if config.learning_rate_schedule == "linear":
         lr = _linear(config.learning_rate)
-    model = PPO(
-        "MlpPolicy",
+    network: dict[str, Any] = {
+        "net_arch": {"pi": config.net_arch_pi, "vf": config.net_arch_vf},
+        "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[config.activation],
+        "log_std_init": config.log_std_init,
+    }
+    algorithm, policy = algorithm_class(config.algorithm)
+    if config.algorithm == "recurrent_ppo":
+        network["lstm_hidden_size"] = config.lstm_hidden_size
+    model = algorithm(
+        policy,
         venv,
         learning_rate=lr,
         n_steps=config.n_steps,
@@ -364,11 +381,7 @@ def _make_ppo(config: TrainConfig, venv: Any, logs: Path) -> Any:
         vf_coef=config.vf_coef,
         max_grad_norm=config.max_grad_norm,
         target_kl=config.target_kl or None,
-        policy_kwargs={
-            "net_arch": {"pi": config.net_arch_pi, "vf": config.net_arch_vf},
-            "activation_fn": {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[config.activation],
-            "log_std_init": config.log_std_init,
-        },
+        policy_kwargs=network,
         tensorboard_log=str(logs / "tb"),
         seed=config.seed,
         device=config.device,

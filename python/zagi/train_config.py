@@ -32,6 +32,7 @@ except ModuleNotFoundError:  # Python 3.10
 
 __all__ = [
     "ADDED_FIELDS",
+    "ALGORITHMS",
     "DEFAULT_CONFIG",
     "TrainConfig",
     "config_from_dict",
@@ -57,6 +58,7 @@ class TrainConfig:
     device: str
     keep: str
     policy: str
+    algorithm: str
     # [vec]
     n_envs: int
     max_episode_steps: int
@@ -81,6 +83,7 @@ class TrainConfig:
     log_std_init: float
     log_std_floor: float
     residual_scale: float
+    lstm_hidden_size: int
     # [normalize]
     normalize: bool
     norm_obs: bool
@@ -105,6 +108,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("run", "device"): ("device", "device"),
     ("run", "keep"): ("keep", "keep"),
     ("run", "policy"): ("policy", "policy"),
+    ("run", "algorithm"): ("algorithm", "algorithm"),
     ("vec", "n_envs"): ("n_envs", "int>0"),
     ("vec", "max_episode_steps"): ("max_episode_steps", "int>0"),
     ("vec", "threads"): ("threads", "int>=0"),
@@ -127,6 +131,7 @@ _FIELDS: dict[tuple[str, str], tuple[str, str]] = {
     ("ppo", "log_std_init"): ("log_std_init", "float"),
     ("ppo", "log_std_floor"): ("log_std_floor", "float"),
     ("ppo", "residual_scale"): ("residual_scale", "fraction>0"),
+    ("ppo", "lstm_hidden_size"): ("lstm_hidden_size", "int>0"),
     ("normalize", "enabled"): ("normalize", "bool"),
     ("normalize", "observations"): ("norm_obs", "bool"),
     ("normalize", "rewards"): ("norm_reward", "bool"),
@@ -141,7 +146,11 @@ _SECTIONS = {s for s, _ in _FIELDS} | {"env"}
 #: Fields added to the config after runs were trained without them, with the value that
 #: trains as those runs did: a finished sweep trial's record without one still matches
 #: (``zagi.sweep``). A config file must still give every field.
-ADDED_FIELDS: dict[str, Any] = {"log_std_floor": -20.0}
+ADDED_FIELDS: dict[str, Any] = {"log_std_floor": -20.0, "algorithm": "ppo", "lstm_hidden_size": 64}
+#: What ``run.algorithm`` trains: stable-baselines3's PPO on the MLP of ``[ppo]``, or
+#: sb3-contrib's RecurrentPPO (an LSTM of ``ppo.lstm_hidden_size`` before that MLP in the
+#: actor and in the critic), with the same ``[ppo]`` settings.
+ALGORITHMS = ("ppo", "recurrent_ppo")
 _ACTIVATIONS = ("tanh", "relu")
 _SCHEDULES = ("constant", "linear")
 
@@ -158,7 +167,7 @@ _INT_BOUNDS = {"int>=0": 0, "int>0": 1, "int>1": 2}
 # episodes' seeds (eval.seed + k) go to the core, which takes 64.
 _SEED_LIMITS = {"seed32": (2**32 - 1, "2**32 - 1"), "seed64": (MAX_SEED, "2**64 - 1")}
 _CHOICES = {"activation": _ACTIVATIONS, "schedule": _SCHEDULES, "device": ("cpu", "cuda", "auto"), "keep": ("best", "final"),
-            "policy": LEARNED}
+            "policy": LEARNED, "algorithm": ALGORITHMS}
 
 
 def _check(name: str, kind: str, value: Any) -> Any:
