@@ -1,10 +1,12 @@
 """Where PPO training's time goes: the env against torch (figures, not assertions).
 
-Run: .venv/bin/python benchmarks/ppo_time_split.py [--steps 163840]
+Run: .venv/bin/python benchmarks/ppo_time_split.py [--steps 163840] [--set section.key=value ...]
 
 Trains the shipped config (``zagi/data/ppo.toml``: 128 envs in four native batches, the
-residual hold policy, VecNormalize, PPO with four epochs per rollout) for ``--steps``
-steps, without its evaluations and checkpoints, and splits the wall time into:
+residual hold policy, VecNormalize, PPO with four epochs per rollout), with ``--set``'s
+overrides as ``zagi train`` takes them (``--set run.algorithm=recurrent_ppo``: sb3-contrib's
+RecurrentPPO; ``--set env.airframe=x8 --set env.sensors=ekf``: the X8's sweep's env), for
+``--steps`` steps, without its evaluations and checkpoints, and splits the wall time into:
 
 - **env**: inside the training VecEnv's ``step`` and ``reset`` (the native batches, the
   residual policy's wrapper, VecMonitor; VecNormalize's arithmetic is outside);
@@ -76,8 +78,10 @@ class RolloutClock(BaseCallback):  # type: ignore[misc]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=10 * 16_384, help="training steps (whole rollouts)")
+    parser.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                        help="a config override, as zagi train --set takes it (repeatable)")
     args = parser.parse_args()
-    config = load_config(DEFAULT_CONFIG, [f"run.total_timesteps={args.steps}"])
+    config = load_config(DEFAULT_CONFIG, [*args.set, f"run.total_timesteps={args.steps}"])
     torch.set_num_threads(config.torch_threads)
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
@@ -97,7 +101,8 @@ def main() -> None:
         "rollout, torch (policy forward, VecNormalize, buffer)": clock.rollouts - timed.seconds,
         "update, torch (gradient epochs)": wall - clock.rollouts,
     }
-    print(f"PPO, the shipped config: {steps:,} steps in {wall:.1f} s ({steps / wall:,.0f} steps/s), "
+    print(f"{config.algorithm}, the shipped config{' with ' + ', '.join(args.set) if args.set else ''}: "
+          f"{steps:,} steps in {wall:.1f} s ({steps / wall:,.0f} steps/s), "
           f"torch threads {config.torch_threads}, {config.n_envs} envs, {config.n_epochs} epochs per rollout")
     for name, seconds in parts.items():
         print(f"  {name:56s} {seconds:7.1f} s  {100 * seconds / wall:5.1f} %  {seconds / steps * 1e6:6.2f} µs/step")
