@@ -4,6 +4,7 @@ agents/archive/; every file named in agents/README.md, every agents/ path the do
 code name there, and every sweep file loading as the trials it says."""
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 from zagi import sweep
@@ -61,7 +62,8 @@ def test_the_realistic_seed_sweeps_load():
               ("archive/realistic_centreline", "residual:hold", True, True),
               ("archive/realistic_centreline_lateral", "residual:hold", True, True),
               ("realistic_centreline10", "residual:hold", True, True),
-              ("archive/realistic_centreline10_sensors", "residual:hold", True, True))
+              ("archive/realistic_centreline10_sensors", "residual:hold", True, True),
+              ("archive/zagi_ekf", "residual:hold", True, True))
     assert {f"{p.stem}" for p in ARCHIVE.glob("*.toml")} == {n.removeprefix("archive/") for n, *_ in sweeps
                                                               if n.startswith("archive/")}
     for path, policy, randomized, limited in sweeps:
@@ -82,7 +84,7 @@ def test_the_realistic_seed_sweeps_load():
 
 #: The reward weights of the sweeps that changed them.
 WEIGHTED = {"realistic_centreline": {"cross_track": 4.0}, "realistic_centreline10": {"cross_track": 10.0},
-            "realistic_centreline10_sensors": {"cross_track": 10.0},
+            "realistic_centreline10_sensors": {"cross_track": 10.0}, "zagi_ekf": {"cross_track": 10.0},
             "realistic_centreline_lateral": {"cross_track": 4.0, "lateral": 5.0}}
 
 
@@ -97,6 +99,15 @@ def test_the_x8_sweep_trains_and_scores_the_x8_behind_the_ekf_at_its_servos_rate
         assert abs(servo_residual_scale(**env) - servo_residual_scale(airframe="zagi", plant="realistic")) > 0.01
     assert loaded.cells is not None and (loaded.cells.airframe, loaded.cells.sensors) == ("x8", "ekf")
     assert loaded.cells.crosswind == (4.0, 6.0)
+
+
+def test_the_zagi_sweep_behind_the_estimate_is_the_shipped_recipe_behind_the_ekf():
+    shipped = sweep.load_sweep(AGENTS / "realistic_centreline10.toml")
+    loaded = sweep.load_sweep(ARCHIVE / "zagi_ekf.toml")
+    for trial, base in zip(loaded.trials, shipped.trials, strict=True):
+        assert trial.config.env == {**base.config.env, "sensors": "ekf"}
+        assert replace(trial.config, env=base.config.env) == base.config
+    assert loaded.cells is not None and (loaded.cells.airframe, loaded.cells.sensors) == ("zagi", "ekf")
 
 
 def test_the_shipped_zagi_config_moves_the_elevons_at_the_servos_rate():
