@@ -13,7 +13,7 @@ pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
 from zagi import cli  # noqa: E402
-from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, PpoPolicy, load_learned, make_policy  # noqa: E402
+from zagi.policies import SHIPPED_IDEAL, SHIPPED_MODEL, SHIPPED_RESIDUAL, SHIPPED_X8, PpoPolicy, load_learned, make_policy  # noqa: E402
 from zagi.rollout import run_episodes  # noqa: E402
 from zagi.train import DEFAULT_CONFIG, load_config  # noqa: E402
 
@@ -197,7 +197,8 @@ def test_train_cli_reports_config_errors(tmp_path, capsys):
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Each shipped learned model and the sweep whose median seed it is.
-SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_centreline10"), "residual": (SHIPPED_RESIDUAL, "realistic_residual")}
+SHIPPED_SWEEPS = {"ppo": (SHIPPED_MODEL, "realistic_centreline10"), "residual": (SHIPPED_RESIDUAL, "realistic_residual"),
+                  "ppo_x8": (SHIPPED_X8, "x8_ekf")}
 
 
 @pytest.mark.parametrize("name", list(SHIPPED_SWEEPS))
