@@ -10,12 +10,14 @@ import zagi
 
 from zagi.metrics import (
     ControlTally,
+    bootstrap_interval,
     command_units,
     control_effort,
     control_variation,
     count,
     distribution,
     format_rate,
+    iqm,
     rate,
     smoothed_fall,
     wilson_interval,
@@ -160,3 +162,21 @@ def test_dither_signature_reads_the_episodes_airframe():
         d(np.array([[0.5, 0.0, 0.0]]), obs, live)
         # delta_e = 0.5 * 2 * limit moves each elevon by limit / 2 in 0.02 s.
         assert d.elevon_rate_p95 == pytest.approx(limit / 2 / 0.02)
+
+
+def test_iqm_and_its_bootstrap_interval_agree_with_rliable():
+    """The sweeps' statistics are rliable's (Agarwal et al. 2021): the same interquartile
+    mean, and a percentile-bootstrap interval within sampling noise of rliable's (the two draw
+    different resamples)."""
+    pytest.importorskip("rliable")
+    from rliable import library
+    from rliable import metrics as rl
+
+    rng = np.random.default_rng(7)
+    for n in (4, 5, 8, 20):
+        scores = rng.uniform(size=n)
+        assert iqm(scores) == pytest.approx(rl.aggregate_iqm(scores[:, None]), abs=1e-12)
+    scores = rng.uniform(size=20)
+    _, intervals = library.get_interval_estimates(
+        {"runs": scores[:, None]}, lambda s: np.array([rl.aggregate_iqm(s)]), reps=20_000)
+    np.testing.assert_allclose(bootstrap_interval(scores, reps=20_000), intervals["runs"][:, 0], atol=0.01)
