@@ -17,14 +17,14 @@ PACKAGE = Path(__file__).resolve().parents[1] / "python" / "zagi"
 # README's headline table and ``make results``'s steps, which import only the standard
 # library).
 LAYERS = [
-    {"render"},
+    {"render", "pages"},
     {"env", "metrics"},
     {"batch"},
     {"sb3"},
     {"vector", "policies"},
     {"__init__", "rollout", "residual"},
     {"plots", "distributed"},
-    {"simulate", "evaluate", "ablation", "train", "train_config", "demo"},
+    {"simulate", "evaluate", "ablation", "train", "train_config", "demo", "envelope", "anatomy", "lq_bound"},
     {"sweep_cells", "airframe_report"},
     {"sweep"},
     {"cli", "headline", "results"},

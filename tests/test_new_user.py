@@ -169,8 +169,9 @@ def test_a_sideslip_limit_inside_the_range_reaches_the_env(value, limit, tmp_pat
 # -- 5. shipped models by name -----------------------------------------------------------------
 def test_the_shipped_models_have_names():
     names = policies.shipped_models()
-    assert list(names) == ["ppo_ideal_zagi_landing", "ppo_zagi_landing", "residual_lqr_zagi_landing"]
+    assert list(names) == ["ppo_ideal_zagi_landing", "ppo_x8_landing", "ppo_zagi_landing", "residual_lqr_zagi_landing"]
     assert names["ppo_zagi_landing"] == policies.SHIPPED_MODEL
+    assert names["ppo_x8_landing"] == policies.SHIPPED_X8
     assert names["ppo_ideal_zagi_landing"] == policies.SHIPPED_IDEAL
     assert names["residual_lqr_zagi_landing"] == policies.SHIPPED_RESIDUAL
 

@@ -57,7 +57,7 @@ from zagi.policies import (
     model_folder,
     shipped_models,
 )
-from zagi.results import parse_positive
+from zagi.pages import parse_positive
 from zagi.rollout import Cell, cell_kwargs, run_episodes
 
 __all__ = ["CONDITIONS", "ROBUSTNESS", "STEPS", "X8_CONDITIONS", "ablation", "markdown", "x8_robustness"]

@@ -32,7 +32,7 @@ from zagi import _core
 from zagi.env import make_task_config
 from zagi.metrics import format_rate
 from zagi.policies import make_policy
-from zagi.results import replace_marked
+from zagi.pages import replace_marked
 from zagi.rollout import Cell, cell_kwargs, run_episodes
 
 __all__ = [

@@ -38,7 +38,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .policies import LqrPolicy, PidPolicy
-from .results import add_update_option, generator_parser, parse_generator_args, update_page
+from .pages import add_update_option, generator_parser, parse_generator_args, update_page
 
 SEED = 910000
 #: The airframes and policies flown, in the table's order; one figure each (``figure_name``).

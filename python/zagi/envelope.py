@@ -36,7 +36,7 @@ import scipy.linalg as sl  # type: ignore[import-untyped, unused-ignore]  # scip
 
 from . import _core
 from .metrics import wilson_interval
-from .results import add_update_option, generator_parser, parse_generator_args, update_page
+from .pages import add_update_option, generator_parser, parse_generator_args, update_page
 
 #: Turbulence levels of the analysis.
 LEVELS: tuple[str, ...] = ("light", "moderate", "severe")

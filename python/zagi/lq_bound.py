@@ -58,7 +58,7 @@ import scipy.linalg as sl  # type: ignore[import-untyped, unused-ignore]  # scip
 from scipy import stats  # type: ignore[import-untyped, unused-ignore]
 
 from . import _core
-from .results import add_update_option, generator_parser, parse_generator_args, update_page
+from .pages import add_update_option, generator_parser, parse_generator_args, update_page
 
 LEVELS: tuple[str, ...] = ("light", "moderate", "severe")
 #: The flare's touchdown sink target (m/s): ArduPlane TECS_LAND_SINK, PX4 FW_LND_FL_SINK.
