@@ -82,6 +82,12 @@ STEPS: tuple[Step, ...] = (
           "--turbulence", "none,light,moderate", "--crosswind", "4,6", "--episodes", "100", "--no-progress",
           "--out", "docs/evaluation/x8_ekf"),
          _evaluation("docs/evaluation/x8_ekf")),
+    Step("zagi-ekf", "PID, LQR and the shipped PPO on the Zagi behind the EKF's estimate, calm, light and moderate "
+                     "turbulence at 4 m/s (docs/learned.md)",
+         ("zagi", "evaluate", "--airframe", "zagi", "--sensors", "ekf", "--policies", "pid,lqr,ppo",
+          "--turbulence", "none,light,moderate", "--crosswind", "4", "--episodes", "100", "--no-progress",
+          "--out", "docs/evaluation/zagi_ekf"),
+         _evaluation("docs/evaluation/zagi_ekf")),
     Step("ideal", "PID, LQR and the ideal-plant PPO on the thesis' plant (docs/evaluation/ideal/results.md)",
          ("zagi", "evaluate", "--plant", "ideal", "--policies", "pid,lqr,ppo", "--model", "ppo_ideal_zagi_landing",
           "--episodes", "100", "--no-progress", "--out", "docs/evaluation/ideal"),
