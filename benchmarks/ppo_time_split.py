@@ -28,7 +28,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
-from zagi.train import _make_ppo, training_vec_env, whole_rollouts
+from zagi.train import _make_model, training_vec_env, whole_rollouts
 from zagi.train_config import DEFAULT_CONFIG, load_config
 
 
@@ -90,7 +90,7 @@ def main() -> None:
     if config.normalize:
         venv = VecNormalize(timed, norm_obs=config.norm_obs, norm_reward=config.norm_reward, clip_obs=config.clip_obs,
                             clip_reward=config.clip_reward, gamma=config.gamma)
-    model = _make_ppo(config, venv, Path("out/bench/ppo_time_split"))
+    model = _make_model(config, venv, Path("out/bench/ppo_time_split"))
     clock = RolloutClock()
     start = time.perf_counter()
     model.learn(config.total_timesteps, callback=clock, progress_bar=False)

@@ -74,8 +74,11 @@ def test_evaluate_refuses_a_learned_policy_that_ships_for_no_airframe_given(tmp_
     error says which argument."""
     with pytest.raises(ValueError, match="residual_model: no residual model ships for the x8"):
         zagi.evaluate.check_grid(["pid", "residual"], ["none"], [0.0], 1, 0, 0, airframe="x8")
-    assert set(zagi.evaluate.shipped_folders("zagi")) == {"ppo", "residual"}
-    assert zagi.evaluate.shipped_folders("x8") == {"ppo": zagi.policies.SHIPPED_X8}
+    assert set(zagi.policies.shipped_folders("zagi")) == {"ppo", "residual"}
+    assert zagi.policies.shipped_folders("x8") == {"ppo": zagi.policies.SHIPPED_X8}
+    # make_policy, the loader beneath the grid, refuses it too rather than fly the Zagi's.
+    with pytest.raises(ValueError, match="residual_model: no residual model ships for the x8"):
+        zagi.policies.make_policy("residual", {"airframe": "x8"})
 
 
 def test_the_ppo_of_each_airframe_is_its_own_shipped_model():

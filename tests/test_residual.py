@@ -23,7 +23,7 @@ from zagi.policies import (  # noqa: E402
     residual_action,
 )
 from zagi.rollout import run_episodes  # noqa: E402
-from zagi.train import DEFAULT_CONFIG, _make_ppo, learned_policy, load_config, training_vec_env  # noqa: E402
+from zagi.train import DEFAULT_CONFIG, _make_model, learned_policy, load_config, training_vec_env  # noqa: E402
 
 from conftest import TINY  # noqa: E402
 
@@ -46,7 +46,7 @@ def _actions(policy, kwargs):
 def test_an_untrained_residual_policy_flies_its_autopilot_exactly(tmp_path, kind, autopilot):
     config = _config(kind)
     venv = training_vec_env(config)
-    model = _make_ppo(config, venv, tmp_path)
+    model = _make_model(config, venv, tmp_path)
     policy = learned_policy(config, model)
     assert isinstance(policy, ResidualPolicy) and policy.scale == config.residual_scale
     kwargs = {**config.env, **SHORT}
@@ -115,7 +115,7 @@ def test_an_untrained_rate_limited_policy_holds_the_trim_action(tmp_path):
     """With the zero-initialized correction, "residual:hold" flies the approach trim's action
     from the first step on, exactly, as the env's previous-action fields report it."""
     config = _config("residual:hold", "ppo.residual_scale=0.08")
-    policy = learned_policy(config, _make_ppo(config, training_vec_env(config), tmp_path))
+    policy = learned_policy(config, _make_model(config, training_vec_env(config), tmp_path))
     assert isinstance(policy, ResidualPolicy) and isinstance(policy.reference, HoldPolicy)
     kwargs = {**config.env, **SHORT}
     trim = np.asarray(_core.LandingTask(_core.LandingTaskConfig()).trim_action, dtype=np.float32)

@@ -47,7 +47,7 @@ import zagi
 from zagi import evaluate, simulate
 from zagi.evaluate import MAX_SEED
 from zagi.metrics import count, format_rate
-from zagi.policies import AUTOPILOTS, model_folder, shipped_models
+from zagi.policies import AUTOPILOTS, model_folder, shipped_folders, shipped_models
 
 T = TypeVar("T")
 
@@ -330,9 +330,9 @@ def demo_summary(documents: dict[str, dict[str, Any]], folders: dict[str, Path],
 
 def _default_policies(args: argparse.Namespace, airframe: str) -> str:
     """The default policies: on each airframe the autopilots (designed for any airframe) and
-    the learned policies whose model ships for it (``evaluate.shipped_folders``: on the Zagi
+    the learned policies whose model ships for it (``zagi.policies.shipped_folders``: on the Zagi
     its PPO and residual, on the X8 its PPO) or is given."""
-    shipped = evaluate.shipped_folders(airframe)
+    shipped = shipped_folders(airframe)
     flown = {*AUTOPILOTS, *shipped, *(name for name, given in (("ppo", args.model), ("residual", args.residual_model))
                                       if given is not None)}
     return ",".join(name for name in evaluate.DEFAULT_POLICIES if name in flown)

@@ -52,7 +52,7 @@ import numpy as np
 from zagi import _core, plots
 from zagi.env import make_task_config
 from zagi.metrics import count, distribution, format_rate, rate_interval
-from zagi.policies import NAMES, SHIPPED_MODEL, SHIPPED_PPO, SHIPPED_RESIDUAL, check_model_dir, make_policy
+from zagi.policies import LEARNED_ARGUMENTS, NAMES, SHIPPED_MODEL, check_model_dir, make_policy, shipped_folders
 from zagi.rollout import Cell, Episodes, cell_kwargs, run_episodes, touchdown_values
 
 __all__ = [
@@ -112,17 +112,6 @@ def summarize(e: Episodes) -> dict[str, Any]:
 def _either(names: Sequence[str]) -> str:
     """``"a, b or c"``."""
     return ", ".join(names[:-1]) + " or " + names[-1]
-
-
-#: The learned policies of a grid, as the arguments that name their model folders.
-LEARNED_ARGUMENTS: dict[str, str] = {"ppo": "model", "residual": "residual_model"}
-
-
-def shipped_folders(airframe: str = "zagi") -> dict[str, Path]:
-    """The shipped model folder of each learned policy on ``airframe``: its PPO
-    (``zagi.policies.SHIPPED_PPO``) and, on the Zagi, the residual on the LQR."""
-    shipped = {"ppo": SHIPPED_PPO[airframe]} if airframe in SHIPPED_PPO else {}
-    return shipped | ({"residual": SHIPPED_RESIDUAL} if airframe == "zagi" else {})
 
 
 def model_folders(model: Path | None = None, residual_model: Path | None = None,

@@ -42,7 +42,9 @@ from zagi import _core
 from zagi.env import make_task_config
 
 __all__ = [
+    "ALGORITHMS",
     "LEARNED",
+    "LEARNED_ARGUMENTS",
     "HoldPolicy",
     "MODEL_FILE",
     "NAMES",
@@ -70,6 +72,7 @@ __all__ = [
     "reference_policy",
     "residual_action",
     "servo_residual_scale",
+    "shipped_folders",
     "shipped_models",
 ]
 
@@ -90,6 +93,18 @@ SHIPPED_X8 = Path(str(resources.files("zagi") / "data" / "ppo_x8_landing"))
 #: The shipped PPO model of each airframe: the one ``zagi evaluate --airframe A`` flies as
 #: ``ppo`` unless ``--model`` names another.
 SHIPPED_PPO: dict[str, Path] = {"zagi": SHIPPED_MODEL, "x8": SHIPPED_X8}
+
+
+def shipped_folders(airframe: str = "zagi") -> dict[str, Path]:
+    """The shipped model folder of each learned policy on ``airframe``: its PPO
+    (:data:`SHIPPED_PPO`) and, on the Zagi, the residual on the LQR (:data:`SHIPPED_RESIDUAL`);
+    none for an airframe without a shipped model."""
+    shipped = {"ppo": SHIPPED_PPO[airframe]} if airframe in SHIPPED_PPO else {}
+    return shipped | ({"residual": SHIPPED_RESIDUAL} if airframe == "zagi" else {})
+
+
+#: The arguments (as the command line calls them) that name each learned policy's model folder.
+LEARNED_ARGUMENTS: dict[str, str] = {"ppo": "model", "residual": "residual_model"}
 #: A model folder's files: the SB3 model and its VecNormalize statistics.
 MODEL_FILE = "model.zip"
 NORMALIZE_FILE = "vecnormalize.pkl"
@@ -102,6 +117,10 @@ NAMES: tuple[str, ...] = (*AUTOPILOTS, "ppo", "residual")
 #: autopilot, or ``hold``, the previous action (:class:`HoldPolicy`), which makes PPO's
 #: output a rate command.
 LEARNED: tuple[str, ...] = ("ppo", "residual:lqr", "residual:pid", "residual:hold")
+#: What ``run.algorithm`` trains: stable-baselines3's PPO on the MLPs of ``[ppo]``, or
+#: sb3-contrib's RecurrentPPO (an LSTM of ``ppo.lstm_hidden_size`` before those MLPs in the
+#: actor and in the critic), with the same ``[ppo]`` settings (:func:`algorithm_class`).
+ALGORITHMS: tuple[str, ...] = ("ppo", "recurrent_ppo")
 _CONFIG_FILE = "config.toml"
 
 
@@ -438,8 +457,8 @@ def algorithm_class(algorithm: str) -> tuple[Any, str]:
         from sb3_contrib import RecurrentPPO
 
         return RecurrentPPO, "MlpLstmPolicy"
-    if algorithm != "ppo":
-        raise ValueError(f"run.algorithm: expected ppo or recurrent_ppo, got {algorithm!r}")
+    if algorithm not in ALGORITHMS:
+        raise ValueError(f"run.algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
     from stable_baselines3 import PPO
 
     return PPO, "MlpPolicy"
@@ -488,14 +507,18 @@ def load_learned(path: Path, env_kwargs: dict[str, Any] | None = None) -> PpoPol
 
 def make_policy(name: str, env_kwargs: dict[str, Any], model: Path | None = None) -> Policy:
     """The autopilots (:data:`AUTOPILOTS`) designed for the task of ``env_kwargs``; ``ppo`` and
-    ``residual`` loaded from the model folder ``model`` (default: the shipped one of each,
-    the airframe's PPO of :data:`SHIPPED_PPO` and :data:`SHIPPED_RESIDUAL`), a residual one
-    on its autopilot designed for that task."""
+    ``residual`` loaded from the model folder ``model`` (default: the airframe's shipped one,
+    :func:`shipped_folders`; a ValueError naming the argument where none ships), a residual
+    one on its autopilot designed for that task."""
     if name in AUTOPILOTS:
         return reference_policy(name, **env_kwargs)
-    if name in ("ppo", "residual"):
-        airframe = env_kwargs.get("airframe", "zagi")  # a name, or an Airframe
-        airframe = airframe if isinstance(airframe, str) else airframe.name
-        shipped = SHIPPED_PPO.get(airframe, SHIPPED_MODEL) if name == "ppo" else SHIPPED_RESIDUAL
-        return load_learned(shipped if model is None else model, env_kwargs)
+    if name in LEARNED_ARGUMENTS:
+        if model is None:
+            airframe = env_kwargs.get("airframe", "zagi")  # a name, or an Airframe
+            airframe = airframe if isinstance(airframe, str) else airframe.name
+            shipped = shipped_folders(airframe)
+            if name not in shipped:
+                raise ValueError(f"{LEARNED_ARGUMENTS[name]}: no {name} model ships for the {airframe}; name a trained one")
+            model = shipped[name]
+        return load_learned(model, env_kwargs)
     raise ValueError(f"policies: unknown policy {name!r}; expected one of {', '.join(NAMES)}")

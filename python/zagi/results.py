@@ -63,35 +63,29 @@ class Step:
         return shlex.join(self.command)
 
 
-def _evaluation(folder: str) -> tuple[str, ...]:
-    return tuple(f"{folder}/{name}" for name in _EVALUATION)
+def _evaluate(name: str, what: str, folder: str, *options: str) -> Step:
+    """The step of one ``zagi evaluate`` grid with ``options``, 100 episodes a cell, into
+    ``folder``: it writes the files every evaluation writes there."""
+    command = ("zagi", "evaluate", *options, "--episodes", "100", "--no-progress", "--out", folder)
+    return Step(name, what, command, tuple(f"{folder}/{file}" for file in _EVALUATION))
 
 
 #: The steps, in the order they run.
 STEPS: tuple[Step, ...] = (
-    Step("realistic", "PID, LQR, PPO and residual PPO on the Zagi, realistic plant, every cell (docs/results.md)",
-         ("zagi", "evaluate", "--airframe", "zagi", "--episodes", "100", "--no-progress",
-          "--out", "docs/evaluation/realistic"),
-         _evaluation("docs/evaluation/realistic")),
-    Step("x8", "PID, LQR and the X8's PPO on the X8, every cell (docs/evaluation/x8/results.md)",
-         ("zagi", "evaluate", "--airframe", "x8", "--episodes", "100", "--no-progress", "--out", "docs/evaluation/x8"),
-         _evaluation("docs/evaluation/x8")),
-    Step("x8-ekf", "PID, LQR, TECS and the X8's PPO on the X8 behind the EKF's estimate, calm, light and moderate "
-                   "turbulence at 4 and 6 m/s (docs/learned.md)",
-         ("zagi", "evaluate", "--airframe", "x8", "--sensors", "ekf", "--policies", "pid,lqr,tecs,ppo",
-          "--turbulence", "none,light,moderate", "--crosswind", "4,6", "--episodes", "100", "--no-progress",
-          "--out", "docs/evaluation/x8_ekf"),
-         _evaluation("docs/evaluation/x8_ekf")),
-    Step("zagi-ekf", "PID, LQR and the shipped PPO on the Zagi behind the EKF's estimate, calm, light and moderate "
-                     "turbulence at 4 m/s (docs/learned.md)",
-         ("zagi", "evaluate", "--airframe", "zagi", "--sensors", "ekf", "--policies", "pid,lqr,ppo",
-          "--turbulence", "none,light,moderate", "--crosswind", "4", "--episodes", "100", "--no-progress",
-          "--out", "docs/evaluation/zagi_ekf"),
-         _evaluation("docs/evaluation/zagi_ekf")),
-    Step("ideal", "PID, LQR and the ideal-plant PPO on the thesis' plant (docs/evaluation/ideal/results.md)",
-         ("zagi", "evaluate", "--plant", "ideal", "--policies", "pid,lqr,ppo", "--model", "ppo_ideal_zagi_landing",
-          "--episodes", "100", "--no-progress", "--out", "docs/evaluation/ideal"),
-         _evaluation("docs/evaluation/ideal")),
+    _evaluate("realistic", "PID, LQR, PPO and residual PPO on the Zagi, realistic plant, every cell (docs/results.md)",
+              "docs/evaluation/realistic", "--airframe", "zagi"),
+    _evaluate("x8", "PID, LQR and the X8's PPO on the X8, every cell (docs/evaluation/x8/results.md)",
+              "docs/evaluation/x8", "--airframe", "x8"),
+    _evaluate("x8-ekf", "PID, LQR, TECS and the X8's PPO on the X8 behind the EKF's estimate, calm, light and moderate "
+                        "turbulence at 4 and 6 m/s (docs/learned.md)",
+              "docs/evaluation/x8_ekf", "--airframe", "x8", "--sensors", "ekf", "--policies", "pid,lqr,tecs,ppo",
+              "--turbulence", "none,light,moderate", "--crosswind", "4,6"),
+    _evaluate("zagi-ekf", "PID, LQR and the shipped PPO on the Zagi behind the EKF's estimate, calm, light and moderate "
+                          "turbulence at 4 m/s (docs/learned.md)",
+              "docs/evaluation/zagi_ekf", "--airframe", "zagi", "--sensors", "ekf", "--policies", "pid,lqr,ppo",
+              "--turbulence", "none,light,moderate", "--crosswind", "4"),
+    _evaluate("ideal", "PID, LQR and the ideal-plant PPO on the thesis' plant (docs/evaluation/ideal/results.md)",
+              "docs/evaluation/ideal", "--plant", "ideal", "--policies", "pid,lqr,ppo", "--model", "ppo_ideal_zagi_landing"),
     Step("ablation", "the plant built up one item at a time (docs/results.md)",
          ("python", "-m", "zagi.ablation", "--episodes", "100", "--out", "docs/evaluation"),
          ("docs/evaluation/ablation.json", "docs/evaluation/ablation.md")),

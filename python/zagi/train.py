@@ -314,7 +314,7 @@ def train(
     torch.set_num_threads(config.torch_threads)
 
     venv = _monitored_vec_env(config)
-    model = _make_ppo(config, venv, logs)
+    model = _make_model(config, venv, logs)
     init_record = None if init is None else _start_from(model, venv, Path(init), config)
     evaluation = _make_eval_callback(config, out, logs / "best", verbose)
     checkpoints = CheckpointCallback(
@@ -350,7 +350,7 @@ def _monitored_vec_env(config: TrainConfig) -> Any:
     return venv
 
 
-def _make_ppo(config: TrainConfig, venv: Any, logs: Path) -> Any:
+def _make_model(config: TrainConfig, venv: Any, logs: Path) -> Any:
     """A fresh model of ``run.algorithm`` with the config's settings on ``venv`` (seeded with
     ``run.seed``): SB3's PPO, or sb3-contrib's RecurrentPPO with an LSTM of
     ``ppo.lstm_hidden_size`` units before the actor's and the critic's MLPs."""

@@ -23,7 +23,7 @@ from zagi import _core
 from zagi.env import DEFAULTS as ENV_DEFAULTS
 from zagi.env import make_task_config
 from zagi.evaluate import MAX_SEED
-from zagi.policies import LEARNED
+from zagi.policies import ALGORITHMS, LEARNED
 
 try:
     import tomllib
@@ -32,7 +32,6 @@ except ModuleNotFoundError:  # Python 3.10
 
 __all__ = [
     "ADDED_FIELDS",
-    "ALGORITHMS",
     "DEFAULT_CONFIG",
     "TrainConfig",
     "config_from_dict",
@@ -147,10 +146,6 @@ _SECTIONS = {s for s, _ in _FIELDS} | {"env"}
 #: trains as those runs did: a finished sweep trial's record without one still matches
 #: (``zagi.sweep``). A config file must still give every field.
 ADDED_FIELDS: dict[str, Any] = {"log_std_floor": -20.0, "algorithm": "ppo", "lstm_hidden_size": 64}
-#: What ``run.algorithm`` trains: stable-baselines3's PPO on the MLP of ``[ppo]``, or
-#: sb3-contrib's RecurrentPPO (an LSTM of ``ppo.lstm_hidden_size`` before that MLP in the
-#: actor and in the critic), with the same ``[ppo]`` settings.
-ALGORITHMS = ("ppo", "recurrent_ppo")
 _ACTIVATIONS = ("tanh", "relu")
 _SCHEDULES = ("constant", "linear")
 

@@ -980,11 +980,12 @@ mod tests {
         SensorConfig::noise_free()
     }
 
-    /// What one run of [`hold_level`] leaves: the filter and the per-step errors
-    /// ([`errors`] order) with the step's time.
+    /// What one run of [`hold_level`] leaves: the filter, the per-step errors ([`errors`]
+    /// order) and the horizontal position error |(x̂ − x, ŷ − y)|, m, with the step's time.
     struct Run {
         ekf: Ekf,
         errors: Vec<(f64, [f64; 10])>,
+        horizontal: Vec<(f64, f64)>,
         finite: bool,
     }
 
@@ -1016,12 +1017,14 @@ mod tests {
         let mut ekf = Ekf::new(&SensorConfig::typical(), &airframe, 13.0, DT, SideslipFusion::SideForce);
         let runway = Runway::ned();
         let mut run = Vec::new();
+        let mut horizontal = Vec::new();
         let mut finite = true;
         for _ in 0..(seconds / DT) as usize {
             let truth = Flight::measure(&sim, &runway);
             let seen = ekf.estimate(&sensors.read(&sim, DT), &runway, sim.time());
             finite &= seen.to_values().iter().all(|v| v.is_finite());
             run.push((sim.time(), errors(&seen, &truth)));
+            horizontal.push((sim.time(), (seen.x - truth.x).hypot(seen.y - truth.y)));
             let u = autopilot.update(&truth, &commands);
             sim.step(&u).unwrap();
             sim.step(&u).unwrap();
@@ -1029,6 +1032,7 @@ mod tests {
         Run {
             ekf,
             errors: run,
+            horizontal,
             finite,
         }
     }
@@ -1244,8 +1248,8 @@ mod tests {
         }
     }
 
-    /// A 20 s GNSS outage: the filter dead-reckons on the air data within a few metres and
-    /// takes the fix back when it returns, with no NaN.
+    /// A 20 s GNSS outage: the filter dead-reckons on the air data within 15 m horizontally
+    /// and takes the fix back when it returns, with no NaN.
     #[test]
     fn a_gnss_outage_is_bridged_and_recovered() {
         let faults = SensorFaults {
@@ -1265,19 +1269,22 @@ mod tests {
             5,
         );
         assert!(run.finite);
-        let position = |t0: f64, t1: f64| {
-            run.errors
+        let worst = |t0: f64, t1: f64| {
+            run.horizontal
                 .iter()
                 .filter(|(t, _)| (t0..t1).contains(t))
-                .map(|(_, e)| e[3].abs())
+                .map(|(_, e)| *e)
                 .fold(0.0, f64::max)
         };
-        // Height is the barometer's whatever the GNSS; the figure checked is h.
+        let (before, outage, after) = (worst(5.0, 10.0), worst(10.0, 30.0), worst(35.0, 45.0));
+        // 0.28 m, 9.6 m and 0.27 m when written: the fix is really gone (the error grows),
+        // the air data bound the drift, and the first fixes after it pull the filter back.
         assert!(
-            position(10.0, 30.0) < 2.0,
-            "height error in the outage {}",
-            position(10.0, 30.0)
+            outage > 4.0 * before,
+            "no drift without GNSS: {before} m before, {outage} m in the outage"
         );
+        assert!(outage < 15.0, "horizontal error in the outage {outage} m");
+        assert!(after < 1.0, "horizontal error after the outage {after} m");
         assert!(is_spd(run.ekf.covariance()));
         assert!(run.ekf.health().since_gnss < 1.0, "fixes fused again after the outage");
     }
