@@ -24,7 +24,8 @@
 //! read period in the body axes of the read (an IMU's delta velocity), so the velocity step
 //! uses the attitude after the rotation step: with exact sensors the INS is exact to the
 //! trapezoid's error. The covariance step P ← F P Fᵀ + Q, F = I + A Δt, applies the sparse A
-//! row by row (27 row updates, not two 17 × 17 products).
+//! in place to the rows, then to the columns (11 lane updates each, not two 20 × 20
+//! products; `transition.rs`).
 //!
 //! # Measurements (scalar, sequential, each gated)
 //! | measurement | model | R | gate |
@@ -84,7 +85,7 @@ use crate::dynamics::sensors::{SensorConfig, SensorReadings};
 use crate::math::{atan2, wrap_angle};
 
 mod transition;
-use transition::apply_transition;
+use transition::propagate;
 
 /// Error-state size: δθ, δv, δp, δb_g, δb_a (3 each), the NE wind (2), the barometer's
 /// bias, the GNSS height error and the AHRS heading error (1 each).
@@ -372,7 +373,7 @@ impl Ekf {
         let healthy = self.q.coords.iter().all(|x| x.is_finite())
             && self.v.iter().chain(self.p.iter()).all(|x| x.is_finite())
             && self.wind.iter().all(|x| x.is_finite())
-            && self.cov.iter().all(|x| x.is_finite());
+            && all_finite(self.cov.as_slice());
         if !healthy {
             self.initialize(r);
         }
@@ -457,16 +458,14 @@ impl Ekf {
         let v_next = self.v + (force + Vector3::new(0.0, 0.0, self.tuning.gravity)) * dt;
         self.p += 0.5 * (self.v + v_next) * dt;
         self.v = v_next;
-        // P ← F P Fᵀ + Q with F = I + A Δt, applied as F (F P)ᵀ (P symmetric).
+        // P ← F P Fᵀ + Q with F = I + A Δt, in place.
         let t = self.tuning;
         self.gps_height_error *= t.gps_height_decay;
         self.heading_error *= t.heading_decay;
         let decay = (t.gps_height_decay, t.heading_decay);
-        let mut m = self.cov;
-        apply_transition(&mut m, &rotation, &force, dt, decay);
-        m.transpose_mut();
-        apply_transition(&mut m, &rotation, &force, dt, decay);
-        // Round-off leaves F (F P)ᵀ a few ulps from symmetric.
+        let m = &mut self.cov;
+        propagate(m, &rotation, &force, dt, decay);
+        // Round-off leaves F P Fᵀ a few ulps from symmetric.
         for j in 0..STATES {
             for i in j + 1..STATES {
                 let value = 0.5 * (m[(i, j)] + m[(j, i)]);
@@ -488,7 +487,6 @@ impl Ekf {
                 m[(i, i)] += value;
             }
         }
-        self.cov = m;
     }
 
     fn fuse_all(&mut self, r: &SensorReadings, gyro: &Vector3<f64>, accel: &Vector3<f64>) {
@@ -648,7 +646,14 @@ impl Ekf {
     /// One scalar update with innovation `nu`, Jacobian `h` and noise `var`, gated at
     /// `gate` σ; returns whether it was accepted.
     fn fuse(&mut self, channel: Channel, nu: f64, h: &Row, var: f64, gate: f64) -> bool {
-        let ph = self.cov * h;
+        // P h over h's non-zero entries only (at most 9 of 20), in the dense product's
+        // column order: the terms left out are exact zeros, so the sums are the same.
+        let mut ph = Row::zeros();
+        for (k, &hk) in h.iter().enumerate() {
+            if hk != 0.0 {
+                ph.axpy(hk, &self.cov.column(k), 1.0);
+            }
+        }
         let s = h.dot(&ph) + var;
         let stats = &mut self.stats[channel as usize];
         if !(s.is_finite() && s > 0.0 && nu.is_finite()) || nu * nu > gate * gate * s {
@@ -657,17 +662,22 @@ impl Ekf {
         }
         stats.accepted += 1;
         stats.nis += nu * nu / s;
-        // P ← P − K S Kᵀ = P − (P h)(P h)ᵀ / S, on the lower triangle and mirrored, so it
-        // stays exactly symmetric; the diagonal is kept positive against round-off.
+        // P ← P − K S Kᵀ = P − (P h)(P h)ᵀ / S, on the lower triangle (column by column,
+        // contiguous) and then mirrored, so it stays exactly symmetric; the diagonal is
+        // kept positive against round-off.
         for j in 0..STATES {
             let pj = ph[j] / s;
-            for i in j..STATES {
-                let value = self.cov[(i, j)] - ph[i] * pj;
-                self.cov[(i, j)] = value;
-                self.cov[(j, i)] = value;
+            let column = &mut self.cov.as_mut_slice()[j * STATES..(j + 1) * STATES];
+            for (value, &phi) in column[j..].iter_mut().zip(&ph.as_slice()[j..]) {
+                *value -= phi * pj;
             }
-            if self.cov[(j, j)] < 1e-15 {
-                self.cov[(j, j)] = 1e-15;
+            if column[j] < 1e-15 {
+                column[j] = 1e-15;
+            }
+        }
+        for j in 0..STATES {
+            for i in j + 1..STATES {
+                self.cov[(j, i)] = self.cov[(i, j)];
             }
         }
         self.correct(&(ph * (nu / s)));
@@ -770,6 +780,13 @@ impl Ekf {
             r: rates.z,
         }
     }
+}
+
+/// Whether every value is finite: one pass without an early exit, which the compiler
+/// vectorizes (the covariance is checked at every read; nalgebra's element iterator made
+/// this a tenth of the filter's time).
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |finite, x| finite & x.is_finite())
 }
 
 /// The wind that makes the pitot and the GNSS velocity agree with no sideslip and no
