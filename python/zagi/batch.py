@@ -52,12 +52,19 @@ _END_KEYS = ("outcome", "reason", "touchdown", "success", "good_landing", *_core
 _END_MASKS = tuple(f"_{k}" for k in _END_KEYS)
 
 
+# Per u8 code: whether an outcome is a touchdown, a success, a good landing, and whether a
+# reason is a touchdown (a crash by sink rate or stall is one too): a lookup per column.
+_CODES = np.arange(256)
+_TOUCHDOWN_OUTCOME = _CODES <= _FAIL_CODE
+_TOUCHDOWN_REASON = (_CODES == _SINK_CODE) | (_CODES == _STALL_CODE)
+_SUCCESS_OUTCOME = _CODES <= _SUCCESS_CODE
+_GOOD_OUTCOME = _CODES == _GOOD_CODE
+
+
 def _end_flags(codes: npt.NDArray[np.uint8]) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
     """(touchdown, success, good_landing) of ended envs from their (outcome, reason) codes."""
     outcome, reason = codes[:, 0], codes[:, 1]
-    # A crash by sink rate or stall is a touchdown too.
-    touchdown = (outcome <= _FAIL_CODE) | (reason == _SINK_CODE) | (reason == _STALL_CODE)
-    return touchdown, outcome <= _SUCCESS_CODE, outcome == _GOOD_CODE
+    return _TOUCHDOWN_OUTCOME[outcome] | _TOUCHDOWN_REASON[reason], _SUCCESS_OUTCOME[outcome], _GOOD_OUTCOME[outcome]
 
 
 class NativeBatch:
@@ -177,13 +184,14 @@ class NativeBatch:
         self.history.append(self.actions.copy())
         self.eventful = events > 0
         if self.eventful:
-            reset = np.flatnonzero(self.reset_mask)
-            if len(reset):
-                self.episode_seeds[reset] = self.seeds[reset]
-                self.starts[reset] = len(self.history)
+            # Env by env: a step resets few of them.
+            reset = self.reset_mask.nonzero()[0].tolist()
+            for i in reset:
+                self.episode_seeds[i] = self.seeds[i]
+                self.starts[i] = len(self.history)
+                self.seeds[i] = draw_seed(self._generator(i))
+            if reset:
                 self._trim()
-                for i in reset.tolist():
-                    self.seeds[i] = draw_seed(self._generator(i))
 
     def _core_step(self, actions: npt.NDArray[np.float64]) -> int:
         return self.core.step(
@@ -282,45 +290,47 @@ class NativeBatch:
         the end record for envs that terminated, the new episode's wind for envs that were
         reset (masks ``_name``); nothing for a truncation (a single env's ``TimeLimit`` adds
         nothing: ``end_columns`` has its record); empty when nothing terminated or reset.
-        Built from the few envs that did, whatever N is."""
+
+        Built env by env from the few that terminated or reset (a step of 256 envs near the
+        trim has about one): a handful of scalar writes each, where whole-array indexing
+        cost a fixed ~40 µs a step, a tenth of the step itself."""
         if not self.eventful:
             return {}
-        end_idx = np.flatnonzero(self.terminated)
-        reset_idx = np.flatnonzero(self.reset_mask)
-        if not len(end_idx) and not len(reset_idx):
+        ended_envs = self.terminated.nonzero()[0].tolist()
+        reset_envs = self.reset_mask.nonzero()[0].tolist()
+        if not ended_envs and not reset_envs:
             return {}
         n = self.n
-        ended = self.terminated.copy()
         # An env either terminated or was reset in one step: its wind is its episode's.
-        has_wind = ended | self.reset_mask
-        # One row per env, END_FIGURES then WIND_FIGURES (zero where there is no record):
-        # the reset envs' wind, then the terminated envs' records.
-        figures = np.zeros((n, self.info.shape[1]))
-        figures[reset_idx, _N_END:] = self.reset_wind[reset_idx]
+        has_wind = self.terminated | self.reset_mask
+        # One row per figure, END_FIGURES then WIND_FIGURES, one column per env (zero where
+        # there is no record); the rows are the info's arrays, each contiguous.
+        figures = np.zeros((self.info.shape[1], n))
+        for i in reset_envs:
+            figures[_N_END:, i] = self.reset_wind[i]
         info: dict[str, Any] = {}
-        if len(end_idx):
-            figures[end_idx] = self.info[end_idx]
-            codes = self.codes[end_idx]
-            outcome = np.full(n, None, dtype=object)
-            outcome[end_idx] = _OUTCOMES[codes[:, 0]]
-            reason = np.full(n, None, dtype=object)
-            reason[end_idx] = _REASONS[codes[:, 1]]
-            info.update(outcome=outcome, reason=reason)
-            for name, values in zip(("touchdown", "success", "good_landing"), _end_flags(codes)):
-                column = np.zeros(n, dtype=np.bool_)
-                column[end_idx] = values
-                info[name] = column
-            info.update(zip(_core.END_FIGURES, figures.T[:_N_END]))
-            info.update(dict.fromkeys(_END_MASKS, ended))
-        for name, values in zip(_core.WIND_FIGURES, figures.T[_N_END:]):
+        if ended_envs:
+            # Empty object arrays hold None.
+            outcome, reason = np.empty(n, dtype=object), np.empty(n, dtype=object)
+            touchdown, success, good = (np.zeros(n, dtype=np.bool_) for _ in range(3))
+            for i in ended_envs:
+                figures[:, i] = self.info[i]
+                o, r = self.codes[i].tolist()
+                outcome[i], reason[i] = _OUTCOMES[o], _REASONS[r]
+                touchdown[i] = _TOUCHDOWN_OUTCOME[o] or _TOUCHDOWN_REASON[r]
+                success[i], good[i] = _SUCCESS_OUTCOME[o], _GOOD_OUTCOME[o]
+            info.update(outcome=outcome, reason=reason, touchdown=touchdown, success=success, good_landing=good)
+            info.update(zip(_core.END_FIGURES, figures[:_N_END]))
+            info.update(dict.fromkeys(_END_MASKS, self.terminated.copy()))
+        for name, values in zip(_core.WIND_FIGURES, figures[_N_END:]):
             info[name] = values
             info[f"_{name}"] = has_wind
-        turbulence = np.full(n, None, dtype=object)
+        turbulence = np.empty(n, dtype=object)
         turbulence[has_wind] = self.turbulence
         info["turbulence"] = turbulence
         info["_turbulence"] = has_wind
-        if self.randomized and len(reset_idx):
-            merge_variations(info, self.variations(reset_idx), reset_idx, n)
+        if self.randomized and reset_envs:
+            merge_variations(info, self.variations(reset_envs), np.asarray(reset_envs, dtype=np.intp), n)
         return info
 
     def end_columns(self, idx: npt.NDArray[np.intp]) -> dict[str, npt.NDArray[Any]]:
