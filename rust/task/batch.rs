@@ -388,7 +388,14 @@ fn step_chunk(
 ) -> Result<()> {
     const D: usize = OBSERVATION_SIZE;
     const W: usize = WIND_FIGURES.len();
-    for (i, (task, lane)) in tasks.iter_mut().zip(lanes.iter_mut()).enumerate() {
+    for (i, lane) in lanes.iter_mut().enumerate() {
+        // A task is stepped from memory once per call: with thousands of them (4.5 kB
+        // each, more with sensors) they do not stay in the caches between calls. Fetched
+        // while its predecessor steps (~2 µs), the next one is there when its turn comes.
+        if let Some(next) = tasks.get(i + 1) {
+            next.prefetch();
+        }
+        let task = &mut tasks[i];
         let obs = &mut b.observations[i * D..(i + 1) * D];
         b.reset[i] = false;
         if lane.done && autoreset == AutoReset::NextStep {

@@ -41,6 +41,7 @@ use crate::task::config::{GlidePath, TaskConfig};
 use crate::task::observation::{check_observation_buffer, encode_observation};
 use crate::task::outcome::{in_flight_end, EpisodeEnd, Outcome, Reason, END_FIGURES};
 use crate::task::plant::SensorSuite;
+use crate::task::prefetch::prefetch;
 use crate::task::randomize::{self, PlantVariation};
 use crate::task::reward::{potential, terminal_reward};
 use crate::task::reward_weights::RewardWeights;
@@ -198,6 +199,18 @@ impl LandingTask {
     pub fn end(&self) -> Option<&EpisodeEnd> {
         self.end.as_ref()
     }
+    /// Asks the CPU to bring the task's state into the cache (its sensors and estimator
+    /// too): a hint for the batch, which steps tasks one after the other from memory.
+    pub fn prefetch(&self) {
+        prefetch(self);
+        if let Some(sensing) = &self.sensing {
+            prefetch(&**sensing);
+            if let Estimator::Ekf(ekf) = &sensing.estimator {
+                prefetch(&**ekf);
+            }
+        }
+    }
+
     /// The last clipped action.
     pub fn last_action(&self) -> &[f64; ACTION_SIZE] {
         &self.last_action

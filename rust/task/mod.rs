@@ -15,6 +15,7 @@
 //! - [`randomize`]: domain randomization, the plant drawn anew at every reset.
 //! - [`episode`]: [`episode::LandingTask`], one landing, composed of the above.
 //! - [`batch`]: N tasks stepped in one call (the native vector env).
+//! - `prefetch`: the cache hint of the batch's inner loop.
 //! - [`policy`]: the PID and LQR reference policies that see only the observation.
 
 pub mod action;
@@ -27,6 +28,7 @@ pub mod observation;
 pub mod outcome;
 pub mod plant;
 pub mod policy;
+mod prefetch;
 pub mod randomize;
 pub mod reward;
 pub mod reward_weights;

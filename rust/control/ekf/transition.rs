@@ -6,7 +6,7 @@
 //! bit, without the transposition: and its columns are contiguous in nalgebra's
 //! column-major storage.
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, SVector, Vector3};
 
 use super::{Cov, ACCEL_BIAS, GNSS_HEIGHT_ERROR, GYRO_BIAS, HEADING_ERROR, POS, STATES, THETA, VEL};
 
