@@ -290,7 +290,8 @@ def soak(total_steps: int, num_envs: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=20_000, help="steps per single-env row and round set (vector rows: 4x)")
+    parser.add_argument("--steps", type=int, default=200_000,
+                        help="steps per single-env row and round set (vector rows: 4x; shorter slices are mostly the helper threads waking)")
     parser.add_argument("--rounds", type=int, default=5, help="turns the rows take (each runs 1/rounds of its steps)")
     parser.add_argument("--soak", action="store_true", help="run the soak test instead of the tables")
     parser.add_argument("--action-scale", type=float, default=0.02,
