@@ -63,7 +63,8 @@ def test_the_realistic_seed_sweeps_load():
               ("archive/realistic_centreline_lateral", "residual:hold", True, True),
               ("realistic_centreline10", "residual:hold", True, True),
               ("archive/realistic_centreline10_sensors", "residual:hold", True, True),
-              ("archive/zagi_ekf", "residual:hold", True, True))
+              ("archive/zagi_ekf", "residual:hold", True, True),
+              ("archive/x8_ekf_wind6", "residual:hold", True, True))
     assert {f"{p.stem}" for p in ARCHIVE.glob("*.toml")} == {n.removeprefix("archive/") for n, *_ in sweeps
                                                               if n.startswith("archive/")}
     for path, policy, randomized, limited in sweeps:
@@ -85,6 +86,7 @@ def test_the_realistic_seed_sweeps_load():
 #: The reward weights of the sweeps that changed them.
 WEIGHTED = {"realistic_centreline": {"cross_track": 4.0}, "realistic_centreline10": {"cross_track": 10.0},
             "realistic_centreline10_sensors": {"cross_track": 10.0}, "zagi_ekf": {"cross_track": 10.0},
+            "x8_ekf_wind6": {"cross_track": 10.0, "along": 3.0},
             "realistic_centreline_lateral": {"cross_track": 4.0, "lateral": 5.0}}
 
 
@@ -108,6 +110,16 @@ def test_the_zagi_sweep_behind_the_estimate_is_the_shipped_recipe_behind_the_ekf
         assert trial.config.env == {**base.config.env, "sensors": "ekf"}
         assert replace(trial.config, env=base.config.env) == base.config
     assert loaded.cells is not None and (loaded.cells.airframe, loaded.cells.sensors) == ("zagi", "ekf")
+
+
+def test_the_x8_wind_sweep_is_the_x8_sweep_in_stronger_winds_with_the_along_track_term_tripled():
+    base = sweep.load_sweep(AGENTS / "x8_ekf.toml")
+    loaded = sweep.load_sweep(ARCHIVE / "x8_ekf_wind6.toml")
+    for trial, shipped in zip(loaded.trials, base.trials, strict=True):
+        changed = {"wind_speed": (0.0, 6.0), "reward_weights": {"cross_track": 10.0, "along": 3.0}}
+        assert {**trial.config.env, "wind_speed": tuple(trial.config.env["wind_speed"])} == {**shipped.config.env, **changed}
+        assert replace(trial.config, env=shipped.config.env) == shipped.config
+    assert loaded.cells == base.cells
 
 
 def test_the_shipped_zagi_config_moves_the_elevons_at_the_servos_rate():

@@ -293,7 +293,7 @@ class NativeBatch:
 
         Built env by env from the few that terminated or reset (a step of 256 envs near the
         trim has about one): a handful of scalar writes each, where whole-array indexing
-        cost a fixed ~40 µs a step, a tenth of the step itself."""
+        cost a fixed ~40 µs a step, 8 % of a step of 256 envs on one thread."""
         if not self.eventful:
             return {}
         ended_envs = self.terminated.nonzero()[0].tolist()
