@@ -1,5 +1,6 @@
 """The native vector env and the SB3 adapter: attribute access, partial resets before the
-first reset, and truncation infos that agree with single envs and ``SyncVectorEnv``."""
+first reset, and truncation and landing infos that agree with single envs and
+``SyncVectorEnv``."""
 
 import gymnasium as gym
 import numpy as np
@@ -162,6 +163,39 @@ def test_truncation_infos_agree_with_sync_vector_env_and_single_envs():
     for _ in range(5):
         *_, truncated, info = single.step(trim.astype(np.float32))
     assert truncated and info == {}
+
+
+def test_landing_infos_agree_with_sync_vector_env():
+    """Touchdowns (success and good flags set, the record's figures) and crashes in the air
+    and at touchdown, ending on different steps, and the next step's resets: the same info
+    as SyncVectorEnv's, key by key, dtype and bytes."""
+    from zagi.policies import PidPolicy
+
+    n, kwargs = 4, {"turbulence": "none"}
+    native, sync = make_native(n, **kwargs), make_sync(n, None, **kwargs)
+    pid = PidPolicy(native)
+    o1, i1 = native.reset(seed=7)
+    o2, i2 = sync.reset(seed=7)
+    same_info(i1, i2)
+    seen = {"success": 0, "good_landing": 0, "crash in the air": 0, "crash at touchdown": 0}
+    for _ in range(20_000):
+        actions, _ = pid.predict(o1)
+        actions[2] = [0.8, 0.0, 1.0]  # env 2 dives: crashes by pitch, in the air
+        actions[3] = [-0.3, 0.0, 0.0]  # env 3 sinks onto the ground: crashes by sink rate
+        o1, r1, te1, tr1, i1 = native.step(actions)
+        o2, r2, te2, tr2, i2 = sync.step(actions)
+        assert o1.tobytes() == o2.tobytes() and r1.tobytes() == r2.tobytes() and (te1 == te2).all()
+        same_info(i1, i2)
+        if te1.any():
+            seen["success"] += int(i1["success"].sum())
+            seen["good_landing"] += int(i1["good_landing"].sum())
+            crash = te1 & (i1["outcome"] == "crash")
+            seen["crash in the air"] += int((crash & ~i1["touchdown"]).sum())
+            seen["crash at touchdown"] += int((crash & i1["touchdown"]).sum())
+        if seen["success"] > seen["good_landing"] > 0 and seen["crash in the air"] and seen["crash at touchdown"]:
+            break
+    # Every flag takes both values somewhere, so each one is checked.
+    assert seen["success"] > seen["good_landing"] > 0 and seen["crash in the air"] and seen["crash at touchdown"], seen
 
 
 def test_end_records_refuse_envs_that_did_not_end():
