@@ -215,3 +215,22 @@ def test_draws_that_could_not_be_flown_are_refused_at_construction():
     # A 700 rad/s servo drawn +60 % passes the actuators' 1000 rad/s bound.
     with pytest.raises(ValueError, match=r"randomize\.actuators"):
         ZagiLandingEnv(actuators={"natural_frequency": 700.0}, randomize={"actuators": 0.6})
+
+
+def test_a_randomized_plant_flies_the_configured_ekf():
+    """The EKF configured with a randomized plant is flown (its estimate, not the truth)
+    unless the draw picks the typical sensors."""
+    randomize = {"airframe": 0.0, "mass_inertia": 0.0, "actuators": 0.3, "action_delay": 2}
+
+    def observations(**kwargs):
+        env = ZagiLandingEnv(randomize=randomize, **kwargs)
+        first, info = env.reset(seed=3)
+        trim = np.asarray(env.trim_action, dtype=np.float32)
+        return np.array([first] + [env.step(trim)[0] for _ in range(50)]), info
+
+    ekf, info = observations(sensors="ekf")
+    truth, _ = observations(sensors="ideal")
+    assert not info["plant_variation"]["typical_sensors"]
+    assert not np.array_equal(ekf, truth)
+    # The estimate tracks the truth (the normalized observations within 1 of each other).
+    assert np.abs(ekf - truth).max() < 1.0

@@ -316,13 +316,14 @@ impl PlantVariation {
         }
     }
 
-    /// The sensor suite the episode flies (`typical_sensors` counts a configured typical
-    /// suite too, so this is the configured one when none was drawn).
-    pub fn sensors(&self) -> SensorSuite {
+    /// The sensor suite the episode flies: the typical sensors when drawn (or configured:
+    /// `typical_sensors` counts those too), the `configured` suite otherwise. (The EKF
+    /// configured with a randomized plant was once replaced by the true state here.)
+    pub fn sensors(&self, configured: SensorSuite) -> SensorSuite {
         if self.typical_sensors {
             SensorSuite::Typical
         } else {
-            SensorSuite::Ideal
+            configured
         }
     }
 }
@@ -428,7 +429,7 @@ fn fly(
         model,
         trim,
         actuators,
-        sensors: variation.sensors(),
+        sensors: variation.sensors(plant.sensors),
     })
 }
 
@@ -661,7 +662,16 @@ mod tests {
         };
         let v = r.draw(3, &ideal);
         assert_eq!(v.actuators, [1.0; 3]);
-        assert_eq!(v.sensors(), SensorSuite::Typical);
+        assert_eq!(v.sensors(ideal.sensors), SensorSuite::Typical);
+        // The EKF configured is flown unless the typical sensors are drawn.
+        let ekf = PlantConfig {
+            sensors: SensorSuite::Ekf,
+            ..Plant::Realistic.config()
+        };
+        let none_drawn = Randomization { sensors: 0.0, ..r };
+        assert_eq!(none_drawn.draw(3, &ekf).sensors(ekf.sensors), SensorSuite::Ekf);
+        let always_drawn = Randomization { sensors: 1.0, ..r };
+        assert_eq!(always_drawn.draw(3, &ekf).sensors(ekf.sensors), SensorSuite::Typical);
     }
 
     /// Every plant flown trims the approach: a first draw that does not (seed 239's needs
