@@ -58,20 +58,19 @@ impl Transition {
 }
 
 /// P ← F P Fᵀ in place (Q is added by the caller), for F = I + A Δt: the rows first, then
-/// the columns. Each pass reads lanes of the matrix as it was before that pass: the
-/// position lanes first (from the velocity lanes), then the velocity lanes (from the
-/// attitude and accelerometer-bias lanes), then the attitude lanes (from the gyro-bias
-/// lanes).
+/// the columns.
 pub(super) fn propagate(m: &mut Cov, rotation: &Matrix3<f64>, force: &Vector3<f64>, dt: f64, decay: (f64, f64)) {
     let f = Transition::new(rotation, force, dt, decay);
-    {
-        let mut row = m.row_mut(GNSS_HEIGHT_ERROR);
-        row *= f.decay.0;
-    }
-    {
-        let mut row = m.row_mut(HEADING_ERROR);
-        row *= f.decay.1;
-    }
+    row_pass(m, &f);
+    column_pass(m, &f);
+}
+
+/// m ← F m. Each pass reads lanes of the matrix as it was before that pass: the position
+/// lanes first (from the velocity lanes), then the velocity lanes (from the attitude and
+/// accelerometer-bias lanes), then the attitude lanes (from the gyro-bias lanes).
+fn row_pass(m: &mut Cov, f: &Transition) {
+    m.row_mut(GNSS_HEIGHT_ERROR).scale_mut(f.decay.0);
+    m.row_mut(HEADING_ERROR).scale_mut(f.decay.1);
     for i in 0..3 {
         let row = m.row(VEL + i) * f.dt;
         let mut target = m.row_mut(POS + i);
@@ -87,15 +86,12 @@ pub(super) fn propagate(m: &mut Cov, rotation: &Matrix3<f64>, force: &Vector3<f6
         let mut target = m.row_mut(THETA + i);
         target += add.transpose();
     }
+}
 
-    {
-        let mut column = m.column_mut(GNSS_HEIGHT_ERROR);
-        column *= f.decay.0;
-    }
-    {
-        let mut column = m.column_mut(HEADING_ERROR);
-        column *= f.decay.1;
-    }
+/// m ← m Fᵀ: [`row_pass`] on the columns, element for element what it does on the transpose.
+fn column_pass(m: &mut Cov, f: &Transition) {
+    m.column_mut(GNSS_HEIGHT_ERROR).scale_mut(f.decay.0);
+    m.column_mut(HEADING_ERROR).scale_mut(f.decay.1);
     for i in 0..3 {
         let column = m.column(VEL + i) * f.dt;
         let mut target = m.column_mut(POS + i);
@@ -113,39 +109,14 @@ pub(super) fn propagate(m: &mut Cov, rotation: &Matrix3<f64>, force: &Vector3<f6
     }
 }
 
-/// The transition as F (F P)ᵀ with a transposition between two row passes, as it was
+/// The transition as F (F P)ᵀ, the row pass twice with a transposition between, as it was
 /// first written: the oracle of the tests.
 #[cfg(test)]
-pub(super) fn propagate_by_transposition(
-    m: &mut Cov,
-    rotation: &Matrix3<f64>,
-    force: &Vector3<f64>,
-    dt: f64,
-    decay: (f64, f64),
-) {
-    fn rows(m: &mut Cov, f: &Transition) {
-        m.row_mut(GNSS_HEIGHT_ERROR).scale_mut(f.decay.0);
-        m.row_mut(HEADING_ERROR).scale_mut(f.decay.1);
-        for i in 0..3 {
-            let row = m.row(VEL + i) * f.dt;
-            let mut target = m.row_mut(POS + i);
-            target += row;
-        }
-        for i in 0..3 {
-            let add = f.velocity(i, &|k| m.row(k).transpose());
-            let mut target = m.row_mut(VEL + i);
-            target += add.transpose();
-        }
-        for i in 0..3 {
-            let add = f.attitude(i, &|k| m.row(k).transpose());
-            let mut target = m.row_mut(THETA + i);
-            target += add.transpose();
-        }
-    }
+fn propagate_by_transposition(m: &mut Cov, rotation: &Matrix3<f64>, force: &Vector3<f64>, dt: f64, decay: (f64, f64)) {
     let f = Transition::new(rotation, force, dt, decay);
-    rows(m, &f);
+    row_pass(m, &f);
     m.transpose_mut();
-    rows(m, &f);
+    row_pass(m, &f);
 }
 
 #[cfg(test)]
