@@ -88,8 +88,7 @@ SHIPPED_IDEAL = Path(str(resources.files("zagi") / "data" / "ppo_ideal_zagi_land
 #: The shipped residual model's folder: PPO's correction to the LQR autopilot.
 SHIPPED_RESIDUAL = Path(str(resources.files("zagi") / "data" / "residual_lqr_zagi_landing"))
 #: The shipped X8 model's folder: a ``"residual:hold"`` PPO trained on the Skywalker X8
-#: (agents/x8_ekf.toml, its median seed; the EKF it configures was replaced by the true
-#: state in its randomized training episodes, docs/learned.md).
+#: behind the EKF (agents/x8_ekf.toml, its median seed; docs/learned.md).
 SHIPPED_X8 = Path(str(resources.files("zagi") / "data" / "ppo_x8_landing"))
 #: The shipped PPO model of each airframe: the one ``zagi evaluate --airframe A`` flies as
 #: ``ppo`` unless ``--model`` names another.
