@@ -6,7 +6,8 @@
 //! # States
 //! An INS propagated with the gyros and accelerometers holds the nominal state: attitude
 //! quaternion q (body to NED), NED velocity v and position p, gyro bias b_g, accelerometer
-//! bias b_a, the NE wind w = (w_n, w_e) (no vertical wind), the barometer's bias b_baro,
+//! bias b_a, the NE wind w = (w_n, w_e) (no vertical wind; a random walk sized for light
+//! turbulence at the estimated height, `wind_walk`), the barometer's bias b_baro,
 //! the GNSS height error e_gps and the AHRS heading error e_ψ. The filter carries the
 //! covariance of the 20-element error state
 //! `δx = (δθ, δv, δp, δb_g, δb_a, δw, δb_baro, δe_gps, δe_ψ)`, δθ the attitude error as a small rotation in NED
@@ -72,8 +73,17 @@
 //! - A non-finite state or covariance re-initializes the filter from the next read.
 //!
 //! # Output
-//! x, y, h, the ground velocity, course, V_a = |v_b|, α = atan2(v_b,z, v_b,x),
-//! β = asin(v_b,y / V_a), φ, θ, ψ from q, and p, q, r the gyro reads less b̂_g.
+//! x, y, h, the ground velocity, course, α = atan2(v_b,z, v_b,x), β = asin(v_b,y / |v_b|),
+//! φ, θ, ψ from q, and p, q, r the gyro reads less b̂_g. V_a is the pitot's reading
+//! whenever the gate accepted it at this read, and |v_b| from the states otherwise (the
+//! pitot rejected, failed or below [`MIN_AIRSPEED`]), as ArduPlane's TECS flies the
+//! airspeed sensor's reading and falls back to the EKF's synthetic airspeed. The airspeed
+//! is what the lift answers to, gusts included. With the wind walk sized for the height
+//! (`wind_walk`) |v_b| follows the gusts nearly as well: on the X8 in light turbulence
+//! with 4 m/s of crosswind (300 episodes, seeds 0–99 and 500–699) the two land within a
+//! point of each other (LQR 72 % and 72 %, PID 55 % and 54 %, TECS 51 % and 51 %, the
+//! shipped PPO 59 % and 58 %). With the 50 m walk at every height |v_b| missed the
+//! near-ground gusts: LQR 58 %, PID 41 %, TECS 49 %, PPO 50 % (docs/sensors.md).
 
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
@@ -82,6 +92,7 @@ use crate::control::navigation::wind_sample;
 use crate::control::Flight;
 use crate::dynamics::params::Airframe;
 use crate::dynamics::sensors::{SensorConfig, SensorReadings};
+use crate::dynamics::wind::{gust_params, GustModel, Turbulence};
 use crate::math::{atan2, wrap_angle};
 
 mod transition;
@@ -125,7 +136,8 @@ pub const MIN_AIRSPEED: f64 = 3.0;
 /// Synthetic-sideslip noise, rad² (EKF3 and EKF2 `FuseSideslip`: R_BETA = 0.03).
 pub const SYNTHETIC_SIDESLIP_VARIANCE: f64 = 0.03;
 /// Light-turbulence gust σ_u, m/s, and scale length L_u, m (Beard & McLain Table 4.1, at
-/// 50 m): the wind states' random walk and their first guess's error.
+/// 50 m): the wind states' first guess's error. Their random walk follows the height
+/// (`wind_walk`).
 pub const WIND_GUST_SIGMA: f64 = 1.06;
 /// See [`WIND_GUST_SIGMA`].
 pub const WIND_GUST_LENGTH: f64 = 200.0;
@@ -208,7 +220,7 @@ struct Tuning {
     heading_prior_var: f64,
     heading_decay: f64,
     heading_q: f64,
-    wind_q: f64,
+    wind_airspeed: f64,
     tilt_var: f64,
     // Side-force model: ρ S / (2 m), b / 2, C_Y0, C_Yβ, C_Yp, C_Yr, C_Yδa δ_max / 3.
     side_k: f64,
@@ -255,6 +267,9 @@ pub struct Ekf {
     gnss_rejected_for: f64,
     range_rejected_for: f64,
     pitot_rejected_for: f64,
+    /// The pitot reading the gate accepted at the last read (None: rejected, failed or
+    /// not fused), the output's airspeed (module docs).
+    accepted_airspeed: Option<f64>,
 }
 
 impl Ekf {
@@ -287,7 +302,7 @@ impl Ekf {
             heading_prior_var: s.ahrs_heading_sigma.powi(2),
             heading_decay: (-dt / s.ahrs_time_constant).exp(),
             heading_q: s.ahrs_heading_sigma.powi(2) * -(-2.0 * dt / s.ahrs_time_constant).exp_m1(),
-            wind_q: 2.0 * WIND_GUST_SIGMA * WIND_GUST_SIGMA * airspeed.max(MIN_AIRSPEED) / WIND_GUST_LENGTH,
+            wind_airspeed: airspeed.max(MIN_AIRSPEED),
             tilt_var: s.ahrs_tilt_sigma.powi(2),
             side_k: airframe.rho * airframe.wing_area / (2.0 * airframe.mass),
             half_span: airframe.span / 2.0,
@@ -317,6 +332,7 @@ impl Ekf {
             gnss_rejected_for: 0.0,
             range_rejected_for: 0.0,
             pitot_rejected_for: 0.0,
+            accepted_airspeed: None,
         }
     }
 
@@ -328,6 +344,7 @@ impl Ekf {
         self.gnss_rejected_for = 0.0;
         self.range_rejected_for = 0.0;
         self.pitot_rejected_for = 0.0;
+        self.accepted_airspeed = None;
     }
 
     /// The covariance of the error state.
@@ -361,6 +378,7 @@ impl Ekf {
         let gyro = Vector3::new(r.gyro_p, r.gyro_q, r.gyro_r);
         let accel = Vector3::new(r.accel_x, r.accel_y, r.accel_z);
         let finite_imu = gyro.iter().chain(accel.iter()).all(|x| x.is_finite());
+        self.accepted_airspeed = None;
         if !self.initialized {
             self.initialize(r);
         } else if finite_imu {
@@ -478,7 +496,7 @@ impl Ekf {
             (VEL, 3, t.accel_var * dt * dt),
             (GYRO_BIAS, 3, t.gyro_bias_var * dt / BIAS_WANDER_TIME),
             (ACCEL_BIAS, 3, t.accel_bias_var * dt / BIAS_WANDER_TIME),
-            (WIND, 2, t.wind_q * dt),
+            (WIND, 2, wind_walk(-self.p.z, t.wind_airspeed) * dt),
             (GNSS_HEIGHT_ERROR, 1, t.gps_height_q),
             (HEADING_ERROR, 1, t.heading_q),
         ];
@@ -598,6 +616,7 @@ impl Ekf {
             let sigma = t.diff_pressure_sigma / (t.rho * r.airspeed.max(speed));
             if self.fuse(Channel::Airspeed, r.airspeed - speed, &h, sigma * sigma, AIRSPEED_GATE) {
                 self.pitot_rejected_for = 0.0;
+                self.accepted_airspeed = Some(r.airspeed);
             } else {
                 self.pitot_rejected_for += dt;
                 if self.pitot_rejected_for >= PITOT_FAIL_TIME {
@@ -745,12 +764,13 @@ impl Ekf {
         let (vx, vy) = runway.rotate_to_runway(self.v.x, self.v.y);
         let ground_speed = vx.hypot(vy);
         let body = rot.tr_mul(&(self.v - Vector3::new(self.wind[0], self.wind[1], 0.0)));
-        let va = body.norm();
-        let (alpha, beta) = if va > 1e-6 {
-            (atan2(body.z, body.x), (body.y / va).clamp(-1.0, 1.0).asin())
+        let speed = body.norm();
+        let (alpha, beta) = if speed > 1e-6 {
+            (atan2(body.z, body.x), (body.y / speed).clamp(-1.0, 1.0).asin())
         } else {
             (0.0, 0.0)
         };
+        let va = self.accepted_airspeed.unwrap_or(speed);
         let phi = atan2(rot[(2, 1)], rot[(2, 2)]);
         let theta = (-rot[(2, 0)]).clamp(-1.0, 1.0).asin();
         let psi = atan2(rot[(1, 0)], rot[(0, 0)]);
@@ -780,6 +800,18 @@ impl Ekf {
             r: rates.z,
         }
     }
+}
+
+/// The wind states' random-walk intensity at height `h` (m) and airspeed `va` (m/s), m²/s³:
+/// 2 σ_u² V / L_u, the driving noise of a first-order gust of MIL-F-8785C's light level at
+/// that height (σ_u 1.5 m/s and L_u 23 m at 10 ft, 1.2 m/s and 200 m at 50 m). A fixed
+/// 50 m intensity left the states ten times too stiff near the ground: in light turbulence
+/// at 3 m the pitot's innovations failed the gate for 2 s on end and the pitot was declared
+/// failed in flight. A non-finite height takes the 1000 ft values.
+fn wind_walk(h: f64, va: f64) -> f64 {
+    let h = if h.is_finite() { h } else { f64::INFINITY };
+    let g = gust_params(Turbulence::Light, GustModel::MilF8785c, h);
+    2.0 * g.sigma_u * g.sigma_u * va / g.l_u
 }
 
 /// Whether every value is finite: one pass without an early exit, which the compiler
@@ -1176,7 +1208,10 @@ mod tests {
         ] {
             let c = channel as usize;
             let mean = nis[c] / n[c] as f64;
-            assert!((0.6..1.4).contains(&mean), "{channel:?}: mean NIS {mean} over {}", n[c]);
+            // The wind walk is sized for light turbulence (`wind_walk`): in calm air the
+            // airspeed's innovations are smaller than the filter allows for.
+            let low = if channel == Channel::Airspeed { 0.4 } else { 0.6 };
+            assert!((low..1.4).contains(&mean), "{channel:?}: mean NIS {mean} over {}", n[c]);
         }
         let [phi, psi, va, beta] = errors.map(f64::sqrt);
         assert!(phi < 1f64.to_radians() && psi < 3f64.to_radians(), "φ {phi}, ψ {psi}");
@@ -1304,6 +1339,63 @@ mod tests {
         assert!(after < 1.0, "horizontal error after the outage {after} m");
         assert!(is_spd(run.ekf.covariance()));
         assert!(run.ekf.health().since_gnss < 1.0, "fixes fused again after the outage");
+    }
+
+    /// The record's airspeed is the pitot's reading while the gate accepts it, and in light
+    /// turbulence the gate accepts it near the ground as high up: with the wind walk of
+    /// 50 m at every height, 418 of 1500 reads at 3 m passed and the pitot was declared
+    /// failed after 11 s of level flight.
+    #[test]
+    fn the_airspeed_is_the_accepted_pitot_reading_near_the_ground_too() {
+        let airframe = Airframe::zagi();
+        let model = SixDof::new(airframe.clone());
+        let target = TrimTarget::straight(13.0, 0.0);
+        let trim = trim_six_dof(&model, &target).unwrap();
+        let steady = Vector3::new(0.0, 4.0, 0.0);
+        let noise = SensorConfig::typical().diff_pressure_sigma / (airframe.rho * 13.0);
+        for height in [3.0, 30.0] {
+            let state = EulerState {
+                pd: -height,
+                ..trim.state
+            }
+            .in_steady_wind(&steady)
+            .to_quaternion();
+            let wind = Wind::new(steady, Turbulence::Light, GustModel::default()).unwrap();
+            let mut sim = Simulator::new(model.clone(), state, wind, DT / 2.0, 8).unwrap();
+            let mut autopilot = LqrAutopilot::new(&model, &target, LqrDesign::default(), DT).unwrap();
+            let commands = Commands::hold(0.0, height, 13.0);
+            let mut sensors = Sensors::new(SensorConfig::typical(), 8).unwrap();
+            let mut ekf = Ekf::new(&SensorConfig::typical(), &airframe, 13.0, DT, SideslipFusion::SideForce);
+            let runway = Runway::ned();
+            let (mut accepted, mut n, mut error_sq) = (0, 0, 0.0);
+            let steps = (30.0 / DT) as usize;
+            for k in 0..steps {
+                let truth = Flight::measure(&sim, &runway);
+                let readings = sensors.read(&sim, DT);
+                let seen = ekf.estimate(&readings, &runway, sim.time());
+                if let Some(reading) = ekf.accepted_airspeed {
+                    assert_eq!((seen.va, reading), (reading, readings.airspeed));
+                    accepted += 1;
+                }
+                if k as f64 * DT >= 5.0 {
+                    error_sq += (seen.va - truth.va).powi(2);
+                    n += 1;
+                }
+                let u = autopilot.update(&truth, &commands);
+                sim.step(&u).unwrap();
+                sim.step(&u).unwrap();
+            }
+            let error = (error_sq / n as f64).sqrt();
+            assert!(!ekf.health().pitot_failed, "{height} m");
+            assert!(
+                accepted as f64 > 0.95 * steps as f64,
+                "{height} m: accepted {accepted} of {steps}"
+            );
+            assert!(
+                error < 1.5 * noise,
+                "{height} m: V_a RMS error {error} m/s, the pitot's noise {noise}"
+            );
+        }
     }
 
     /// A pitot blocked at 10 s reads ≈ 0: it is rejected, declared failed within

@@ -31,8 +31,18 @@
 //! ([`crate::control::wind_estimate`]), not the raw air data, whose gust content drove the
 //! aileron bang-bang (±14°, 0.5 Hz) in light turbulence.
 //!
+//! The longitudinal law's α̃ is, the same way, the angle of attack of the motion against
+//! that wind, α_w = atan2(w, u) of the body velocity relative to Ŵ
+//! ([`LqrDesign::alpha_against_wind`]), while Ṽ_a stays the pitot's. A vertical gust w_g
+//! moves the measured α by w_g / V_a (0.07 rad RMS for σ_w ≈ 0.9 m/s at 12.5 m/s) though
+//! the aircraft has not moved; fed back through K_α it pitches the wing into the gust and
+//! off the flare's path. On the X8 (true state, light turbulence, 4 m/s crosswind, 300
+//! episodes) the law with the measured α lands 44 %, 112 of them hard; with α_w, 71 %, 60
+//! hard (docs/gusts.md). The airspeed keeps its gust: lift answers to the air the wing is
+//! in, and an airspeed against Ŵ instead landed 33 %.
+//!
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Vector3};
 
 use crate::analysis::linearize::Linearization;
 use crate::analysis::trim::TrimTarget;
@@ -181,6 +191,9 @@ pub struct LqrDesign {
     /// ([`path_course_error`]): the path from the ground track scaled by V_g / V_a, so that
     /// a head- or tailwind does not change the loop gain; false feeds back χ − χ_q itself.
     pub path_rate_course: bool,
+    /// Whether the longitudinal law's α̃ is the angle of attack of the motion against the
+    /// low-passed wind (module docs; needs τ_w > 0), not the measured α with its vertical gust.
+    pub alpha_against_wind: bool,
 }
 
 /// The course error that the path law feeds back (module docs). The design's path model
@@ -256,6 +269,7 @@ impl Default for LqrDesign {
             anti_windup: true,
             wind_time_constant: 2.0,
             path_rate_course: false,
+            alpha_against_wind: true,
         }
     }
 }
@@ -291,6 +305,8 @@ pub struct LateralLqr {
     protect_kd: f64,
     integrator: f64,
     wind: Option<WindEstimate>,
+    /// The body velocity against the low-passed wind at the last update, m/s.
+    relative_velocity: Option<Vector3<f64>>,
 }
 
 impl LateralLqr {
@@ -351,7 +367,14 @@ impl LateralLqr {
             protect_kd: 0.1 * delta_a_max / 15f64.to_radians(),
             integrator: 0.0,
             wind: (design.wind_time_constant > 0.0).then(|| WindEstimate::new(design.wind_time_constant, dt)),
+            relative_velocity: None,
         })
+    }
+
+    /// The body velocity (u, v, w) against the low-passed wind from the last
+    /// [`LateralLqr::update`], m/s; None without a wind estimate (τ_w = 0) or before it.
+    pub fn relative_velocity(&self) -> Option<Vector3<f64>> {
+        self.relative_velocity
     }
 
     /// The course integrator ∫χ̃, rad s.
@@ -363,6 +386,7 @@ impl LateralLqr {
     pub fn reset(&mut self) {
         self.integrator = 0.0;
         self.path_integrator = 0.0;
+        self.relative_velocity = None;
         if let Some(w) = self.wind.as_mut() {
             w.reset();
         }
@@ -385,8 +409,9 @@ impl LateralLqr {
         };
         // The sideslip velocity against the low-passed wind: the aircraft's own lateral
         // motion, without the gust that the air data also carry (see `WindEstimate`).
-        let v_air = match self.wind.as_mut() {
-            Some(w) => w.update(f).y,
+        self.relative_velocity = self.wind.as_mut().map(|w| w.update(f));
+        let v_air = match self.relative_velocity {
+            Some(relative) => relative.y,
             None => va * f.beta.sin(),
         };
         let da_lqr = match c.path {
@@ -521,6 +546,16 @@ impl LqrAutopilot {
     pub fn integrators(&self) -> (f64, f64, f64) {
         (self.lateral.integrator(), self.int_h, self.int_v)
     }
+
+    /// The angle of attack the longitudinal law feeds back, rad: that of the motion
+    /// against the wind estimate the lateral law has just updated
+    /// ([`LqrDesign::alpha_against_wind`]), the measured α otherwise or while it is not finite.
+    fn alpha(&self, f: &Flight) -> f64 {
+        match self.lateral.relative_velocity() {
+            Some(r) if self.design.alpha_against_wind && r.x > 0.0 && r.z.is_finite() => r.z.atan2(r.x),
+            _ => f.alpha,
+        }
+    }
 }
 
 impl Autopilot for LqrAutopilot {
@@ -537,7 +572,7 @@ impl Autopilot for LqrAutopilot {
         // In the flare the throttle is cut: the airspeed is no longer regulated (its
         // error and integrator are dropped), the elevator alone holds the path.
         let e_v = if c.throttle_cut { 0.0 } else { f.va - c.airspeed };
-        let e_alpha = f.alpha - alpha_ff;
+        let e_alpha = self.alpha(f) - alpha_ff;
         let turning = c.course_rate != 0.0 && self.trim_phi != 0.0 && (c.course_rate > 0.0) == (self.trim_phi > 0.0);
         let q_ref = if turning { self.trim_q } else { 0.0 };
         let int_v = if c.throttle_cut { 0.0 } else { self.int_v };
@@ -594,6 +629,7 @@ impl Autopilot for LqrAutopilot {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::params::Airframe;
     use approx::assert_relative_eq;
     use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -604,6 +640,70 @@ mod tests {
             va,
             ..Flight::default()
         }
+    }
+
+    /// A vertical gust moves the measured α while the aircraft's own motion is unchanged:
+    /// against the wind estimate the law's first answer is 1 % of it (one sample of the
+    /// τ_w = 2 s filter); on the measured α it is K_α Δα at once. A lasting change of α
+    /// (the wind estimate steady, the motion itself turned) is fed back in full either way.
+    #[test]
+    fn a_vertical_gust_is_not_fed_back_as_the_aircraft_s_angle_of_attack() {
+        let model = SixDof::new(Airframe::x8());
+        let target = TrimTarget::straight(12.5, -3f64.to_radians());
+        let lin = operating_point(&model, &target).unwrap();
+        let t = &lin.trim;
+        let (va, gamma) = (t.target.va, t.target.gamma);
+        let trim = Flight {
+            h: 20.0,
+            vx: va * gamma.cos(),
+            h_dot: va * gamma.sin(),
+            ground_speed: va * gamma.cos(),
+            va,
+            alpha: t.alpha,
+            theta: t.theta,
+            ..Flight::default()
+        };
+        let commands = Commands {
+            climb_rate: va * gamma.sin(),
+            ..Commands::hold(0.0, trim.h, va)
+        };
+        let gust = Flight {
+            alpha: t.alpha + 0.05,
+            ..trim
+        };
+        let elevator_step = |alpha_against_wind: bool, after: &Flight| {
+            let design = LqrDesign {
+                alpha_against_wind,
+                ..LqrDesign::default()
+            };
+            let mut ap = LqrAutopilot::from_linearization(&lin, design, 0.02).unwrap();
+            let before = ap.update(&trim, &commands).delta_e;
+            ap.update(after, &commands).delta_e - before
+        };
+        let k_alpha = LqrAutopilot::from_linearization(&lin, LqrDesign::default(), 0.02)
+            .unwrap()
+            .k_longitudinal
+            .elevator
+            .alpha;
+        assert!(k_alpha.abs() > 0.05, "K_alpha = {k_alpha}");
+        let measured = elevator_step(false, &gust);
+        assert_relative_eq!(measured, -k_alpha * 0.05, max_relative = 1e-6);
+        let against_wind = elevator_step(true, &gust);
+        assert!(
+            against_wind.abs() < 0.02 * measured.abs(),
+            "{against_wind} against {measured}"
+        );
+        // The aircraft itself pitched down its path by 0.05 rad relative to the air: the
+        // ground velocity turns with it and the wind estimate stays put.
+        let (s, c) = (gamma - 0.05).sin_cos();
+        let turned = Flight {
+            alpha: t.alpha + 0.05,
+            vx: va * c,
+            h_dot: va * s,
+            ground_speed: va * c,
+            ..trim
+        };
+        assert_relative_eq!(elevator_step(true, &turned), measured, max_relative = 1e-6);
     }
 
     /// The scaled course error is the cross-track rate over the airspeed for small errors
