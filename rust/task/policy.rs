@@ -51,7 +51,7 @@ impl ReferencePolicy {
             }
             None => PidDesign::default(),
         };
-        Self::with_designs(kind, config, config.guidance(), &pid, &config.lqr_design())
+        Self::with_designs(kind, config, config.guidance(), &pid, &config.lqr_design()?)
     }
 
     /// As [`ReferencePolicy::new`] with the given guidance settings and design choices (TECS
@@ -177,9 +177,9 @@ mod tests {
         }
     }
 
-    /// The realistic plant's path law (its own weights, [`TaskConfig::lqr_design`]) lands
-    /// every calm approach in a 6 m/s crosswind; the thesis' plant and the typical sensors
-    /// keep the default design.
+    /// The realistic plant's path law (its own weights on the Zagi, [`TaskConfig::lqr_design`])
+    /// lands every calm approach in a 6 m/s crosswind; the X8, the thesis' plant and the
+    /// typical sensors keep the default weights.
     #[test]
     fn the_realistic_path_law_holds_a_strong_crosswind() {
         let config = TaskConfig {
@@ -188,18 +188,31 @@ mod tests {
             turbulence: Turbulence::None,
             ..TaskConfig::default()
         };
-        let design = config.lqr_design();
+        let design = config.lqr_design().unwrap();
         assert_eq!(design.path_max.p, crate::task::tuning::LANDING_PATH_ROLL_RATE);
+        // The X8's default path law barely feeds back the yaw rate: it keeps the default weights.
+        let x8 = TaskConfig {
+            airframe: crate::task::approach::realistic_airframe(Airframe::x8()),
+            ..config.clone()
+        };
+        assert!(!x8.yaw_rate_saturates(&LqrDesign::default()).unwrap());
+        assert_eq!(
+            x8.lqr_design().unwrap(),
+            LqrDesign {
+                path_rate_course: true,
+                ..LqrDesign::default()
+            }
+        );
         let ideal = TaskConfig {
             airframe: Airframe::zagi(),
             plant: crate::task::plant::Plant::Ideal.config(),
             ..config.clone()
         };
-        assert_eq!(ideal.lqr_design(), LqrDesign::default());
+        assert_eq!(ideal.lqr_design().unwrap(), LqrDesign::default());
         let mut typical = config.clone();
         typical.plant.sensors = crate::task::plant::SensorSuite::Typical;
         assert_eq!(
-            typical.lqr_design(),
+            typical.lqr_design().unwrap(),
             LqrDesign {
                 path_rate_course: true,
                 ..LqrDesign::default()
@@ -224,7 +237,7 @@ mod tests {
                 turbulence: Turbulence::None,
                 ..TaskConfig::default()
             };
-            assert!(config.lqr_design().path_rate_course && config.guidance().flare_ground_speed.is_some());
+            assert!(config.lqr_design().unwrap().path_rate_course && config.guidance().flare_ground_speed.is_some());
             for (kind, landed) in landings(&config, 20) {
                 assert!(landed >= 19, "{name}, {kind:?}: {landed} of 20");
             }

@@ -2,9 +2,12 @@
 //! (glide path, flare throttle, pitch ceilings), the LQR design weights, and the constants
 //! behind them, each with its reason.
 
-use crate::control::lqr_autopilot::LqrDesign;
+use crate::analysis::trim::TrimTarget;
+use crate::control::design::operating_point;
+use crate::control::lqr_autopilot::{LateralLqr, LqrDesign};
 use crate::control::tecs::TecsDesign;
 use crate::dynamics::aero::stall_speed;
+use crate::dynamics::models::six_dof::SixDof;
 use crate::dynamics::wind::gust_params;
 use crate::error::{Error, Result};
 use crate::guidance::landing::{FlareThrottle, LandingConfig};
@@ -12,6 +15,7 @@ use crate::guidance::sink_flare::TouchdownZone;
 use crate::guidance::touchdown::Criteria;
 use crate::task::config::{GlidePath, TaskConfig};
 use crate::task::plant::SensorSuite;
+use crate::task::start::DISPERSION;
 
 /// The margin, deg, that the reference policies' pitch commands keep below the airframe's
 /// stall angle ([`TaskConfig::guidance`]).
@@ -86,29 +90,49 @@ impl TaskConfig {
     }
 
     /// The LQR design choices of the task's reference policies (both autopilots fly its
-    /// lateral path law). Where deflection never lowers the drag (the realistic plant) the
+    /// lateral path law). Where deflection never lowers the drag (the realistic plant) and
+    /// the default path law's yaw-rate feedback would turn the start's body-rate dispersion
+    /// into more than the aileron's authority ([`TaskConfig::yaw_rate_saturates`]), the
     /// path law weighs the roll rate more (Bryson 0.3 rad/s, not 1) and the course error
-    /// less (30°, not 10°). With the default weights the yaw-rate gain (K_r ≈ −9.7 rad of
-    /// aileron per rad/s) turned the start's body-rate dispersion (±0.05 rad/s) into a full
-    /// aileron and a 35–48° bank in the first second, and the slow recapture left 4–12 of
-    /// 300 calm approaches in a 0–6 m/s crosswind off the strip, 1–5 m downwind; with these
-    /// weights 0–1 of 300 (docs/plant.md). Behind typical sensors the looser course weight
+    /// less (30°, not 10°). On the Zagi the default yaw-rate gain (K_r ≈ −9.7 rad of aileron
+    /// per rad/s) turned the ±0.05 rad/s of the start into a full aileron and a 35–48° bank
+    /// in the first second, and the slow recapture left 4–12 of 300 calm approaches in a
+    /// 0–6 m/s crosswind off the strip, 1–5 m downwind; with these weights 0–1 of 300
+    /// (docs/plant.md). The X8's default K_r is −0.04: it keeps the default weights, which
+    /// in light turbulence with 4 m/s of crosswind on the true state landed LQR 68 % and PID
+    /// 58 % of 300 (off the strip 10 and 6) against 61 % and 54 % (28 and 26) re-weighted,
+    /// and every one of 300 calm approaches in 0–6 m/s from any direction either way.
+    /// Behind typical sensors the looser course weight
     /// costs calm landings (7–11 % against 21–23 % with the default weights), so that plant,
     /// and the thesis' plant, keep the default weights. On the realistic plant, behind either
     /// sensor suite, the path law feeds back the course error scaled to the design's
     /// cross-track rate ([`LqrDesign::path_rate_course`]): with χ − χ_q itself a calm 4 m/s
     /// headwind doubled the loop's gain at the touchdown speed and every such approach rolled
     /// into the ground or sank (0 of 30; 30 of 30 with it).
-    pub fn lqr_design(&self) -> LqrDesign {
+    pub fn lqr_design(&self) -> Result<LqrDesign> {
         let mut design = LqrDesign::default();
-        if self.airframe.deflection_drag.never_lowers_drag() && self.plant.sensors == SensorSuite::Ideal {
-            design.path_max.p = LANDING_PATH_ROLL_RATE;
-            design.path_max.course_error = LANDING_PATH_COURSE_ERROR.to_radians();
-        }
         if self.airframe.deflection_drag.never_lowers_drag() {
             design.path_rate_course = true;
         }
-        design
+        if self.airframe.deflection_drag.never_lowers_drag()
+            && self.plant.sensors == SensorSuite::Ideal
+            && self.yaw_rate_saturates(&design)?
+        {
+            design.path_max.p = LANDING_PATH_ROLL_RATE;
+            design.path_max.course_error = LANDING_PATH_COURSE_ERROR.to_radians();
+        }
+        Ok(design)
+    }
+
+    /// Whether the path law of `design`, at the approach trim, answers the start's body-rate
+    /// dispersion ([`DISPERSION`]`.rate`) through its yaw-rate gain alone with more than the
+    /// aileron's authority: |K_r| · 0.05 rad/s > δa_max (the Zagi: 0.48 against 0.25 rad;
+    /// the X8: 0.002 against 0.3).
+    pub fn yaw_rate_saturates(&self, design: &LqrDesign) -> Result<bool> {
+        let model = SixDof::new(self.airframe.clone());
+        let target = TrimTarget::straight(self.approach_speed, -self.glide_slope);
+        let law = LateralLqr::design(&operating_point(&model, &target)?, design, 1.0 / self.control_rate)?;
+        Ok(law.k_path.r.abs() * DISPERSION.rate > design.delta_a_max(&self.airframe))
     }
 
     /// The landing-guidance settings whose glide path the task uses, the pitch ceilings
