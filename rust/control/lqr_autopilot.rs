@@ -34,11 +34,11 @@
 //! The longitudinal law's α̃ is, the same way, the angle of attack of the motion against
 //! that wind, α_w = atan2(w, u) of the body velocity relative to Ŵ
 //! ([`LqrDesign::alpha_against_wind`]), while Ṽ_a stays the pitot's. A vertical gust w_g
-//! moves the measured α by w_g / V_a (0.07 rad RMS for σ_w ≈ 0.9 m/s at 12.5 m/s) though
-//! the aircraft has not moved; fed back through K_α it pitches the wing into the gust and
-//! off the flare's path. On the X8 (true state, light turbulence, 4 m/s crosswind, 300
-//! episodes) the law with the measured α lands 44 %, 112 of them hard; with α_w, 71 %, 60
-//! hard (docs/gusts.md). The airspeed keeps its gust: lift answers to the air the wing is
+//! moves the measured α by w_g / V_a (0.06 rad RMS for light turbulence's σ_w = 0.77 m/s at
+//! 12.5 m/s) though the aircraft has not moved; fed back through K_α it pitches the wing
+//! into the gust and off the flare's path. On the X8 (true state, light turbulence, 4 m/s
+//! crosswind, 300 episodes) the law with the measured α lands 44 %, 112 of them hard; with
+//! α_w, 68 %, 55 hard (docs/gusts.md). The airspeed keeps its gust: lift answers to the air the wing is
 //! in, and an airspeed against Ŵ instead landed 33 %.
 //!
 
