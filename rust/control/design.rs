@@ -18,6 +18,35 @@ pub fn operating_point(model: &SixDof, target: &TrimTarget) -> Result<Linearizat
     Ok(linearize(model, &trim))
 }
 
+/// The trim flight of `lin` (calm air, wings level, on course 0, 100 m up) and the
+/// approach commands that ask for exactly it: the autopilots' tests start from it.
+#[cfg(test)]
+pub(crate) fn trim_flight(lin: &Linearization) -> (crate::control::Flight, crate::control::commands::Commands) {
+    use crate::control::commands::{Commands, FlightMode, PathTrack};
+    let t = &lin.trim;
+    let (va, gamma) = (t.target.va, t.target.gamma);
+    let flight = crate::control::Flight {
+        h: 100.0,
+        vx: va * gamma.cos(),
+        h_dot: va * gamma.sin(),
+        ground_speed: va * gamma.cos(),
+        va,
+        alpha: t.alpha,
+        theta: t.theta,
+        ..Default::default()
+    };
+    let commands = Commands {
+        climb_rate: va * gamma.sin(),
+        mode: FlightMode::Approach,
+        path: Some(PathTrack {
+            course: 0.0,
+            cross_track: 0.0,
+        }),
+        ..Commands::hold(0.0, flight.h, va)
+    };
+    (flight, commands)
+}
+
 /// Eigenvalues (re, im) of the designed closed loops on the linear models.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
 pub struct ClosedLoops {

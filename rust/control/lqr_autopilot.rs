@@ -653,20 +653,7 @@ mod tests {
         let lin = operating_point(&model, &target).unwrap();
         let t = &lin.trim;
         let (va, gamma) = (t.target.va, t.target.gamma);
-        let trim = Flight {
-            h: 20.0,
-            vx: va * gamma.cos(),
-            h_dot: va * gamma.sin(),
-            ground_speed: va * gamma.cos(),
-            va,
-            alpha: t.alpha,
-            theta: t.theta,
-            ..Flight::default()
-        };
-        let commands = Commands {
-            climb_rate: va * gamma.sin(),
-            ..Commands::hold(0.0, trim.h, va)
-        };
+        let (trim, commands) = crate::control::design::trim_flight(&lin);
         let gust = Flight {
             alpha: t.alpha + 0.05,
             ..trim

@@ -445,8 +445,7 @@ impl Autopilot for TecsAutopilot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::commands::PathTrack;
-    use crate::control::design::operating_point;
+    use crate::control::design::{operating_point, trim_flight};
     use crate::dynamics::params::Airframe;
     use crate::task::approach::{derived_approach, realistic_airframe};
 
@@ -462,33 +461,6 @@ mod tests {
 
     fn autopilot(lin: &Linearization, pid: &PidDesign, design: TecsDesign) -> TecsAutopilot {
         TecsAutopilot::from_linearization(lin, pid, &LqrDesign::default(), design, 0.02).unwrap()
-    }
-
-    /// The trim flight of `lin` (calm air, wings level, on course 0) and the commands that
-    /// ask for exactly it.
-    fn trim_flight(lin: &Linearization) -> (Flight, Commands) {
-        let t = &lin.trim;
-        let (va, gamma) = (t.target.va, t.target.gamma);
-        let flight = Flight {
-            h: 100.0,
-            vx: va * gamma.cos(),
-            h_dot: va * gamma.sin(),
-            ground_speed: va * gamma.cos(),
-            va,
-            alpha: t.alpha,
-            theta: t.theta,
-            ..Flight::default()
-        };
-        let commands = Commands {
-            climb_rate: va * gamma.sin(),
-            mode: FlightMode::Approach,
-            path: Some(PathTrack {
-                course: 0.0,
-                cross_track: 0.0,
-            }),
-            ..Commands::hold(0.0, flight.h, va)
-        };
-        (flight, commands)
     }
 
     fn fly(ap: &mut TecsAutopilot, f: &Flight, c: &Commands) -> Controls {
